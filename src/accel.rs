@@ -1,0 +1,172 @@
+//! The acceleration structure: one obvhs BVH over every primitive of the scene, spheres and
+//! triangles together, behind two queries: `closest_hit` and `occluded` (with a transparent
+//! variant that visits every blocker).
+//!
+//! This is the only module that imports obvhs. obvhs hands out BVH-order primitive ids; they never
+//! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
+//! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
+
+use crate::geometry::{Ray, Shape, ShapeHit, WatertightRay};
+use glam::Vec3A;
+use obvhs::{aabb::Aabb, bvh2::Bvh2, ray::RayHit, Boundable, BvhBuildParams};
+use std::time::Duration;
+
+/// The closest hit of a ray: the caller's primitive index, distance and barycentrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub prim: u32,
+    pub t: f32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+/// What an `occluded_by` visitor says of one blocker it is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Visit {
+    Continue,
+    Stop,
+}
+
+struct BoundedShape<'a>(&'a Shape);
+
+impl Boundable for BoundedShape<'_> {
+    fn aabb(&self) -> Aabb {
+        let (min, max) = self.0.bounds();
+        Aabb::new(min, max)
+    }
+}
+
+/// The BVH and the shapes in BVH order.
+pub struct Accel {
+    /// `None` for a scene without primitives: every ray misses.
+    bvh: Option<Bvh2>,
+    shapes: Vec<Shape>,
+    /// `ids[bvh_order_index]` is the caller's index of that shape.
+    ids: Vec<u32>,
+}
+
+impl Accel {
+    /// Builds the BVH over `shapes` (the caller's indices are their positions in the slice).
+    ///
+    /// BVH2 rather than CWBVH: on this kind of machine its single-ray traversal measured faster
+    /// (NOTES-obvhs.md: 10.5 vs 8.4 Mrays/s primary at 10k triangles), it honours `ray.tmin` (CWBVH
+    /// clamps node entry at 1e-4), and its stack grows instead of clamping at 32 levels.
+    /// `medium_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit
+    /// visitor of `occluded_by` sees each blocker once.
+    pub fn build(shapes: &[Shape]) -> Accel {
+        if shapes.is_empty() {
+            return Accel {
+                bvh: None,
+                shapes: Vec::new(),
+                ids: Vec::new(),
+            };
+        }
+        let bounded: Vec<BoundedShape> = shapes.iter().map(BoundedShape).collect();
+        let bvh = obvhs::bvh2::builder::build_bvh2(
+            &bounded,
+            BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        let ids = bvh.primitive_indices.clone();
+        let ordered = ids.iter().map(|&i| shapes[i as usize]).collect();
+        Accel {
+            bvh: Some(bvh),
+            shapes: ordered,
+            ids,
+        }
+    }
+
+    /// Number of BVH nodes (for statistics).
+    pub fn node_count(&self) -> usize {
+        self.bvh.as_ref().map_or(0, |b| b.nodes.len())
+    }
+
+    fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+        obvhs::ray::Ray::new(ray.origin, ray.dir, ray.tmin, ray.tmax)
+    }
+
+    /// The nearest primitive along the ray within `(tmin, tmax)`.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let w = WatertightRay::new(ray.dir);
+        let mut best = ShapeHit {
+            t: f32::INFINITY,
+            b1: 0.0,
+            b2: 0.0,
+        };
+        let mut hit = RayHit::none();
+        let found = bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
+            // obvhs shrinks `r.tmax` to the best distance so far and accepts `t < r.tmax`.
+            let local = Ray {
+                origin: ray.origin,
+                dir: ray.dir,
+                tmin: ray.tmin,
+                tmax: r.tmax,
+            };
+            match self.shapes[id].intersect(&local, &w) {
+                Some(h) => {
+                    best = h;
+                    h.t
+                }
+                None => f32::INFINITY,
+            }
+        });
+        found.then(|| Hit {
+            prim: self.ids[hit.primitive_id as usize],
+            t: best.t,
+            b1: best.b1,
+            b2: best.b2,
+        })
+    }
+
+    /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_by(ray, |_| Visit::Stop)
+    }
+
+    /// Shows `visit` every primitive along the ray within `(tmin, tmax)`, each once, in no particular
+    /// order, until it answers `Stop`; returns true if it did. For transparent shadows: the visitor
+    /// multiplies up the transmission and stops at an opaque blocker.
+    pub fn occluded_by(&self, ray: &Ray, mut visit: impl FnMut(u32) -> Visit) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else {
+            return false;
+        };
+        let w = WatertightRay::new(ray.dir);
+        // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
+        // hit only when the visitor wants to stop, else keep going.
+        let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| {
+            match self.shapes[id].intersect(ray, &w) {
+                Some(h) if visit(self.ids[id]) == Visit::Stop => h.t,
+                _ => f32::INFINITY,
+            }
+        });
+        !miss
+    }
+}
+
+/// The brute-force twin of `Accel::closest_hit`, for tests: every shape, in order.
+pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
+    let w = WatertightRay::new(ray.dir);
+    let mut r = *ray;
+    let mut best = None;
+    for (i, s) in shapes.iter().enumerate() {
+        if let Some(h) = s.intersect(&r, &w) {
+            r.tmax = h.t;
+            best = Some(Hit {
+                prim: i as u32,
+                t: h.t,
+                b1: h.b1,
+                b2: h.b2,
+            });
+        }
+    }
+    best
+}
+
+/// Scene bounds (for statistics and checks); `None` when empty.
+pub fn bounds(shapes: &[Shape]) -> Option<(Vec3A, Vec3A)> {
+    shapes
+        .iter()
+        .map(Shape::bounds)
+        .reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
+}

@@ -1,0 +1,363 @@
+//! Shapes and their ray intersections: analytic spheres and watertight triangles.
+//!
+//! All directions passed here are unit vectors; the intersectors rely on it (`a = 1` in the sphere
+//! quadratic). Distances `t` are therefore distances in scene units.
+
+use glam::Vec3A;
+
+/// A ray: origin, unit direction, and the open interval `(tmin, tmax)` of accepted distances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3A,
+    pub dir: Vec3A,
+    pub tmin: f32,
+    pub tmax: f32,
+}
+
+impl Ray {
+    pub fn new(origin: Vec3A, dir: Vec3A) -> Self {
+        Ray {
+            origin,
+            dir,
+            tmin: 0.0,
+            tmax: f32::INFINITY,
+        }
+    }
+
+    pub fn segment(origin: Vec3A, dir: Vec3A, tmax: f32) -> Self {
+        Ray {
+            origin,
+            dir,
+            tmin: 0.0,
+            tmax,
+        }
+    }
+
+    pub fn at(&self, t: f32) -> Vec3A {
+        self.origin + t * self.dir
+    }
+
+    /// A ray that can be traced: finite origin and direction, a non-empty interval.
+    pub fn is_valid(&self) -> bool {
+        self.origin.is_finite()
+            && self.dir.is_finite()
+            && self.dir != Vec3A::ZERO
+            && self.tmin < self.tmax
+    }
+}
+
+/// A sphere, intersected analytically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3A,
+    pub radius: f32,
+}
+
+/// A triangle by its three vertices; the outward (geometric) normal is `(p1 - p0) × (p2 - p0)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub p: [Vec3A; 3],
+}
+
+/// A shape of the scene. A closed set, so an enum with the data inline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Sphere(Sphere),
+    Triangle(Triangle),
+}
+
+/// Where a ray meets a shape: distance and the barycentric weights of `p1` and `p2`
+/// (triangles; zero for spheres).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeHit {
+    pub t: f32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+impl Sphere {
+    /// Ray-sphere intersection, the nearest root in `(tmin, tmax)`; a ray starting inside takes the far root.
+    ///
+    /// Numerically careful form of Haines, Günther and Akenine-Möller, "Precision Improvements for
+    /// Ray/Sphere Intersection", Ray Tracing Gems ch. 7 (2019): the discriminant is computed as
+    /// `r² - |f - (f·d) d|²` (no cancellation between two large terms), and the roots as `q` and `c/q`
+    /// with `q = b + sign(b) √Δ` (no cancellation between `b` and `√Δ`).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<ShapeHit> {
+        let f = ray.origin - self.center;
+        let b = -f.dot(ray.dir);
+        let l = f + b * ray.dir;
+        let r2 = self.radius * self.radius;
+        let disc = r2 - l.length_squared();
+        if disc < 0.0 {
+            return None;
+        }
+        let c = f.length_squared() - r2;
+        let q = b + b.signum() * disc.sqrt();
+        let (t0, t1) = if q == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let (a, bb) = (c / q, q);
+            if a < bb {
+                (a, bb)
+            } else {
+                (bb, a)
+            }
+        };
+        let t = if t0 > ray.tmin { t0 } else { t1 };
+        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit {
+            t,
+            b1: 0.0,
+            b2: 0.0,
+        })
+    }
+
+    /// The outward unit normal at a point on the sphere.
+    #[inline]
+    pub fn normal_at(&self, p: Vec3A) -> Vec3A {
+        (p - self.center) / self.radius
+    }
+
+    /// Spherical texture coordinates of a point: `u` the longitude `atan2(z, x)` mapped to [0, 1),
+    /// `v` the colatitude from the +y pole, mapped to [0, 1].
+    pub fn uv_at(&self, p: Vec3A) -> [f32; 2] {
+        let d = self.normal_at(p);
+        let u = 0.5 + d.z.atan2(d.x) / std::f32::consts::TAU;
+        let v = d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+        [u.rem_euclid(1.0), v]
+    }
+}
+
+/// What a ray-triangle test needs of the ray, computed once per ray (Woop et al., section 3).
+#[derive(Clone, Copy, Debug)]
+pub struct WatertightRay {
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl WatertightRay {
+    pub fn new(dir: Vec3A) -> Self {
+        let a = dir.abs();
+        let kz = if a.x > a.y {
+            if a.x > a.z {
+                0
+            } else {
+                2
+            }
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Keep the winding: swapping x and y when the dominant component is negative.
+        if dir[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        WatertightRay {
+            kx,
+            ky,
+            kz,
+            sx: dir[kx] / dir[kz],
+            sy: dir[ky] / dir[kz],
+            sz: 1.0 / dir[kz],
+        }
+    }
+}
+
+impl Triangle {
+    pub fn new(p0: Vec3A, p1: Vec3A, p2: Vec3A) -> Self {
+        Triangle { p: [p0, p1, p2] }
+    }
+
+    /// The unnormalised geometric normal `(p1 - p0) × (p2 - p0)` (its length is twice the area).
+    #[inline]
+    pub fn cross(&self) -> Vec3A {
+        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0])
+    }
+
+    /// True when the triangle has no area or a non-finite vertex: such a triangle is never built.
+    pub fn is_degenerate(&self) -> bool {
+        let n = self.cross();
+        !(self.p.iter().all(|p| p.is_finite()) && n.is_finite() && n.length_squared() > 0.0)
+    }
+
+    /// Watertight ray-triangle intersection: Woop, Benthin and Wald, "Watertight Ray/Triangle
+    /// Intersection", JCGT 2(1), 2013. The vertices are sheared into the ray's frame so that the
+    /// edge tests are 2D cross products computed identically for both triangles sharing an edge;
+    /// a ray through a shared edge or vertex can never slip between them. Two-sided.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
+        let a = self.p[0] - ray.origin;
+        let b = self.p[1] - ray.origin;
+        let c = self.p[2] - ray.origin;
+        let (kx, ky, kz) = (w.kx, w.ky, w.kz);
+        let ax = a[kx] - w.sx * a[kz];
+        let ay = a[ky] - w.sy * a[kz];
+        let bx = b[kx] - w.sx * b[kz];
+        let by = b[ky] - w.sy * b[kz];
+        let cx = c[kx] - w.sx * c[kz];
+        let cy = c[ky] - w.sy * c[kz];
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut wt = bx * ay - by * ax;
+        // On an edge in single precision: fall back to double, as the paper prescribes.
+        if u == 0.0 || v == 0.0 || wt == 0.0 {
+            let (ax, ay, bx, by, cx, cy) = (
+                ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
+            );
+            u = (cx * by - cy * bx) as f32;
+            v = (ax * cy - ay * cx) as f32;
+            wt = (bx * ay - by * ax) as f32;
+        }
+        if (u < 0.0 || v < 0.0 || wt < 0.0) && (u > 0.0 || v > 0.0 || wt > 0.0) {
+            return None;
+        }
+        let det = u + v + wt;
+        if det == 0.0 {
+            return None;
+        }
+        let az = w.sz * a[kz];
+        let bz = w.sz * b[kz];
+        let cz = w.sz * c[kz];
+        let t_scaled = u * az + v * bz + wt * cz;
+        // Compare t·det against the interval without dividing first (sign of det decides the sense).
+        if det > 0.0 {
+            if t_scaled <= ray.tmin * det || t_scaled >= ray.tmax * det {
+                return None;
+            }
+        } else if t_scaled >= ray.tmin * det || t_scaled <= ray.tmax * det {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let t = t_scaled * inv;
+        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit {
+            t,
+            b1: v * inv,
+            b2: wt * inv,
+        })
+    }
+
+    /// The point with barycentric weights `(1 - b1 - b2, b1, b2)`: more accurate than `o + t·d`,
+    /// which matters for offsetting spawned rays.
+    #[inline]
+    pub fn point_at(&self, b1: f32, b2: f32) -> Vec3A {
+        let b0 = 1.0 - b1 - b2;
+        b0 * self.p[0] + b1 * self.p[1] + b2 * self.p[2]
+    }
+}
+
+impl Shape {
+    /// The axis-aligned bounds of the shape.
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        match self {
+            Shape::Sphere(s) => (
+                s.center - Vec3A::splat(s.radius),
+                s.center + Vec3A::splat(s.radius),
+            ),
+            Shape::Triangle(t) => (
+                t.p[0].min(t.p[1]).min(t.p[2]),
+                t.p[0].max(t.p[1]).max(t.p[2]),
+            ),
+        }
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
+        match self {
+            Shape::Sphere(s) => s.intersect(ray),
+            Shape::Triangle(t) => t.intersect(ray, w),
+        }
+    }
+}
+
+/// Moves a point off a surface along the geometric normal `n` (pointing to the side the new ray
+/// leaves into), by a few hundred units in the last place of each coordinate, so that the spawned
+/// ray cannot re-hit the surface it starts on through rounding of the hit point.
+///
+/// Wächter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems
+/// ch. 6 (2019): integer ULP offsets far from the origin, a small absolute offset near it.
+pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
+    const ORIGIN: f32 = 1.0 / 32.0;
+    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
+    const INT_SCALE: f32 = 256.0;
+    let of_i = (INT_SCALE * n).to_array().map(|c| c as i32);
+    let pa = p.to_array();
+    let mut out = [0.0f32; 3];
+    for k in 0..3 {
+        let bits = pa[k].to_bits() as i32;
+        let moved = f32::from_bits(
+            (if pa[k] < 0.0 {
+                bits.wrapping_sub(of_i[k])
+            } else {
+                bits.wrapping_add(of_i[k])
+            }) as u32,
+        );
+        out[k] = if pa[k].abs() < ORIGIN {
+            pa[k] + FLOAT_SCALE * n[k]
+        } else {
+            moved
+        };
+    }
+    Vec3A::from_array(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::vec3a;
+
+    #[test]
+    fn sphere_from_outside_and_inside() {
+        let s = Sphere {
+            center: vec3a(0.0, 0.0, -5.0),
+            radius: 1.0,
+        };
+        let h = s
+            .intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, -1.0)))
+            .unwrap();
+        assert!((h.t - 4.0).abs() < 1e-6);
+        let h = s
+            .intersect(&Ray::new(vec3a(0.0, 0.0, -5.0), vec3a(0.0, 0.0, -1.0)))
+            .unwrap();
+        assert!((h.t - 1.0).abs() < 1e-6);
+        assert!(s
+            .intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, 1.0)))
+            .is_none());
+    }
+
+    #[test]
+    fn triangle_hit_and_barycentrics() {
+        let t = Triangle::new(
+            vec3a(0.0, 0.0, -1.0),
+            vec3a(1.0, 0.0, -1.0),
+            vec3a(0.0, 1.0, -1.0),
+        );
+        let d = vec3a(0.0, 0.0, -1.0);
+        let r = Ray::new(vec3a(0.25, 0.5, 0.0), d);
+        let h = t.intersect(&r, &WatertightRay::new(d)).unwrap();
+        assert!((h.t - 1.0).abs() < 1e-6);
+        assert!((h.b1 - 0.25).abs() < 1e-6 && (h.b2 - 0.5).abs() < 1e-6);
+        let r = Ray::new(vec3a(0.75, 0.5, 0.0), d);
+        assert!(t.intersect(&r, &WatertightRay::new(d)).is_none());
+    }
+
+    #[test]
+    fn offset_moves_along_normal() {
+        for p in [
+            vec3a(0.0, 0.0, 0.0),
+            vec3a(100.0, -3.0, 7.0),
+            vec3a(-1e4, 1e4, 0.5),
+        ] {
+            let n = vec3a(0.0, 1.0, 0.0);
+            let q = offset_ray_origin(p, n);
+            assert!(q.y > p.y);
+            assert_eq!(q.x, p.x);
+        }
+    }
+}

@@ -1,0 +1,36 @@
+//! # glint
+//!
+//! A Whitted-style ray tracer for the classic local illumination model, term by term:
+//! `I = ka·Ia + Σ_i S_i·Ip_i/d'_i·(kd (N·L_i) + ks (R_i·V)^n) + kr·I_r + kt·I_t`,
+//! with shadow rays, recursive reflection and refraction, and the Fresnel equation as the exact
+//! alternative to constant coefficients.
+//!
+//! Layers, bottom up: [`color`], [`geometry`] (shapes and their intersections), [`camera`],
+//! [`material`], [`light`]; [`accel`] (the one obvhs BVH) and [`shade`] (the model, pure);
+//! [`scene`] (the render model and its readers); [`trace`] (the recursion), [`render`] (the
+//! parallel loop), [`film`], and [`output`] (EXR and PNG).
+//!
+//! ```no_run
+//! use glint::{output, render, scene};
+//! let (scene, _times) = scene::load_file("scenes/whitted.toml".as_ref()).unwrap();
+//! let (film, counts) = render::render(&scene, &render::RenderOptions::default()).unwrap();
+//! output::write(&film, "whitted.exr".as_ref(), output::Format::Exr).unwrap();
+//! println!("{} rays", counts.total());
+//! ```
+
+pub mod accel;
+pub mod camera;
+pub mod color;
+pub mod film;
+pub mod geometry;
+pub mod light;
+pub mod material;
+pub mod output;
+pub mod render;
+pub mod scene;
+pub mod shade;
+pub mod trace;
+
+pub use color::Rgb;
+pub use film::Film;
+pub use scene::{Scene, SceneError};

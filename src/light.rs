@@ -1,0 +1,72 @@
+//! Lights: what arrives at a point from each, before visibility (the tracer casts the shadow ray).
+
+use crate::color::Rgb;
+use crate::shade;
+use glam::Vec3A;
+
+/// A light of the scene; a closed set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// A point light in the scene with attenuation `d' = kc + kl·d + kq·d²`.
+    Point {
+        position: Vec3A,
+        intensity: Rgb,
+        kc: f32,
+        kl: f32,
+        kq: f32,
+    },
+    /// A light at infinity; `direction` is the unit direction in which its light travels.
+    Directional { direction: Vec3A, intensity: Rgb },
+}
+
+/// What arrives at a point from one light, unoccluded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Incident {
+    /// `L`, the unit vector from the point towards the light.
+    pub l: Vec3A,
+    /// Distance to the light (`INFINITY` for a light at infinity): where a shadow ray ends.
+    pub distance: f32,
+    /// `Ip / d'`.
+    pub ip_over_d: Rgb,
+}
+
+impl Light {
+    /// The light arriving at `p`; `None` where it is undefined (a point light exactly at `p`).
+    pub fn illuminate(&self, p: Vec3A) -> Option<Incident> {
+        match *self {
+            Light::Point {
+                position,
+                intensity,
+                kc,
+                kl,
+                kq,
+            } => {
+                let to = position - p;
+                let d = to.length();
+                if !(d > 0.0 && d.is_finite()) {
+                    return None;
+                }
+                let dp = shade::attenuation(kc, kl, kq, d);
+                Some(Incident {
+                    l: to / d,
+                    distance: d,
+                    ip_over_d: intensity / dp,
+                })
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => Some(Incident {
+                l: -direction,
+                distance: f32::INFINITY,
+                ip_over_d: intensity,
+            }),
+        }
+    }
+
+    pub fn intensity(&self) -> Rgb {
+        match *self {
+            Light::Point { intensity, .. } | Light::Directional { intensity, .. } => intensity,
+        }
+    }
+}

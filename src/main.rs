@@ -1,0 +1,153 @@
+//! The `glint` command: arguments to library calls, errors to stderr, exit codes. Nothing else.
+
+use clap::{Args, Parser, Subcommand};
+use glint::{output, render, scene};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "glint", version, about = "A fast Whitted-style ray tracer")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (without SCENE: the built-in recreation of Whitted's 1980 picture).
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// A .toml glint scene.
+    scene: Option<PathBuf>,
+    /// Output file, .exr (linear HDR) or .png (sRGB); may repeat. Default: <scene stem>.png here.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    outputs: Vec<PathBuf>,
+    /// Image width in pixels (overrides [image] width).
+    #[arg(long, value_name = "W")]
+    width: Option<u32>,
+    /// Image height in pixels (overrides [image] height).
+    #[arg(long, value_name = "H")]
+    height: Option<u32>,
+    /// Rays per pixel (overrides [image] samples).
+    #[arg(long, value_name = "N")]
+    samples: Option<u32>,
+    /// Recursion limit for secondary rays (overrides [image] max_depth).
+    #[arg(long, value_name = "D")]
+    max_depth: Option<u32>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    threads: Option<u32>,
+    /// Print nothing but errors and warnings.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => run_render(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("{msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_render(args: RenderArgs) -> Result<(), String> {
+    let t_start = Instant::now();
+    // Output names are checked before any work, so that a typo costs nothing.
+    let stem = match &args.scene {
+        Some(p) => p
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "glint".into()),
+        None => Path::new(scene::DEFAULT_SCENE_NAME)
+            .file_stem()
+            .map_or("whitted".into(), |s| s.to_string_lossy().into()),
+    };
+    let outputs = if args.outputs.is_empty() {
+        vec![PathBuf::from(format!("{stem}.png"))]
+    } else {
+        args.outputs.clone()
+    };
+    let formats = outputs
+        .iter()
+        .map(|p| output::Format::from_path(p))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let (mut scene, times) = match &args.scene {
+        Some(p) => scene::load_file(p),
+        None => scene::load_toml_str(
+            scene::DEFAULT_SCENE,
+            scene::DEFAULT_SCENE_NAME,
+            Path::new("."),
+        ),
+    }
+    .map_err(|e| e.to_string())?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+
+    let img = &mut scene.image;
+    img.width = args.width.unwrap_or(img.width);
+    img.height = args.height.unwrap_or(img.height);
+    img.samples = args.samples.unwrap_or(img.samples);
+    img.max_depth = args.max_depth.unwrap_or(img.max_depth);
+    img.validate()
+        .map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
+
+    let t_render = Instant::now();
+    let opts = render::RenderOptions {
+        threads: args.threads.map(|t| t as usize),
+    };
+    let (film, counts) = render::render(&scene, &opts)?;
+    let render_time = t_render.elapsed();
+
+    let t_write = Instant::now();
+    for (path, format) in outputs.iter().zip(formats) {
+        output::write(&film, path, format)?;
+    }
+    let write_time = t_write.elapsed();
+
+    if counts.nonfinite_pixels > 0 {
+        eprintln!(
+            "warning: {} pixel(s) came out NaN or infinite and were written black",
+            counts.nonfinite_pixels
+        );
+    }
+    if !args.quiet {
+        let secs = render_time.as_secs_f64();
+        eprintln!(
+            "glint: {}x{}, {} primitives, {} lights: parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s, total {:.3} s",
+            scene.image.width,
+            scene.image.height,
+            scene.shapes.len(),
+            scene.lights.len(),
+            times.parse.as_secs_f64(),
+            times.build.as_secs_f64(),
+            secs,
+            write_time.as_secs_f64(),
+            t_start.elapsed().as_secs_f64()
+        );
+        eprintln!(
+            "glint: rays: {} primary ({} hit), {} reflected, {} refracted, {} shadow; {:.2} Mrays/s",
+            counts.primary,
+            counts.primary_hits,
+            counts.reflected,
+            counts.refracted,
+            counts.shadow,
+            counts.total() as f64 / secs.max(1e-9) / 1e6
+        );
+        for p in &outputs {
+            eprintln!("glint: wrote {}", p.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,414 @@
+//! From the TOML file model to the render model ("build smart"): defaults applied, every number
+//! checked (finite, in range), material names resolved to ids once, meshes loaded, the BVH built.
+
+use super::error::{SceneError, Source};
+use super::file::{self, Num3, SceneFile, Vec3Def};
+use super::{mesh, ImageField, Scene, SceneBuilder};
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::geometry::Triangle;
+use crate::light::Light;
+use crate::material::{Checker, Material};
+use glam::{Vec3, Vec3A};
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::Path;
+use toml::Spanned;
+
+/// Parses the text into the file model; syntax errors, unknown keys and wrong types stop here.
+pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
+    toml::from_str::<SceneFile>(src.text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        // toml's message can run to several lines (it quotes the source); keep the first.
+        let msg = e
+            .message()
+            .lines()
+            .next()
+            .unwrap_or("invalid scene")
+            .trim()
+            .to_string();
+        src.error(span, msg)
+    })
+}
+
+/// Checks of single values, each pointing at the value's span.
+struct Check<'a> {
+    src: &'a Source<'a>,
+}
+
+impl Check<'_> {
+    fn err(&self, span: Range<usize>, msg: impl Into<String>) -> SceneError {
+        self.src.error(span, msg)
+    }
+
+    fn finite(&self, v: &Spanned<f32>, what: &str) -> Result<f32, SceneError> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), format!("{what} must be a finite number, not {x}")))
+        }
+    }
+
+    fn vec3(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
+        self.triple(v.span(), *v.get_ref(), what)
+    }
+
+    fn triple(&self, span: Range<usize>, a: [f32; 3], what: &str) -> Result<Vec3A, SceneError> {
+        if a.iter().all(|x| x.is_finite()) {
+            Ok(Vec3A::from_array(a))
+        } else {
+            Err(self.err(span, format!("{what} must be finite numbers, not {a:?}")))
+        }
+    }
+
+    /// A colour or coefficient: finite and non-negative in every channel.
+    fn rgb(&self, span: Range<usize>, a: [f32; 3], what: &str) -> Result<Rgb, SceneError> {
+        let v = self.triple(span.clone(), a, what)?;
+        if v.min_element() < 0.0 {
+            return Err(self.err(span, format!("{what} must not be negative, not {a:?}")));
+        }
+        Ok(Vec3::from(v))
+    }
+
+    fn rgb_def(&self, v: &Vec3Def, what: &str) -> Result<Rgb, SceneError> {
+        self.rgb(v.span(), *v.get_ref(), what)
+    }
+
+    fn coef(&self, v: &Spanned<Num3>, what: &str) -> Result<Rgb, SceneError> {
+        self.rgb(v.span(), v.get_ref().to_array(), what)
+    }
+
+    fn direction(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
+        let d = self.vec3(v, what)?;
+        d.try_normalize()
+            .ok_or_else(|| self.err(v.span(), format!("{what} must not be a zero vector")))
+    }
+}
+
+/// Resolves material names to ids.
+struct Materials<'a> {
+    ids: HashMap<&'a str, u32>,
+}
+
+impl Materials<'_> {
+    fn resolve(
+        &self,
+        name: &Option<Spanned<String>>,
+        builder: &mut SceneBuilder,
+        check: &Check,
+    ) -> Result<u32, SceneError> {
+        match name {
+            None => Ok(builder.default_material()),
+            Some(n) => self.ids.get(n.get_ref().as_str()).copied().ok_or_else(|| {
+                let mut msg = format!("unknown material \"{}\"", n.get_ref());
+                if let Some(best) = closest_name(n.get_ref(), self.ids.keys().copied()) {
+                    msg.push_str(&format!(" (did you mean \"{best}\"?)"));
+                }
+                check.err(n.span(), msg)
+            }),
+        }
+    }
+}
+
+/// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.
+fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    fn edit_distance(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    }
+    names
+        .map(|n| (edit_distance(name, n), n))
+        .filter(|&(d, n)| d <= (n.chars().count().max(name.chars().count()) / 2).max(1))
+        .min()
+        .map(|(_, n)| n)
+}
+
+fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Material, SceneError> {
+    let mut m = Material::default();
+    let what = |k: &str| format!("material \"{name}\": {k}");
+    if let Some(kd) = &def.kd {
+        m.kd = check.rgb_def(kd, &what("kd"))?;
+    }
+    m.ka = match &def.ka {
+        Some(ka) => check.rgb_def(ka, &what("ka"))?,
+        None => m.kd,
+    };
+    if let Some(ks) = &def.ks {
+        m.ks = check.coef(ks, &what("ks"))?;
+    }
+    if let Some(n) = &def.n {
+        m.n = check.finite(n, &what("n"))?;
+        if m.n < 0.0 {
+            return Err(check.err(
+                n.span(),
+                format!("{} must not be negative, not {}", what("n"), m.n),
+            ));
+        }
+    }
+    if let Some(kr) = &def.kr {
+        m.kr = check.coef(kr, &what("kr"))?;
+    }
+    if let Some(kt) = &def.kt {
+        m.kt = check.coef(kt, &what("kt"))?;
+    }
+    if let Some(ior) = &def.ior {
+        m.ior = check.finite(ior, &what("ior"))?;
+        if m.ior <= 0.0 {
+            return Err(check.err(
+                ior.span(),
+                format!("{} must be positive, not {}", what("ior"), m.ior),
+            ));
+        }
+    }
+    m.fresnel = def.fresnel.unwrap_or(false);
+    if let Some(c) = &def.checker {
+        let squares = check.finite(&c.squares, &what("checker.squares"))?;
+        if squares <= 0.0 {
+            return Err(check.err(
+                c.squares.span(),
+                format!("{} must be positive", what("checker.squares")),
+            ));
+        }
+        let kd = check.rgb_def(&c.kd, &what("checker.kd"))?;
+        let ka = match &c.ka {
+            Some(ka) => check.rgb_def(ka, &what("checker.ka"))?,
+            None => kd,
+        };
+        m.checker = Some(Checker { squares, ka, kd });
+    }
+    Ok(m)
+}
+
+/// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
+pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneError> {
+    let check = Check { src };
+
+    let Some(cam) = &def.camera else {
+        return Err(check.err(0..0, "missing [camera] section (eye, look_at, fov)"));
+    };
+    let cam_span = cam.span();
+    let cam = cam.get_ref();
+    let eye = check.vec3(&cam.eye, "camera eye")?;
+    let look_at = check.vec3(&cam.look_at, "camera look_at")?;
+    let up = match &cam.up {
+        Some(u) => check.direction(u, "camera up")?,
+        None => Vec3A::Y,
+    };
+    let fov = check.finite(&cam.fov, "camera fov")?;
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(check.err(
+            cam.fov.span(),
+            format!("camera fov must be between 0 and 180 degrees (exclusive), not {fov}"),
+        ));
+    }
+    if eye == look_at {
+        return Err(check.err(cam.look_at.span(), "camera look_at must differ from eye"));
+    }
+    let camera = Camera::look_at(eye, look_at, up, fov).ok_or_else(|| {
+        let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
+        check.err(span, "camera up must not be parallel to the view direction")
+    })?;
+
+    let mut b = SceneBuilder::new(camera);
+
+    let img = &def.image;
+    if let Some(w) = &img.width {
+        b.image.width = *w.get_ref();
+    }
+    if let Some(h) = &img.height {
+        b.image.height = *h.get_ref();
+    }
+    if let Some(s) = &img.samples {
+        b.image.samples = *s.get_ref();
+    }
+    if let Some(d) = &img.max_depth {
+        b.image.max_depth = *d.get_ref();
+    }
+    if let Some(bg) = &img.background {
+        b.image.background = check.rgb_def(bg, "image background")?;
+    }
+    if let Err((field, msg)) = b.image.validate() {
+        let value = match field {
+            ImageField::Width => img.width.as_ref(),
+            ImageField::Height => img.height.as_ref(),
+            ImageField::Samples => img.samples.as_ref(),
+        };
+        // Defaults never fail, so the value at fault was given; fall back to the top for safety.
+        return Err(check.err(value.map_or(0..0, |v| v.span()), msg));
+    }
+
+    if let Some(ia) = &def.ambient.intensity {
+        b.ambient = check.rgb_def(ia, "ambient intensity")?;
+    }
+
+    let mut ids = HashMap::new();
+    for (name, m) in &def.material {
+        let id = b.add_material(material(m, &check, name)?);
+        ids.insert(name.as_str(), id);
+    }
+    let materials = Materials { ids };
+
+    // Lights in file order by kind: point lights first, then directional lights.
+    for l in &def.point_light {
+        let position = check.vec3(&l.position, "point_light position")?;
+        let intensity = check.rgb_def(&l.intensity, "point_light intensity")?;
+        let (kc, kl, kq) = match &l.attenuation {
+            Some(a) => {
+                let v = check.rgb_def(a, "point_light attenuation")?;
+                if v == Vec3::ZERO {
+                    return Err(check.err(
+                        a.span(),
+                        "point_light attenuation must not be all zero (d' would be 0)",
+                    ));
+                }
+                (v.x, v.y, v.z)
+            }
+            None => (1.0, 0.0, 0.0),
+        };
+        b.lights.push(Light::Point {
+            position,
+            intensity,
+            kc,
+            kl,
+            kq,
+        });
+    }
+    for l in &def.directional_light {
+        let direction = check.direction(&l.direction, "directional_light direction")?;
+        let intensity = check.rgb_def(&l.intensity, "directional_light intensity")?;
+        b.lights.push(Light::Directional {
+            direction,
+            intensity,
+        });
+    }
+
+    for s in &def.sphere {
+        let center = check.vec3(&s.center, "sphere center")?;
+        let radius = check.finite(&s.radius, "sphere radius")?;
+        if radius <= 0.0 {
+            return Err(check.err(
+                s.radius.span(),
+                format!("sphere radius must be positive, not {radius}"),
+            ));
+        }
+        let m = materials.resolve(&s.material, &mut b, &check)?;
+        b.add_sphere(center, radius, m);
+    }
+
+    for t in &def.triangle {
+        let span = t.vertices.span();
+        let v = t.vertices.get_ref();
+        let p = [
+            check.triple(span.clone(), v[0], "triangle vertices")?,
+            check.triple(span.clone(), v[1], "triangle vertices")?,
+            check.triple(span.clone(), v[2], "triangle vertices")?,
+        ];
+        let normals = match &t.normals {
+            Some(n) => {
+                let ns = n.get_ref();
+                let mut out = [Vec3A::ZERO; 3];
+                for k in 0..3 {
+                    out[k] = check
+                        .triple(n.span(), ns[k], "triangle normals")?
+                        .try_normalize()
+                        .ok_or_else(|| {
+                            check.err(n.span(), "triangle normals must not be zero vectors")
+                        })?;
+                }
+                Some(out)
+            }
+            None => None,
+        };
+        let m = materials.resolve(&t.material, &mut b, &check)?;
+        if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, None, m) {
+            return Err(check.err(
+                span,
+                "degenerate triangle: its vertices are collinear (zero area)",
+            ));
+        }
+    }
+
+    for q in &def.quad {
+        let c = check.vec3(&q.corner, "quad corner")?;
+        let e1 = check.vec3(&q.edge1, "quad edge1")?;
+        let e2 = check.vec3(&q.edge2, "quad edge2")?;
+        let m = materials.resolve(&q.material, &mut b, &check)?;
+        let t1 = Triangle::new(c, c + e1, c + e1 + e2);
+        let t2 = Triangle::new(c, c + e1 + e2, c + e2);
+        let ok1 = b.add_triangle(t1, None, Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), m);
+        let ok2 = ok1 && b.add_triangle(t2, None, Some([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), m);
+        if !ok2 {
+            return Err(check.err(
+                q.edge2.span(),
+                "degenerate quad: edge1 and edge2 are parallel or zero",
+            ));
+        }
+    }
+
+    for md in &def.mesh {
+        let m = materials.resolve(&md.material, &mut b, &check)?;
+        let transform = mesh_transform(md, &check)?;
+        let path = base.join(md.file.get_ref());
+        let stats = mesh::load_obj(&path, &transform, m, &mut b).map_err(|e| {
+            check.err(
+                md.file.span(),
+                format!("cannot load mesh \"{}\": {e}", md.file.get_ref()),
+            )
+        })?;
+        if stats.dropped > 0 {
+            b.warnings.push(format!(
+                "{}: mesh \"{}\": dropped {} degenerate triangle(s) (zero area or non-finite vertices)",
+                src.file,
+                md.file.get_ref(),
+                stats.dropped
+            ));
+        }
+    }
+
+    Ok(b.finish())
+}
+
+fn mesh_transform(md: &file::MeshDef, check: &Check) -> Result<glam::Affine3A, SceneError> {
+    let translate = md
+        .translate
+        .as_ref()
+        .map(|t| check.vec3(t, "mesh translate"))
+        .transpose()?
+        .unwrap_or(Vec3A::ZERO);
+    let rotate = md
+        .rotate
+        .as_ref()
+        .map(|r| check.vec3(r, "mesh rotate"))
+        .transpose()?
+        .unwrap_or(Vec3A::ZERO);
+    let scale = match &md.scale {
+        Some(s) => {
+            let v = check.triple(s.span(), s.get_ref().to_array(), "mesh scale")?;
+            if v.x == 0.0 || v.y == 0.0 || v.z == 0.0 {
+                return Err(check.err(s.span(), "mesh scale must not be zero on any axis"));
+            }
+            v
+        }
+        None => Vec3A::ONE,
+    };
+    // Scale, then rotate about x, then y, then z (degrees), then translate.
+    let r = glam::Quat::from_rotation_z(rotate.z.to_radians())
+        * glam::Quat::from_rotation_y(rotate.y.to_radians())
+        * glam::Quat::from_rotation_x(rotate.x.to_radians());
+    Ok(glam::Affine3A::from_scale_rotation_translation(
+        scale.into(),
+        r,
+        translate.into(),
+    ))
+}

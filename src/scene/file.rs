@@ -1,0 +1,182 @@
+//! The TOML scene file, mirrored as plain serde structs ("parse dumb"): no defaults applied, no
+//! names resolved, no ranges checked; `build` does all of that. Every value keeps its byte span
+//! (`Spanned`) so that a later check can point at it; unknown keys are rejected here.
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use toml::Spanned;
+
+pub type Vec3Def = Spanned<[f32; 3]>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    #[serde(default)]
+    pub image: ImageDef,
+    pub camera: Option<Spanned<CameraDef>>,
+    #[serde(default)]
+    pub ambient: AmbientDef,
+    #[serde(default)]
+    pub material: BTreeMap<String, MaterialDef>,
+    #[serde(default)]
+    pub point_light: Vec<PointLightDef>,
+    #[serde(default)]
+    pub directional_light: Vec<DirectionalLightDef>,
+    #[serde(default)]
+    pub sphere: Vec<SphereDef>,
+    #[serde(default)]
+    pub triangle: Vec<TriangleDef>,
+    #[serde(default)]
+    pub quad: Vec<QuadDef>,
+    #[serde(default)]
+    pub mesh: Vec<MeshDef>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageDef {
+    pub width: Option<Spanned<u32>>,
+    pub height: Option<Spanned<u32>>,
+    pub samples: Option<Spanned<u32>>,
+    pub max_depth: Option<Spanned<u32>>,
+    pub background: Option<Vec3Def>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDef {
+    pub eye: Vec3Def,
+    pub look_at: Vec3Def,
+    pub up: Option<Vec3Def>,
+    pub fov: Spanned<f32>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientDef {
+    pub intensity: Option<Vec3Def>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDef {
+    pub ka: Option<Vec3Def>,
+    pub kd: Option<Vec3Def>,
+    pub ks: Option<Spanned<Num3>>,
+    pub n: Option<Spanned<f32>>,
+    pub kr: Option<Spanned<Num3>>,
+    pub kt: Option<Spanned<Num3>>,
+    pub ior: Option<Spanned<f32>>,
+    pub fresnel: Option<bool>,
+    pub checker: Option<CheckerDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckerDef {
+    pub squares: Spanned<f32>,
+    pub kd: Vec3Def,
+    pub ka: Option<Vec3Def>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointLightDef {
+    pub position: Vec3Def,
+    pub intensity: Vec3Def,
+    pub attenuation: Option<Vec3Def>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalLightDef {
+    pub direction: Vec3Def,
+    pub intensity: Vec3Def,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereDef {
+    pub center: Vec3Def,
+    pub radius: Spanned<f32>,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TriangleDef {
+    pub vertices: Spanned<[[f32; 3]; 3]>,
+    pub normals: Option<Spanned<[[f32; 3]; 3]>>,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuadDef {
+    pub corner: Vec3Def,
+    pub edge1: Vec3Def,
+    pub edge2: Vec3Def,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshDef {
+    pub file: Spanned<String>,
+    pub material: Option<Spanned<String>>,
+    pub translate: Option<Vec3Def>,
+    pub rotate: Option<Vec3Def>,
+    pub scale: Option<Spanned<Num3>>,
+}
+
+/// A number or a triple of numbers: `ks = 0.5` means `ks = [0.5, 0.5, 0.5]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Num3 {
+    Scalar(f32),
+    Triple([f32; 3]),
+}
+
+impl Num3 {
+    pub fn to_array(self) -> [f32; 3] {
+        match self {
+            Num3::Scalar(s) => [s; 3],
+            Num3::Triple(t) => t,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Num3 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Num3;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of three numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num3, E> {
+                Ok(Num3::Scalar(v as f32))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num3, E> {
+                Ok(Num3::Scalar(v as f32))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num3, E> {
+                Ok(Num3::Scalar(v as f32))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Num3, A::Error> {
+                let mut out = [0.0f32; 3];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                if seq.next_element::<f32>()?.is_some() {
+                    return Err(de::Error::invalid_length(4, &self));
+                }
+                Ok(Num3::Triple(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

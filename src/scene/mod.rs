@@ -1,0 +1,342 @@
+//! Scenes: the render model (`Scene`), how it is assembled (`SceneBuilder`), and the readers of scene
+//! files that feed it (`file` mirrors the TOML text, `build` checks it and resolves names to ids).
+//!
+//! The scene file model is not the render model: the file holds names, optional values and spans;
+//! the render model holds ids, resolved coefficients and a built BVH.
+
+pub mod build;
+pub mod error;
+pub mod file;
+pub mod mesh;
+
+pub use error::{SceneError, Source};
+
+use crate::accel::{Accel, Hit};
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::geometry::{Ray, Shape, Sphere, Triangle};
+use crate::light::Light;
+use crate::material::Material;
+use glam::Vec3A;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Largest image side accepted, and largest pixel count: a film of 2^27 pixels already takes 2 GiB.
+pub const MAX_IMAGE_SIDE: u32 = 65536;
+pub const MAX_PIXELS: u64 = 1 << 27;
+/// Largest number of samples per pixel accepted.
+pub const MAX_SAMPLES: u32 = 65536;
+
+/// The `[image]` settings, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Rays per pixel; 1 is one ray through the pixel centre.
+    pub samples: u32,
+    /// Secondary rays spawned at depth k are traced only while k < max_depth.
+    pub max_depth: u32,
+    /// The colour of rays that hit nothing.
+    pub background: Rgb,
+}
+
+impl Default for ImageSettings {
+    fn default() -> Self {
+        ImageSettings {
+            width: 640,
+            height: 480,
+            samples: 1,
+            max_depth: 5,
+            background: Rgb::ZERO,
+        }
+    }
+}
+
+/// The `[image]` value that a failed check is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageField {
+    Width,
+    Height,
+    Samples,
+}
+
+impl ImageSettings {
+    /// Checks the limits; the message says which value is wrong and why.
+    pub fn validate(&self) -> Result<(), (ImageField, String)> {
+        for (field, name, v) in [
+            (ImageField::Width, "width", self.width),
+            (ImageField::Height, "height", self.height),
+        ] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err((
+                    field,
+                    format!("image {name} must be between 1 and {MAX_IMAGE_SIDE} pixels, not {v}"),
+                ));
+            }
+        }
+        let pixels = self.width as u64 * self.height as u64;
+        if pixels > MAX_PIXELS {
+            let msg = format!(
+                "image of {}x{} = {pixels} pixels is larger than the limit of {MAX_PIXELS} pixels",
+                self.width, self.height
+            );
+            return Err((ImageField::Width, msg));
+        }
+        if self.samples == 0 || self.samples > MAX_SAMPLES {
+            return Err((
+                ImageField::Samples,
+                format!(
+                    "samples must be between 1 and {MAX_SAMPLES}, not {}",
+                    self.samples
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Per-primitive shading data beside the shape: material id, and indices of optional vertex
+/// normals and texture coordinates (`NONE` when absent).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrimInfo {
+    pub material: u32,
+    pub normals: u32,
+    pub uvs: u32,
+}
+
+pub const NONE: u32 = u32::MAX;
+
+/// The geometry at a hit, as shading needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// The hit point, on the surface (not `o + t·d`, which drifts off it).
+    pub p: Vec3A,
+    /// The outward unit geometric normal (sphere: away from the centre; triangle: the winding normal).
+    pub ng: Vec3A,
+    /// The unit shading normal, on the same side as `ng`.
+    pub ns: Vec3A,
+    pub uv: [f32; 2],
+    pub material: u32,
+}
+
+/// The render model: everything resolved, the BVH built.
+pub struct Scene {
+    pub image: ImageSettings,
+    pub camera: Camera,
+    /// `Ia`.
+    pub ambient: Rgb,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub shapes: Vec<Shape>,
+    pub prims: Vec<PrimInfo>,
+    pub normals: Vec<[Vec3A; 3]>,
+    pub uvs: Vec<[[f32; 2]; 3]>,
+    pub accel: Accel,
+    /// Things the reader accepted but the user should hear about.
+    pub warnings: Vec<String>,
+}
+
+/// How long reading took, split as the statistics report it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadTimes {
+    pub parse: Duration,
+    pub build: Duration,
+}
+
+/// Assembles a `Scene` from already-checked values; readers of every format share it.
+pub struct SceneBuilder {
+    pub image: ImageSettings,
+    pub camera: Camera,
+    pub ambient: Rgb,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    shapes: Vec<Shape>,
+    prims: Vec<PrimInfo>,
+    normals: Vec<[Vec3A; 3]>,
+    uvs: Vec<[[f32; 2]; 3]>,
+    pub warnings: Vec<String>,
+    default_material: Option<u32>,
+}
+
+impl SceneBuilder {
+    pub fn new(camera: Camera) -> Self {
+        SceneBuilder {
+            image: ImageSettings::default(),
+            camera,
+            ambient: Rgb::ZERO,
+            materials: Vec::new(),
+            lights: Vec::new(),
+            shapes: Vec::new(),
+            prims: Vec::new(),
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            warnings: Vec::new(),
+            default_material: None,
+        }
+    }
+
+    pub fn add_material(&mut self, m: Material) -> u32 {
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+
+    /// The id of `Material::default()`, added on first use.
+    pub fn default_material(&mut self) -> u32 {
+        match self.default_material {
+            Some(id) => id,
+            None => {
+                let id = self.add_material(Material::default());
+                self.default_material = Some(id);
+                id
+            }
+        }
+    }
+
+    pub fn add_sphere(&mut self, center: Vec3A, radius: f32, material: u32) {
+        self.shapes.push(Shape::Sphere(Sphere { center, radius }));
+        self.prims.push(PrimInfo {
+            material,
+            normals: NONE,
+            uvs: NONE,
+        });
+    }
+
+    /// Adds a triangle; returns false (and adds nothing) when it is degenerate.
+    pub fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        if tri.is_degenerate() {
+            return false;
+        }
+        let normals = normals.map_or(NONE, |n| {
+            self.normals.push(n);
+            (self.normals.len() - 1) as u32
+        });
+        let uvs = uvs.map_or(NONE, |uv| {
+            self.uvs.push(uv);
+            (self.uvs.len() - 1) as u32
+        });
+        self.shapes.push(Shape::Triangle(tri));
+        self.prims.push(PrimInfo {
+            material,
+            normals,
+            uvs,
+        });
+        true
+    }
+
+    pub fn primitive_count(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// Builds the BVH and hands over the finished scene.
+    pub fn finish(self) -> Scene {
+        let accel = Accel::build(&self.shapes);
+        Scene {
+            image: self.image,
+            camera: self.camera,
+            ambient: self.ambient,
+            materials: self.materials,
+            lights: self.lights,
+            shapes: self.shapes,
+            prims: self.prims,
+            normals: self.normals,
+            uvs: self.uvs,
+            accel,
+            warnings: self.warnings,
+        }
+    }
+}
+
+impl Scene {
+    /// The surface geometry at a hit of `ray`.
+    pub fn surface(&self, hit: &Hit, ray: &Ray) -> Surface {
+        let info = self.prims[hit.prim as usize];
+        match self.shapes[hit.prim as usize] {
+            Shape::Sphere(s) => {
+                // Project back onto the sphere: o + t·d is off it by the rounding of t.
+                let dir = (ray.at(hit.t) - s.center).normalize_or(Vec3A::Y);
+                let p = s.center + s.radius * dir;
+                Surface {
+                    p,
+                    ng: dir,
+                    ns: dir,
+                    uv: s.uv_at(p),
+                    material: info.material,
+                }
+            }
+            Shape::Triangle(t) => {
+                let p = t.point_at(hit.b1, hit.b2);
+                let ng = t.cross().normalize();
+                let b0 = 1.0 - hit.b1 - hit.b2;
+                let ns = if info.normals == NONE {
+                    ng
+                } else {
+                    let n = self.normals[info.normals as usize];
+                    let ns = (b0 * n[0] + hit.b1 * n[1] + hit.b2 * n[2]).normalize_or(ng);
+                    if ns.dot(ng) < 0.0 {
+                        -ns
+                    } else {
+                        ns
+                    }
+                };
+                let uv = if info.uvs == NONE {
+                    [hit.b1, hit.b2]
+                } else {
+                    let w = self.uvs[info.uvs as usize];
+                    [
+                        b0 * w[0][0] + hit.b1 * w[1][0] + hit.b2 * w[2][0],
+                        b0 * w[0][1] + hit.b1 * w[1][1] + hit.b2 * w[2][1],
+                    ]
+                };
+                Surface {
+                    p,
+                    ng,
+                    ns,
+                    uv,
+                    material: info.material,
+                }
+            }
+        }
+    }
+}
+
+/// Reads and builds a scene file (TOML), timing the two phases.
+pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    let label = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    load_toml_str(&text, &label, base)
+}
+
+/// Reads and builds a TOML scene from text; `label` names it in errors, `base` is where relative
+/// mesh paths start.
+pub fn load_toml_str(
+    text: &str,
+    label: &str,
+    base: &Path,
+) -> Result<(Scene, LoadTimes), SceneError> {
+    let src = Source { file: label, text };
+    let t0 = Instant::now();
+    let def = build::parse(&src)?;
+    let parse = t0.elapsed();
+    let t1 = Instant::now();
+    let scene = build::build(def, &src, base)?;
+    Ok((
+        scene,
+        LoadTimes {
+            parse,
+            build: t1.elapsed(),
+        },
+    ))
+}
+
+/// The built-in default scene: a recreation of Whitted's 1980 picture (`scenes/whitted.toml`).
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/whitted.toml");
+/// The name the default scene goes by in messages and default output names.
+pub const DEFAULT_SCENE_NAME: &str = "whitted.toml";

@@ -1,0 +1,128 @@
+//! The local illumination model, term by term, as pure functions of plain values.
+//!
+//! Notation of the classic model (Phong 1975; Whitted 1980; Foley et al., *Computer Graphics:
+//! Principles and Practice*, §16.1-16.2): `ka`, `kd`, `ks` the ambient, diffuse and specular
+//! coefficients, `n` the Phong exponent, `Ia` the ambient intensity, `Ip` a light's intensity,
+//! `d'` its attenuation divisor. All vectors are unit vectors; colours are linear RGB.
+//!
+//! ```text
+//! I = ka·Ia + Σ_i S_i · Ip_i / d'_i · ( kd (N·L_i) + ks (R_i·V)^n ) + kr·I_r + kt·I_t
+//! ```
+//! Nothing here sees the scene or the BVH: visibility `S_i` is the tracer's business.
+
+use crate::color::Rgb;
+use glam::Vec3A;
+
+/// The ambient term `ka · Ia`.
+#[inline]
+pub fn ambient(ka: Rgb, ia: Rgb) -> Rgb {
+    ka * ia
+}
+
+/// Lambert's diffuse term `kd (N·L)`, zero when the light is behind the surface (`N·L ≤ 0`).
+#[inline]
+pub fn diffuse(kd: Rgb, n_dot_l: f32) -> Rgb {
+    kd * n_dot_l.max(0.0)
+}
+
+/// The mirror direction of the light vector: `R = 2 (N·L) N - L`.
+#[inline]
+pub fn phong_reflect(n: Vec3A, l: Vec3A) -> Vec3A {
+    2.0 * n.dot(l) * n - l
+}
+
+/// Phong's specular term `ks · max(0, R·V)^n`.
+#[inline]
+pub fn specular(ks: Rgb, r_dot_v: f32, n: f32) -> Rgb {
+    ks * r_dot_v.max(0.0).powf(n)
+}
+
+/// The attenuation divisor of a point light at distance `d`: `d' = kc + kl·d + kq·d²`.
+#[inline]
+pub fn attenuation(kc: f32, kl: f32, kq: f32, d: f32) -> f32 {
+    kc + kl * d + kq * d * d
+}
+
+/// One light's local contribution:
+/// `local = S · Ip / d' · ( kd (N·L) + ks_eff · max(0, R·V)^n )`, where `ks_eff` is the constant `ks`
+/// or, with the Fresnel equation, `F(angle between L and N)`; zero unless `N·L > 0`.
+///
+/// Returned as the two weighted terms (diffuse, specular) so that callers can keep them apart.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn local(
+    s: Rgb,
+    ip_over_d: Rgb,
+    kd: Rgb,
+    ks_eff: Rgb,
+    n_exp: f32,
+    n: Vec3A,
+    l: Vec3A,
+    v: Vec3A,
+) -> (Rgb, Rgb) {
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return (Rgb::ZERO, Rgb::ZERO);
+    }
+    let r = phong_reflect(n, l);
+    let w = s * ip_over_d;
+    (
+        w * diffuse(kd, n_dot_l),
+        w * specular(ks_eff, r.dot(v), n_exp),
+    )
+}
+
+/// The Fresnel reflectance of unpolarised light at a smooth dielectric boundary,
+///
+/// `F = ½ [ sin²(φ-θ)/sin²(φ+θ) + tan²(φ-θ)/tan²(φ+θ) ]`, `sin θ = sin φ / μ`,
+///
+/// with `cos_phi = cos φ` (φ the angle of incidence) and `mu` the relative index (transmitted side
+/// over incident side). Evaluated in the algebraically equal cosine form of the amplitude ratios,
+/// `r_s = (cos φ - μ cos θ)/(cos φ + μ cos θ)`, `r_p = (μ cos φ - cos θ)/(μ cos φ + cos θ)`,
+/// `F = (r_s² + r_p²)/2`, which has no 0/0 at normal incidence, where it gives the limit
+/// `((μ-1)/(μ+1))²`. Total internal reflection (`sin θ > 1`) gives 1.
+/// (Hecht, *Optics*, §4.6; Cook and Torrance 1982 give the same formula.)
+pub fn fresnel(cos_phi: f32, mu: f32) -> f32 {
+    let cos_phi = cos_phi.clamp(0.0, 1.0);
+    let sin2_theta = (1.0 - cos_phi * cos_phi) / (mu * mu);
+    if sin2_theta >= 1.0 {
+        return 1.0;
+    }
+    let cos_theta = (1.0 - sin2_theta).sqrt();
+    let rs = (cos_phi - mu * cos_theta) / (cos_phi + mu * cos_theta);
+    let rp = (mu * cos_phi - cos_theta) / (mu * cos_phi + cos_theta);
+    (0.5 * (rs * rs + rp * rp)).clamp(0.0, 1.0)
+}
+
+/// The mirror direction of the incoming direction `d` about the normal `n`: `d - 2 (d·n) n`.
+#[inline]
+pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
+    (d - 2.0 * d.dot(n) * n).normalize()
+}
+
+/// Snell's law: the refracted direction of the incoming unit direction `d` at a surface whose unit
+/// normal `n` faces the incoming ray (`d·n < 0`), with `eta = n_incident / n_transmitted`.
+/// `None` under total internal reflection.
+#[inline]
+pub fn refract(d: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
+    let cos_i = -d.dot(n);
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some((eta * d + (eta * cos_i - cos_t) * n).normalize())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fresnel_limits() {
+        let f0 = fresnel(1.0, 1.5);
+        assert!((f0 - 0.04).abs() < 1e-6);
+        assert_eq!(fresnel(0.1, 1.0 / 1.5), 1.0);
+        assert!((fresnel(0.0, 1.5) - 1.0).abs() < 1e-6);
+    }
+}

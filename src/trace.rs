@@ -1,0 +1,241 @@
+//! Whitted's recursion: at each hit the local model over every light (with shadow rays), plus the
+//! reflected and the refracted ray, weighted by `kr_eff` and `kt_eff`.
+//!
+//! The recursion `I = local + kr_eff·I(reflected) + kt_eff·I(refracted)` is linear, so it runs as a
+//! loop over an explicit stack of pending rays, each carrying the product of the weights on its
+//! path: the call stack stays flat whatever `max_depth` is, and the pending list never holds more
+//! than `max_depth + 1` rays (depth first, at most one sibling waiting per level).
+
+use crate::accel::Visit;
+use crate::color::{is_black, Rgb};
+use crate::geometry::{offset_ray_origin, Ray};
+use crate::scene::Scene;
+use crate::shade;
+use glam::Vec3A;
+
+/// Rays cast, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub primary: u64,
+    pub primary_hits: u64,
+    pub reflected: u64,
+    pub refracted: u64,
+    pub shadow: u64,
+    /// Pixels whose value came out NaN or infinite and were written black instead.
+    pub nonfinite_pixels: u64,
+}
+
+impl RayCounts {
+    pub fn add(&mut self, o: &RayCounts) {
+        self.primary += o.primary;
+        self.primary_hits += o.primary_hits;
+        self.reflected += o.reflected;
+        self.refracted += o.refracted;
+        self.shadow += o.shadow;
+        self.nonfinite_pixels += o.nonfinite_pixels;
+    }
+
+    pub fn total(&self) -> u64 {
+        self.primary + self.reflected + self.refracted + self.shadow
+    }
+}
+
+/// A ray waiting to be traced: its depth and the weight of its contribution to the pixel.
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    ray: Ray,
+    depth: u32,
+    weight: Rgb,
+    kind: RayKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RayKind {
+    Primary,
+    Reflected,
+    Refracted,
+}
+
+/// Traces rays through a scene. Holds the pending-ray list so that it is allocated once per thread.
+pub struct Tracer<'a> {
+    scene: &'a Scene,
+    max_depth: u32,
+    stack: Vec<Pending>,
+    pub counts: RayCounts,
+}
+
+/// What a primary ray brought back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub color: Rgb,
+    pub hit: bool,
+}
+
+impl<'a> Tracer<'a> {
+    pub fn new(scene: &'a Scene, max_depth: u32) -> Self {
+        Tracer {
+            scene,
+            max_depth,
+            stack: Vec::new(),
+            counts: RayCounts::default(),
+        }
+    }
+
+    /// The intensity arriving along a primary ray, with its whole ray tree.
+    pub fn trace_primary(&mut self, ray: Ray) -> Sample {
+        let mut color = Rgb::ZERO;
+        let mut primary_hit = false;
+        self.stack.clear();
+        self.stack.push(Pending {
+            ray,
+            depth: 0,
+            weight: Rgb::ONE,
+            kind: RayKind::Primary,
+        });
+        while let Some(p) = self.stack.pop() {
+            match p.kind {
+                RayKind::Primary => self.counts.primary += 1,
+                RayKind::Reflected => self.counts.reflected += 1,
+                RayKind::Refracted => self.counts.refracted += 1,
+            }
+            match self.shade(&p) {
+                Some(local) => {
+                    if p.kind == RayKind::Primary {
+                        primary_hit = true;
+                        self.counts.primary_hits += 1;
+                    }
+                    color += p.weight * local;
+                }
+                None => color += p.weight * self.scene.image.background,
+            }
+        }
+        Sample {
+            color,
+            hit: primary_hit,
+        }
+    }
+
+    /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
+    /// spawns; `None` when the ray hits nothing.
+    fn shade(&mut self, p: &Pending) -> Option<Rgb> {
+        let scene = self.scene;
+        let ray = &p.ray;
+        let hit = scene.accel.closest_hit(ray)?;
+        let s = scene.surface(&hit, ray);
+        let m = &scene.materials[s.material as usize];
+
+        // Turn the normals to face the incoming ray. The geometric normal decides the side: a ray
+        // along the outward normal is leaving the object, and sees the relative index 1/μ.
+        let entering = ray.dir.dot(s.ng) < 0.0;
+        let (n, ng) = if entering {
+            (s.ns, s.ng)
+        } else {
+            (-s.ns, -s.ng)
+        };
+        let mu = if entering { m.ior } else { 1.0 / m.ior };
+        let v = -ray.dir;
+        let (ka, kd) = m.ka_kd_at(s.uv);
+
+        let mut local = shade::ambient(ka, scene.ambient);
+        for light in &scene.lights {
+            let Some(inc) = light.illuminate(s.p) else {
+                continue;
+            };
+            let n_dot_l = n.dot(inc.l);
+            if n_dot_l <= 0.0 {
+                continue; // no shadow ray where N·L ≤ 0: nothing to shade
+            }
+            let sv = self.transmission(s.p, ng, inc.l, inc.distance);
+            if is_black(sv) {
+                continue;
+            }
+            let ks = if m.fresnel {
+                Rgb::splat(shade::fresnel(n_dot_l, mu))
+            } else {
+                m.ks
+            };
+            let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v);
+            local += d + sp;
+        }
+
+        if p.depth < self.max_depth {
+            let (mut kr, mut kt) = if m.fresnel {
+                let f = shade::fresnel(n.dot(v), mu);
+                (m.kr * f, m.kt * (1.0 - f))
+            } else {
+                (m.kr, m.kt)
+            };
+            let mut refracted = None;
+            if !is_black(kt) {
+                match shade::refract(ray.dir, n, 1.0 / mu) {
+                    Some(t) => refracted = Some(t),
+                    // Total internal reflection: the transmitted share goes to the reflected ray.
+                    None => {
+                        kr += kt;
+                        kt = Rgb::ZERO;
+                    }
+                }
+            }
+            let depth = p.depth + 1;
+            if let Some(t) = refracted.filter(|_| !is_black(kt)) {
+                self.spawn(s.p, -ng, t, depth, p.weight * kt, RayKind::Refracted);
+            }
+            if !is_black(kr) {
+                self.spawn(
+                    s.p,
+                    ng,
+                    shade::reflect(ray.dir, n),
+                    depth,
+                    p.weight * kr,
+                    RayKind::Reflected,
+                );
+            }
+        }
+        Some(local)
+    }
+
+    fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, depth: u32, weight: Rgb, kind: RayKind) {
+        let ray = Ray::new(offset_ray_origin(p, side), dir);
+        // A ray that degenerate input made non-finite is never traced (it contributes nothing).
+        if ray.is_valid() && weight.is_finite() {
+            self.stack.push(Pending {
+                ray,
+                depth,
+                weight,
+                kind,
+            });
+        }
+    }
+
+    /// `S`: the product of `kt` over every surface between `p` and the light (`distance` away along
+    /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray.
+    fn transmission(&mut self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
+        self.counts.shadow += 1;
+        let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
+        let origin = offset_ray_origin(p, side);
+        let tmax = if distance.is_finite() {
+            distance - (origin - p).length()
+        } else {
+            f32::INFINITY
+        };
+        let ray = Ray::segment(origin, l, tmax);
+        if !ray.is_valid() {
+            return Rgb::ONE;
+        }
+        let scene = self.scene;
+        let mut s = Rgb::ONE;
+        let blocked = scene.accel.occluded_by(&ray, |prim| {
+            s *= scene.materials[scene.prims[prim as usize].material as usize].kt;
+            if is_black(s) {
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        if blocked {
+            Rgb::ZERO
+        } else {
+            s
+        }
+    }
+}
