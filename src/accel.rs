@@ -55,11 +55,7 @@ impl Accel {
     /// visitor of `occluded_by` sees each blocker once.
     pub fn build(shapes: &[Shape]) -> Accel {
         if shapes.is_empty() {
-            return Accel {
-                bvh: None,
-                shapes: Vec::new(),
-                ids: Vec::new(),
-            };
+            return Accel { bvh: None, shapes: Vec::new(), ids: Vec::new() };
         }
         let bounded: Vec<BoundedShape> = shapes.iter().map(BoundedShape).collect();
         let bvh = obvhs::bvh2::builder::build_bvh2(
@@ -69,11 +65,7 @@ impl Accel {
         );
         let ids = bvh.primitive_indices.clone();
         let ordered = ids.iter().map(|&i| shapes[i as usize]).collect();
-        Accel {
-            bvh: Some(bvh),
-            shapes: ordered,
-            ids,
-        }
+        Accel { bvh: Some(bvh), shapes: ordered, ids }
     }
 
     /// Number of BVH nodes (for statistics).
@@ -89,20 +81,11 @@ impl Accel {
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let w = WatertightRay::new(ray.dir);
-        let mut best = ShapeHit {
-            t: f32::INFINITY,
-            b1: 0.0,
-            b2: 0.0,
-        };
+        let mut best = ShapeHit { t: f32::INFINITY, b1: 0.0, b2: 0.0 };
         let mut hit = RayHit::none();
         let found = bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
             // obvhs shrinks `r.tmax` to the best distance so far and accepts `t < r.tmax`.
-            let local = Ray {
-                origin: ray.origin,
-                dir: ray.dir,
-                tmin: ray.tmin,
-                tmax: r.tmax,
-            };
+            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: r.tmax };
             match self.shapes[id].intersect(&local, &w) {
                 Some(h) => {
                     best = h;
@@ -111,12 +94,7 @@ impl Accel {
                 None => f32::INFINITY,
             }
         });
-        found.then(|| Hit {
-            prim: self.ids[hit.primitive_id as usize],
-            t: best.t,
-            b1: best.b1,
-            b2: best.b2,
-        })
+        found.then(|| Hit { prim: self.ids[hit.primitive_id as usize], t: best.t, b1: best.b1, b2: best.b2 })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -134,12 +112,11 @@ impl Accel {
         let w = WatertightRay::new(ray.dir);
         // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
         // hit only when the visitor wants to stop, else keep going.
-        let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| {
-            match self.shapes[id].intersect(ray, &w) {
+        let miss =
+            bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match self.shapes[id].intersect(ray, &w) {
                 Some(h) if visit(self.ids[id]) == Visit::Stop => h.t,
                 _ => f32::INFINITY,
-            }
-        });
+            });
         !miss
     }
 }
@@ -152,12 +129,7 @@ pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
     for (i, s) in shapes.iter().enumerate() {
         if let Some(h) = s.intersect(&r, &w) {
             r.tmax = h.t;
-            best = Some(Hit {
-                prim: i as u32,
-                t: h.t,
-                b1: h.b1,
-                b2: h.b2,
-            });
+            best = Some(Hit { prim: i as u32, t: h.t, b1: h.b1, b2: h.b2 });
         }
     }
     best
@@ -165,8 +137,5 @@ pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
 
 /// Scene bounds (for statistics and checks); `None` when empty.
 pub fn bounds(shapes: &[Shape]) -> Option<(Vec3A, Vec3A)> {
-    shapes
-        .iter()
-        .map(Shape::bounds)
-        .reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
+    shapes.iter().map(Shape::bounds).reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
 }

@@ -22,13 +22,7 @@ impl Camera {
         let right = forward.cross(up).try_normalize()?;
         let up = right.cross(forward);
         let tan_half_fov = (fov_deg.to_radians() * 0.5).tan();
-        let cam = Camera {
-            eye,
-            forward,
-            right,
-            up,
-            tan_half_fov,
-        };
+        let cam = Camera { eye, forward, right, up, tan_half_fov };
         (tan_half_fov.is_finite() && tan_half_fov > 0.0).then_some(cam)
     }
 

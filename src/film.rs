@@ -10,11 +10,7 @@ pub struct Film {
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
-        Film {
-            width,
-            height,
-            pixels: vec![[0.0; 4]; width as usize * height as usize],
-        }
+        Film { width, height, pixels: vec![[0.0; 4]; width as usize * height as usize] }
     }
 
     pub fn get(&self, x: u32, y: u32) -> [f32; 4] {

@@ -16,21 +16,11 @@ pub struct Ray {
 
 impl Ray {
     pub fn new(origin: Vec3A, dir: Vec3A) -> Self {
-        Ray {
-            origin,
-            dir,
-            tmin: 0.0,
-            tmax: f32::INFINITY,
-        }
+        Ray { origin, dir, tmin: 0.0, tmax: f32::INFINITY }
     }
 
     pub fn segment(origin: Vec3A, dir: Vec3A, tmax: f32) -> Self {
-        Ray {
-            origin,
-            dir,
-            tmin: 0.0,
-            tmax,
-        }
+        Ray { origin, dir, tmin: 0.0, tmax }
     }
 
     pub fn at(&self, t: f32) -> Vec3A {
@@ -39,10 +29,7 @@ impl Ray {
 
     /// A ray that can be traced: finite origin and direction, a non-empty interval.
     pub fn is_valid(&self) -> bool {
-        self.origin.is_finite()
-            && self.dir.is_finite()
-            && self.dir != Vec3A::ZERO
-            && self.tmin < self.tmax
+        self.origin.is_finite() && self.dir.is_finite() && self.dir != Vec3A::ZERO && self.tmin < self.tmax
     }
 }
 
@@ -105,11 +92,7 @@ impl Sphere {
             }
         };
         let t = if t0 > ray.tmin { t0 } else { t1 };
-        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit {
-            t,
-            b1: 0.0,
-            b2: 0.0,
-        })
+        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
     }
 
     /// The outward unit normal at a point on the sphere.
@@ -159,14 +142,7 @@ impl WatertightRay {
         if dir[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        WatertightRay {
-            kx,
-            ky,
-            kz,
-            sx: dir[kx] / dir[kz],
-            sy: dir[ky] / dir[kz],
-            sz: 1.0 / dir[kz],
-        }
+        WatertightRay { kx, ky, kz, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] }
     }
 }
 
@@ -208,9 +184,7 @@ impl Triangle {
         let mut wt = bx * ay - by * ax;
         // On an edge in single precision: fall back to double, as the paper prescribes.
         if u == 0.0 || v == 0.0 || wt == 0.0 {
-            let (ax, ay, bx, by, cx, cy) = (
-                ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
-            );
+            let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
             u = (cx * by - cy * bx) as f32;
             v = (ax * cy - ay * cx) as f32;
             wt = (bx * ay - by * ax) as f32;
@@ -236,11 +210,7 @@ impl Triangle {
         }
         let inv = 1.0 / det;
         let t = t_scaled * inv;
-        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit {
-            t,
-            b1: v * inv,
-            b2: wt * inv,
-        })
+        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: v * inv, b2: wt * inv })
     }
 
     /// The point with barycentric weights `(1 - b1 - b2, b1, b2)`: more accurate than `o + t·d`,
@@ -256,14 +226,8 @@ impl Shape {
     /// The axis-aligned bounds of the shape.
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
         match self {
-            Shape::Sphere(s) => (
-                s.center - Vec3A::splat(s.radius),
-                s.center + Vec3A::splat(s.radius),
-            ),
-            Shape::Triangle(t) => (
-                t.p[0].min(t.p[1]).min(t.p[2]),
-                t.p[0].max(t.p[1]).max(t.p[2]),
-            ),
+            Shape::Sphere(s) => (s.center - Vec3A::splat(s.radius), s.center + Vec3A::splat(s.radius)),
+            Shape::Triangle(t) => (t.p[0].min(t.p[1]).min(t.p[2]), t.p[0].max(t.p[1]).max(t.p[2])),
         }
     }
 
@@ -292,17 +256,9 @@ pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
     for k in 0..3 {
         let bits = pa[k].to_bits() as i32;
         let moved = f32::from_bits(
-            (if pa[k] < 0.0 {
-                bits.wrapping_sub(of_i[k])
-            } else {
-                bits.wrapping_add(of_i[k])
-            }) as u32,
+            (if pa[k] < 0.0 { bits.wrapping_sub(of_i[k]) } else { bits.wrapping_add(of_i[k]) }) as u32,
         );
-        out[k] = if pa[k].abs() < ORIGIN {
-            pa[k] + FLOAT_SCALE * n[k]
-        } else {
-            moved
-        };
+        out[k] = if pa[k].abs() < ORIGIN { pa[k] + FLOAT_SCALE * n[k] } else { moved };
     }
     Vec3A::from_array(out)
 }
@@ -314,30 +270,17 @@ mod tests {
 
     #[test]
     fn sphere_from_outside_and_inside() {
-        let s = Sphere {
-            center: vec3a(0.0, 0.0, -5.0),
-            radius: 1.0,
-        };
-        let h = s
-            .intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, -1.0)))
-            .unwrap();
+        let s = Sphere { center: vec3a(0.0, 0.0, -5.0), radius: 1.0 };
+        let h = s.intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, -1.0))).unwrap();
         assert!((h.t - 4.0).abs() < 1e-6);
-        let h = s
-            .intersect(&Ray::new(vec3a(0.0, 0.0, -5.0), vec3a(0.0, 0.0, -1.0)))
-            .unwrap();
+        let h = s.intersect(&Ray::new(vec3a(0.0, 0.0, -5.0), vec3a(0.0, 0.0, -1.0))).unwrap();
         assert!((h.t - 1.0).abs() < 1e-6);
-        assert!(s
-            .intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, 1.0)))
-            .is_none());
+        assert!(s.intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, 1.0))).is_none());
     }
 
     #[test]
     fn triangle_hit_and_barycentrics() {
-        let t = Triangle::new(
-            vec3a(0.0, 0.0, -1.0),
-            vec3a(1.0, 0.0, -1.0),
-            vec3a(0.0, 1.0, -1.0),
-        );
+        let t = Triangle::new(vec3a(0.0, 0.0, -1.0), vec3a(1.0, 0.0, -1.0), vec3a(0.0, 1.0, -1.0));
         let d = vec3a(0.0, 0.0, -1.0);
         let r = Ray::new(vec3a(0.25, 0.5, 0.0), d);
         let h = t.intersect(&r, &WatertightRay::new(d)).unwrap();
@@ -349,11 +292,7 @@ mod tests {
 
     #[test]
     fn offset_moves_along_normal() {
-        for p in [
-            vec3a(0.0, 0.0, 0.0),
-            vec3a(100.0, -3.0, 7.0),
-            vec3a(-1e4, 1e4, 0.5),
-        ] {
+        for p in [vec3a(0.0, 0.0, 0.0), vec3a(100.0, -3.0, 7.0), vec3a(-1e4, 1e4, 0.5)] {
             let n = vec3a(0.0, 1.0, 0.0);
             let q = offset_ray_origin(p, n);
             assert!(q.y > p.y);

@@ -8,13 +8,7 @@ use glam::Vec3A;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     /// A point light in the scene with attenuation `d' = kc + kl·d + kq·d²`.
-    Point {
-        position: Vec3A,
-        intensity: Rgb,
-        kc: f32,
-        kl: f32,
-        kq: f32,
-    },
+    Point { position: Vec3A, intensity: Rgb, kc: f32, kl: f32, kq: f32 },
     /// A light at infinity; `direction` is the unit direction in which its light travels.
     Directional { direction: Vec3A, intensity: Rgb },
 }
@@ -34,33 +28,18 @@ impl Light {
     /// The light arriving at `p`; `None` where it is undefined (a point light exactly at `p`).
     pub fn illuminate(&self, p: Vec3A) -> Option<Incident> {
         match *self {
-            Light::Point {
-                position,
-                intensity,
-                kc,
-                kl,
-                kq,
-            } => {
+            Light::Point { position, intensity, kc, kl, kq } => {
                 let to = position - p;
                 let d = to.length();
                 if !(d > 0.0 && d.is_finite()) {
                     return None;
                 }
                 let dp = shade::attenuation(kc, kl, kq, d);
-                Some(Incident {
-                    l: to / d,
-                    distance: d,
-                    ip_over_d: intensity / dp,
-                })
+                Some(Incident { l: to / d, distance: d, ip_over_d: intensity / dp })
             }
-            Light::Directional {
-                direction,
-                intensity,
-            } => Some(Incident {
-                l: -direction,
-                distance: f32::INFINITY,
-                ip_over_d: intensity,
-            }),
+            Light::Directional { direction, intensity } => {
+                Some(Incident { l: -direction, distance: f32::INFINITY, ip_over_d: intensity })
+            }
         }
     }
 

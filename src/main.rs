@@ -64,10 +64,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let t_start = Instant::now();
     // Output names are checked before any work, so that a typo costs nothing.
     let stem = match &args.scene {
-        Some(p) => p
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "glint".into()),
+        Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
         None => Path::new(scene::DEFAULT_SCENE_NAME)
             .file_stem()
             .map_or("whitted".into(), |s| s.to_string_lossy().into()),
@@ -77,18 +74,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     } else {
         args.outputs.clone()
     };
-    let formats = outputs
-        .iter()
-        .map(|p| output::Format::from_path(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    let formats = outputs.iter().map(|p| output::Format::from_path(p)).collect::<Result<Vec<_>, _>>()?;
 
     let (mut scene, times) = match &args.scene {
         Some(p) => scene::load_file(p),
-        None => scene::load_toml_str(
-            scene::DEFAULT_SCENE,
-            scene::DEFAULT_SCENE_NAME,
-            Path::new("."),
-        ),
+        None => scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new(".")),
     }
     .map_err(|e| e.to_string())?;
     for w in &scene.warnings {
@@ -100,13 +90,10 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     img.height = args.height.unwrap_or(img.height);
     img.samples = args.samples.unwrap_or(img.samples);
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
-    img.validate()
-        .map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
+    img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
 
     let t_render = Instant::now();
-    let opts = render::RenderOptions {
-        threads: args.threads.map(|t| t as usize),
-    };
+    let opts = render::RenderOptions { threads: args.threads.map(|t| t as usize) };
     let (film, counts) = render::render(&scene, &opts)?;
     let render_time = t_render.elapsed();
 

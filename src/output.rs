@@ -18,18 +18,10 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path) -> Result<Format, String> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("exr") => Ok(Format::Exr),
             Some("png") => Ok(Format::Png),
-            _ => Err(format!(
-                "{}: unknown output format (use a .exr or .png file name)",
-                path.display()
-            )),
+            _ => Err(format!("{}: unknown output format (use a .exr or .png file name)", path.display())),
         }
     }
 }
@@ -70,36 +62,18 @@ fn write_exr(film: &Film, path: &Path) -> Result<(), String> {
 }
 
 fn write_png(film: &Film, path: &Path) -> Result<(), String> {
-    let bytes: Vec<u8> = film
-        .pixels
-        .iter()
-        .flat_map(|p| [srgb8(p[0]), srgb8(p[1]), srgb8(p[2])])
-        .collect();
+    let bytes: Vec<u8> = film.pixels.iter().flat_map(|p| [srgb8(p[0]), srgb8(p[1]), srgb8(p[2])]).collect();
     let file = fs::File::create(path).map_err(|e| e.to_string())?;
     let encoder = image::codecs::png::PngEncoder::new(BufWriter::new(file));
-    image::ImageEncoder::write_image(
-        encoder,
-        &bytes,
-        film.width,
-        film.height,
-        image::ExtendedColorType::Rgb8,
-    )
-    .map_err(|e| e.to_string())
+    image::ImageEncoder::write_image(encoder, &bytes, film.width, film.height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| e.to_string())
 }
 
 /// Runs `write` on a temporary path in the same folder as `path`, then renames it onto `path`;
 /// on any failure the temporary file is removed and `path` is untouched.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), String> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("{}: not a file name", path.display()))?;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".glint-{}.tmp", std::process::id()));

@@ -49,10 +49,7 @@ pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
     let (cx, cy) = (s % cols, s / cols);
     let jx = sample_random(x, y, s, 0);
     let jy = sample_random(x, y, s, 1);
-    (
-        (cx as f32 + jx) / cols as f32,
-        (cy as f32 + jy) / rows as f32,
-    )
+    ((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
 }
 
 /// Renders one pixel: the mean of its samples; alpha is the share of primary rays that hit.
@@ -64,9 +61,7 @@ pub fn render_pixel(scene: &Scene, tracer: &mut Tracer, x: u32, y: u32) -> [f32;
     let mut hits = 0u32;
     for s in 0..n {
         let (ox, oy) = sample_offset(x, y, s, n);
-        let dir = scene
-            .camera
-            .direction(x as f32 + ox, y as f32 + oy, img.width, img.height);
+        let dir = scene.camera.direction(x as f32 + ox, y as f32 + oy, img.width, img.height);
         let sample = tracer.trace_primary(Ray::new(scene.camera.eye, dir));
         sum += sample.color;
         hits += sample.hit as u32;
@@ -85,9 +80,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     if let Some(t) = opts.threads {
         builder = builder.num_threads(t);
     }
-    let pool = builder
-        .build()
-        .map_err(|e| format!("cannot start worker threads: {e}"))?;
+    let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
     let (w, h) = (scene.image.width, scene.image.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let tiles: Vec<(Vec<[f32; 4]>, RayCounts)> = pool.install(|| {

@@ -66,10 +66,7 @@ pub fn local(
     }
     let r = phong_reflect(n, l);
     let w = s * ip_over_d;
-    (
-        w * diffuse(kd, n_dot_l),
-        w * specular(ks_eff, r.dot(v), n_exp),
-    )
+    (w * diffuse(kd, n_dot_l), w * specular(ks_eff, r.dot(v), n_exp))
 }
 
 /// The Fresnel reflectance of unpolarised light at a smooth dielectric boundary,

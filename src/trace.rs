@@ -73,12 +73,7 @@ pub struct Sample {
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene, max_depth: u32) -> Self {
-        Tracer {
-            scene,
-            max_depth,
-            stack: Vec::new(),
-            counts: RayCounts::default(),
-        }
+        Tracer { scene, max_depth, stack: Vec::new(), counts: RayCounts::default() }
     }
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
@@ -86,12 +81,7 @@ impl<'a> Tracer<'a> {
         let mut color = Rgb::ZERO;
         let mut primary_hit = false;
         self.stack.clear();
-        self.stack.push(Pending {
-            ray,
-            depth: 0,
-            weight: Rgb::ONE,
-            kind: RayKind::Primary,
-        });
+        self.stack.push(Pending { ray, depth: 0, weight: Rgb::ONE, kind: RayKind::Primary });
         while let Some(p) = self.stack.pop() {
             match p.kind {
                 RayKind::Primary => self.counts.primary += 1,
@@ -109,10 +99,7 @@ impl<'a> Tracer<'a> {
                 None => color += p.weight * self.scene.image.background,
             }
         }
-        Sample {
-            color,
-            hit: primary_hit,
-        }
+        Sample { color, hit: primary_hit }
     }
 
     /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
@@ -127,11 +114,7 @@ impl<'a> Tracer<'a> {
         // Turn the normals to face the incoming ray. The geometric normal decides the side: a ray
         // along the outward normal is leaving the object, and sees the relative index 1/μ.
         let entering = ray.dir.dot(s.ng) < 0.0;
-        let (n, ng) = if entering {
-            (s.ns, s.ng)
-        } else {
-            (-s.ns, -s.ng)
-        };
+        let (n, ng) = if entering { (s.ns, s.ng) } else { (-s.ns, -s.ng) };
         let mu = if entering { m.ior } else { 1.0 / m.ior };
         let v = -ray.dir;
         let (ka, kd) = m.ka_kd_at(s.uv);
@@ -149,11 +132,7 @@ impl<'a> Tracer<'a> {
             if is_black(sv) {
                 continue;
             }
-            let ks = if m.fresnel {
-                Rgb::splat(shade::fresnel(n_dot_l, mu))
-            } else {
-                m.ks
-            };
+            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { m.ks };
             let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v);
             local += d + sp;
         }
@@ -181,14 +160,7 @@ impl<'a> Tracer<'a> {
                 self.spawn(s.p, -ng, t, depth, p.weight * kt, RayKind::Refracted);
             }
             if !is_black(kr) {
-                self.spawn(
-                    s.p,
-                    ng,
-                    shade::reflect(ray.dir, n),
-                    depth,
-                    p.weight * kr,
-                    RayKind::Reflected,
-                );
+                self.spawn(s.p, ng, shade::reflect(ray.dir, n), depth, p.weight * kr, RayKind::Reflected);
             }
         }
         Some(local)
@@ -198,12 +170,7 @@ impl<'a> Tracer<'a> {
         let ray = Ray::new(offset_ray_origin(p, side), dir);
         // A ray that degenerate input made non-finite is never traced (it contributes nothing).
         if ray.is_valid() && weight.is_finite() {
-            self.stack.push(Pending {
-                ray,
-                depth,
-                weight,
-                kind,
-            });
+            self.stack.push(Pending { ray, depth, weight, kind });
         }
     }
 
@@ -213,11 +180,7 @@ impl<'a> Tracer<'a> {
         self.counts.shadow += 1;
         let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
         let origin = offset_ray_origin(p, side);
-        let tmax = if distance.is_finite() {
-            distance - (origin - p).length()
-        } else {
-            f32::INFINITY
-        };
+        let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
         let ray = Ray::segment(origin, l, tmax);
         if !ray.is_valid() {
             return Rgb::ONE;

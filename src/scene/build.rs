@@ -20,13 +20,7 @@ pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
     toml::from_str::<SceneFile>(src.text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         // toml's message can run to several lines (it quotes the source); keep the first.
-        let msg = e
-            .message()
-            .lines()
-            .next()
-            .unwrap_or("invalid scene")
-            .trim()
-            .to_string();
+        let msg = e.message().lines().next().unwrap_or("invalid scene").trim().to_string();
         src.error(span, msg)
     })
 }
@@ -81,8 +75,7 @@ impl Check<'_> {
 
     fn direction(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
         let d = self.vec3(v, what)?;
-        d.try_normalize()
-            .ok_or_else(|| self.err(v.span(), format!("{what} must not be a zero vector")))
+        d.try_normalize().ok_or_else(|| self.err(v.span(), format!("{what} must not be a zero vector")))
     }
 }
 
@@ -150,10 +143,7 @@ fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Materi
     if let Some(n) = &def.n {
         m.n = check.finite(n, &what("n"))?;
         if m.n < 0.0 {
-            return Err(check.err(
-                n.span(),
-                format!("{} must not be negative, not {}", what("n"), m.n),
-            ));
+            return Err(check.err(n.span(), format!("{} must not be negative, not {}", what("n"), m.n)));
         }
     }
     if let Some(kr) = &def.kr {
@@ -165,20 +155,14 @@ fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Materi
     if let Some(ior) = &def.ior {
         m.ior = check.finite(ior, &what("ior"))?;
         if m.ior <= 0.0 {
-            return Err(check.err(
-                ior.span(),
-                format!("{} must be positive, not {}", what("ior"), m.ior),
-            ));
+            return Err(check.err(ior.span(), format!("{} must be positive, not {}", what("ior"), m.ior)));
         }
     }
     m.fresnel = def.fresnel.unwrap_or(false);
     if let Some(c) = &def.checker {
         let squares = check.finite(&c.squares, &what("checker.squares"))?;
         if squares <= 0.0 {
-            return Err(check.err(
-                c.squares.span(),
-                format!("{} must be positive", what("checker.squares")),
-            ));
+            return Err(check.err(c.squares.span(), format!("{} must be positive", what("checker.squares"))));
         }
         let kd = check.rgb_def(&c.kd, &what("checker.kd"))?;
         let ka = match &c.ka {
@@ -267,40 +251,27 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             Some(a) => {
                 let v = check.rgb_def(a, "point_light attenuation")?;
                 if v == Vec3::ZERO {
-                    return Err(check.err(
-                        a.span(),
-                        "point_light attenuation must not be all zero (d' would be 0)",
-                    ));
+                    return Err(
+                        check.err(a.span(), "point_light attenuation must not be all zero (d' would be 0)")
+                    );
                 }
                 (v.x, v.y, v.z)
             }
             None => (1.0, 0.0, 0.0),
         };
-        b.lights.push(Light::Point {
-            position,
-            intensity,
-            kc,
-            kl,
-            kq,
-        });
+        b.lights.push(Light::Point { position, intensity, kc, kl, kq });
     }
     for l in &def.directional_light {
         let direction = check.direction(&l.direction, "directional_light direction")?;
         let intensity = check.rgb_def(&l.intensity, "directional_light intensity")?;
-        b.lights.push(Light::Directional {
-            direction,
-            intensity,
-        });
+        b.lights.push(Light::Directional { direction, intensity });
     }
 
     for s in &def.sphere {
         let center = check.vec3(&s.center, "sphere center")?;
         let radius = check.finite(&s.radius, "sphere radius")?;
         if radius <= 0.0 {
-            return Err(check.err(
-                s.radius.span(),
-                format!("sphere radius must be positive, not {radius}"),
-            ));
+            return Err(check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}")));
         }
         let m = materials.resolve(&s.material, &mut b, &check)?;
         b.add_sphere(center, radius, m);
@@ -322,9 +293,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
                     out[k] = check
                         .triple(n.span(), ns[k], "triangle normals")?
                         .try_normalize()
-                        .ok_or_else(|| {
-                            check.err(n.span(), "triangle normals must not be zero vectors")
-                        })?;
+                        .ok_or_else(|| check.err(n.span(), "triangle normals must not be zero vectors"))?;
                 }
                 Some(out)
             }
@@ -332,10 +301,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         };
         let m = materials.resolve(&t.material, &mut b, &check)?;
         if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, None, m) {
-            return Err(check.err(
-                span,
-                "degenerate triangle: its vertices are collinear (zero area)",
-            ));
+            return Err(check.err(span, "degenerate triangle: its vertices are collinear (zero area)"));
         }
     }
 
@@ -349,10 +315,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         let ok1 = b.add_triangle(t1, None, Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), m);
         let ok2 = ok1 && b.add_triangle(t2, None, Some([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), m);
         if !ok2 {
-            return Err(check.err(
-                q.edge2.span(),
-                "degenerate quad: edge1 and edge2 are parallel or zero",
-            ));
+            return Err(check.err(q.edge2.span(), "degenerate quad: edge1 and edge2 are parallel or zero"));
         }
     }
 
@@ -361,10 +324,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         let transform = mesh_transform(md, &check)?;
         let path = base.join(md.file.get_ref());
         let stats = mesh::load_obj(&path, &transform, m, &mut b).map_err(|e| {
-            check.err(
-                md.file.span(),
-                format!("cannot load mesh \"{}\": {e}", md.file.get_ref()),
-            )
+            check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
         })?;
         if stats.dropped > 0 {
             b.warnings.push(format!(
@@ -380,18 +340,9 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
 }
 
 fn mesh_transform(md: &file::MeshDef, check: &Check) -> Result<glam::Affine3A, SceneError> {
-    let translate = md
-        .translate
-        .as_ref()
-        .map(|t| check.vec3(t, "mesh translate"))
-        .transpose()?
-        .unwrap_or(Vec3A::ZERO);
-    let rotate = md
-        .rotate
-        .as_ref()
-        .map(|r| check.vec3(r, "mesh rotate"))
-        .transpose()?
-        .unwrap_or(Vec3A::ZERO);
+    let translate =
+        md.translate.as_ref().map(|t| check.vec3(t, "mesh translate")).transpose()?.unwrap_or(Vec3A::ZERO);
+    let rotate = md.rotate.as_ref().map(|r| check.vec3(r, "mesh rotate")).transpose()?.unwrap_or(Vec3A::ZERO);
     let scale = match &md.scale {
         Some(s) => {
             let v = check.triple(s.span(), s.get_ref().to_array(), "mesh scale")?;
@@ -406,9 +357,5 @@ fn mesh_transform(md: &file::MeshDef, check: &Check) -> Result<glam::Affine3A, S
     let r = glam::Quat::from_rotation_z(rotate.z.to_radians())
         * glam::Quat::from_rotation_y(rotate.y.to_radians())
         * glam::Quat::from_rotation_x(rotate.x.to_radians());
-    Ok(glam::Affine3A::from_scale_rotation_translation(
-        scale.into(),
-        r,
-        translate.into(),
-    ))
+    Ok(glam::Affine3A::from_scale_rotation_translation(scale.into(), r, translate.into()))
 }

@@ -15,11 +15,7 @@ pub struct SceneError {
 impl SceneError {
     /// An error about the file as a whole (it cannot be read, say).
     pub fn whole(file: &str, message: impl Into<String>) -> Self {
-        SceneError {
-            file: file.to_string(),
-            position: None,
-            message: message.into(),
-        }
+        SceneError { file: file.to_string(), position: None, message: message.into() }
     }
 }
 

@@ -167,9 +167,7 @@ impl<'de> Deserialize<'de> for Num3 {
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Num3, A::Error> {
                 let mut out = [0.0f32; 3];
                 for (i, slot) in out.iter_mut().enumerate() {
-                    *slot = seq
-                        .next_element()?
-                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                    *slot = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
                 }
                 if seq.next_element::<f32>()?.is_some() {
                     return Err(de::Error::invalid_length(4, &self));

@@ -35,10 +35,9 @@ pub fn load_obj(
         ..Default::default()
     };
     // The material loader refuses: tobj's own MTL reader panics on some valid files (NOTES-obvhs.md).
-    let (models, _) = tobj::load_obj_buf(&mut BufReader::new(file), &opts, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| format!("{e}"))?;
+    let (models, _) =
+        tobj::load_obj_buf(&mut BufReader::new(file), &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+            .map_err(|e| format!("{e}"))?;
 
     let linear = transform.matrix3;
     // Normals transform by the inverse transpose; a mirroring transform flips the winding, which
@@ -50,9 +49,7 @@ pub fn load_obj(
         let m = &model.mesh;
         let vertex = |i: u32| -> Option<Vec3A> {
             let i = i as usize * 3;
-            m.positions
-                .get(i..i + 3)
-                .map(|p| transform.transform_point3a(Vec3A::new(p[0], p[1], p[2])))
+            m.positions.get(i..i + 3).map(|p| transform.transform_point3a(Vec3A::new(p[0], p[1], p[2])))
         };
         let has_normals = m.normals.len() == m.positions.len();
         let has_uvs = m.texcoords.len() * 3 == m.positions.len() * 2;
@@ -62,8 +59,7 @@ pub fn load_obj(
             if mirrored {
                 idx.swap(1, 2);
             }
-            let (Some(p0), Some(p1), Some(p2)) = (vertex(idx[0]), vertex(idx[1]), vertex(idx[2]))
-            else {
+            let (Some(p0), Some(p1), Some(p2)) = (vertex(idx[0]), vertex(idx[1]), vertex(idx[2])) else {
                 stats.dropped += 1;
                 continue;
             };
@@ -75,8 +71,7 @@ pub fn load_obj(
                 })
             });
             // A normal that is zero or non-finite after the transform makes the face flat instead.
-            let normals =
-                normals.filter(|ns| ns.iter().all(|n| n.is_finite() && *n != Vec3A::ZERO));
+            let normals = normals.filter(|ns| ns.iter().all(|n| n.is_finite() && *n != Vec3A::ZERO));
             let uvs = has_uvs.then(|| {
                 idx.map(|i| {
                     let i = i as usize * 2;

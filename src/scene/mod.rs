@@ -42,13 +42,7 @@ pub struct ImageSettings {
 
 impl Default for ImageSettings {
     fn default() -> Self {
-        ImageSettings {
-            width: 640,
-            height: 480,
-            samples: 1,
-            max_depth: 5,
-            background: Rgb::ZERO,
-        }
+        ImageSettings { width: 640, height: 480, samples: 1, max_depth: 5, background: Rgb::ZERO }
     }
 }
 
@@ -63,10 +57,9 @@ pub enum ImageField {
 impl ImageSettings {
     /// Checks the limits; the message says which value is wrong and why.
     pub fn validate(&self) -> Result<(), (ImageField, String)> {
-        for (field, name, v) in [
-            (ImageField::Width, "width", self.width),
-            (ImageField::Height, "height", self.height),
-        ] {
+        for (field, name, v) in
+            [(ImageField::Width, "width", self.width), (ImageField::Height, "height", self.height)]
+        {
             if v == 0 || v > MAX_IMAGE_SIDE {
                 return Err((
                     field,
@@ -85,10 +78,7 @@ impl ImageSettings {
         if self.samples == 0 || self.samples > MAX_SAMPLES {
             return Err((
                 ImageField::Samples,
-                format!(
-                    "samples must be between 1 and {MAX_SAMPLES}, not {}",
-                    self.samples
-                ),
+                format!("samples must be between 1 and {MAX_SAMPLES}, not {}", self.samples),
             ));
         }
         Ok(())
@@ -194,11 +184,7 @@ impl SceneBuilder {
 
     pub fn add_sphere(&mut self, center: Vec3A, radius: f32, material: u32) {
         self.shapes.push(Shape::Sphere(Sphere { center, radius }));
-        self.prims.push(PrimInfo {
-            material,
-            normals: NONE,
-            uvs: NONE,
-        });
+        self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
     }
 
     /// Adds a triangle; returns false (and adds nothing) when it is degenerate.
@@ -221,11 +207,7 @@ impl SceneBuilder {
             (self.uvs.len() - 1) as u32
         });
         self.shapes.push(Shape::Triangle(tri));
-        self.prims.push(PrimInfo {
-            material,
-            normals,
-            uvs,
-        });
+        self.prims.push(PrimInfo { material, normals, uvs });
         true
     }
 
@@ -261,13 +243,7 @@ impl Scene {
                 // Project back onto the sphere: o + t·d is off it by the rounding of t.
                 let dir = (ray.at(hit.t) - s.center).normalize_or(Vec3A::Y);
                 let p = s.center + s.radius * dir;
-                Surface {
-                    p,
-                    ng: dir,
-                    ns: dir,
-                    uv: s.uv_at(p),
-                    material: info.material,
-                }
+                Surface { p, ng: dir, ns: dir, uv: s.uv_at(p), material: info.material }
             }
             Shape::Triangle(t) => {
                 let p = t.point_at(hit.b1, hit.b2);
@@ -293,13 +269,7 @@ impl Scene {
                         b0 * w[0][1] + hit.b1 * w[1][1] + hit.b2 * w[2][1],
                     ]
                 };
-                Surface {
-                    p,
-                    ng,
-                    ns,
-                    uv,
-                    material: info.material,
-                }
+                Surface { p, ng, ns, uv, material: info.material }
             }
         }
     }
@@ -316,24 +286,14 @@ pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
 
 /// Reads and builds a TOML scene from text; `label` names it in errors, `base` is where relative
 /// mesh paths start.
-pub fn load_toml_str(
-    text: &str,
-    label: &str,
-    base: &Path,
-) -> Result<(Scene, LoadTimes), SceneError> {
+pub fn load_toml_str(text: &str, label: &str, base: &Path) -> Result<(Scene, LoadTimes), SceneError> {
     let src = Source { file: label, text };
     let t0 = Instant::now();
     let def = build::parse(&src)?;
     let parse = t0.elapsed();
     let t1 = Instant::now();
     let scene = build::build(def, &src, base)?;
-    Ok((
-        scene,
-        LoadTimes {
-            parse,
-            build: t1.elapsed(),
-        },
-    ))
+    Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
 }
 
 /// The built-in default scene: a recreation of Whitted's 1980 picture (`scenes/whitted.toml`).
