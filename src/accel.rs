@@ -27,12 +27,32 @@ pub enum Visit {
     Stop,
 }
 
-struct BoundedShape<'a>(&'a Shape);
+/// A shape's box as the BVH sees it: padded by a few units in the last place.
+///
+/// The slab test in obvhs computes `(bound - origin) · inv_dir` in plain f32 without the error
+/// bound of a robust traversal (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013), so a ray through
+/// a box's face, edge or corner, where a shared mesh vertex lies, could be rejected by a rounding
+/// of the entry and exit distances: measured as 84 of 24,576 rays through the vertices of a closed
+/// 8192-triangle sphere escaping it. Padding each box by 2^-20 of its own magnitude plus 2^-24 of the
+/// scene's makes the boxes conservative for rays starting anywhere near the scene.
+struct BoundedShape {
+    min: Vec3A,
+    max: Vec3A,
+}
 
-impl Boundable for BoundedShape<'_> {
+impl BoundedShape {
+    fn new(shape: &Shape, scene_magnitude: f32) -> Self {
+        let (min, max) = shape.bounds();
+        let own = min.abs().max(max.abs()).max_element();
+        let pad =
+            Vec3A::splat(own * (1.0 / 1048576.0) + scene_magnitude * (1.0 / 16777216.0) + f32::MIN_POSITIVE);
+        BoundedShape { min: min - pad, max: max + pad }
+    }
+}
+
+impl Boundable for BoundedShape {
     fn aabb(&self) -> Aabb {
-        let (min, max) = self.0.bounds();
-        Aabb::new(min, max)
+        Aabb::new(self.min, self.max)
     }
 }
 
@@ -57,7 +77,8 @@ impl Accel {
         if shapes.is_empty() {
             return Accel { bvh: None, shapes: Vec::new(), ids: Vec::new() };
         }
-        let bounded: Vec<BoundedShape> = shapes.iter().map(BoundedShape).collect();
+        let magnitude = bounds(shapes).map_or(0.0, |(lo, hi)| lo.abs().max(hi.abs()).max_element());
+        let bounded: Vec<BoundedShape> = shapes.iter().map(|s| BoundedShape::new(s, magnitude)).collect();
         let bvh = obvhs::bvh2::builder::build_bvh2(
             &bounded,
             BvhBuildParams::medium_build(),
@@ -73,8 +94,20 @@ impl Accel {
         self.bvh.as_ref().map_or(0, |b| b.nodes.len())
     }
 
+    /// The obvhs ray, with its own reciprocal direction: obvhs's `safe_inverse` turns a component
+    /// below f32::EPSILON (an axis-aligned ray's exact 0 among them) into ±1/EPSILON, which shrinks
+    /// the slab interval of a box the ray runs inside of to `(bound - origin)·8.4e6`, so that an
+    /// axis-aligned ray starting a micrometre inside a box's face would give up on it after a few
+    /// units. A reciprocal clamped at ±1e30 keeps the slabs exact and never makes `0·inf = NaN`.
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
-        obvhs::ray::Ray::new(ray.origin, ray.dir, ray.tmin, ray.tmax)
+        let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { (1.0 / d).clamp(-1e30, 1e30) };
+        obvhs::ray::Ray {
+            origin: ray.origin,
+            direction: ray.dir,
+            inv_direction: Vec3A::new(inv(ray.dir.x), inv(ray.dir.y), inv(ray.dir.z)),
+            tmin: ray.tmin,
+            tmax: ray.tmax,
+        }
     }
 
     /// The nearest primitive along the ray within `(tmin, tmax)`.

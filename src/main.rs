@@ -98,9 +98,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let render_time = t_render.elapsed();
 
     let t_write = Instant::now();
-    for (path, format) in outputs.iter().zip(formats) {
-        output::write(&film, path, format)?;
-    }
+    let targets: Vec<_> = outputs.iter().cloned().zip(formats).collect();
+    output::write_all(&film, &targets)?;
     let write_time = t_write.elapsed();
 
     if counts.nonfinite_pixels > 0 {

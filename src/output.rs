@@ -1,5 +1,5 @@
 //! Writing images: the only module that imports exr and image, and the only place where linear
-//! HDR values become display values (PNG). Every file is written to a temporary file beside it and
+//! HDR values become display values (PNG). Files are written to temporary files beside them and
 //! renamed into place, so that a failed write never leaves a half-written or damaged file.
 
 use crate::film::Film;
@@ -46,19 +46,74 @@ pub fn srgb8(c: f32) -> u8 {
 
 /// Writes the film to `path` in `format`.
 pub fn write(film: &Film, path: &Path, format: Format) -> Result<(), String> {
-    write_atomically(path, |tmp| match format {
-        Format::Exr => write_exr(film, tmp),
-        Format::Png => write_png(film, tmp),
-    })
+    write_all(film, &[(path.to_path_buf(), format)])
+}
+
+/// Writes the film to every `(path, format)`: all of them or none. Each is written to a temporary
+/// file beside it first; only when every one has been written are they renamed into place, so a
+/// failure (a full disk, a missing folder) leaves every existing file as it was.
+pub fn write_all(film: &Film, outputs: &[(PathBuf, Format)]) -> Result<(), String> {
+    let mut written: Vec<(PathBuf, &Path)> = Vec::new();
+    let mut result = Ok(());
+    for (i, (path, format)) in outputs.iter().enumerate() {
+        let tmp = match temp_path(path, i) {
+            Ok(t) => t,
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
+        };
+        let r = match format {
+            Format::Exr => write_exr(film, &tmp),
+            Format::Png => write_png(film, &tmp),
+        };
+        if let Err(e) = r {
+            let _ = fs::remove_file(&tmp);
+            result = Err(format!("{}: cannot write: {e}", path.display()));
+            break;
+        }
+        written.push((tmp, path));
+    }
+    if result.is_ok() {
+        for (tmp, path) in &written {
+            if let Err(e) = fs::rename(tmp, path) {
+                result = Err(format!("{}: cannot write: {e}", path.display()));
+                break;
+            }
+        }
+    }
+    // Whatever was not renamed is left over: remove it.
+    for (tmp, _) in &written {
+        let _ = fs::remove_file(tmp);
+    }
+    result
+}
+
+/// A hidden temporary name beside `path`, unique to this process and output index.
+fn temp_path(path: &Path, index: usize) -> Result<PathBuf, String> {
+    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".glint-{}-{index}.tmp", std::process::id()));
+    Ok(dir.join(tmp_name))
 }
 
 fn write_exr(film: &Film, path: &Path) -> Result<(), String> {
+    use exr::prelude::*;
     let w = film.width as usize;
-    exr::prelude::write_rgba_file(path, w, film.height as usize, |x, y| {
+    let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
         let p = film.pixels[y * w + x];
         (p[0], p[1], p[2], p[3])
-    })
-    .map_err(|e| e.to_string())
+    });
+    // Compressed on one thread: exr's parallel writer stores blocks in the order they finish, so
+    // the bytes of the file would depend on the thread schedule (seen: files differing at byte 417
+    // between --threads 1 and 2 with identical pixels). One thread keeps files bit-for-bit equal.
+    Image::from_channels((w, film.height as usize), channels)
+        .write()
+        .non_parallel()
+        .to_file(path)
+        .map_err(|e| e.to_string())
 }
 
 fn write_png(film: &Film, path: &Path) -> Result<(), String> {
@@ -67,20 +122,4 @@ fn write_png(film: &Film, path: &Path) -> Result<(), String> {
     let encoder = image::codecs::png::PngEncoder::new(BufWriter::new(file));
     image::ImageEncoder::write_image(encoder, &bytes, film.width, film.height, image::ExtendedColorType::Rgb8)
         .map_err(|e| e.to_string())
-}
-
-/// Runs `write` on a temporary path in the same folder as `path`, then renames it onto `path`;
-/// on any failure the temporary file is removed and `path` is untouched.
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
-    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".glint-{}.tmp", std::process::id()));
-    let tmp: PathBuf = dir.join(tmp_name);
-    let result = write(&tmp).and_then(|()| fs::rename(&tmp, path).map_err(|e| e.to_string()));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result.map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }

@@ -200,11 +200,7 @@ fn assert_matches_reference(s: &RefScene, tol: f64, max_bad: usize) {
     let film = glint_render(&s.to_toml(), None);
     let reference = s.render();
     let (bad, worst) = compare(&film, &reference, tol);
-    assert!(
-        bad <= max_bad,
-        "{bad} of {} pixels differ by more than {tol} (worst {worst})",
-        reference.len()
-    );
+    assert!(bad <= max_bad, "{bad} of {} pixels differ by more than {tol} (worst {worst})", reference.len());
 }
 
 #[test]

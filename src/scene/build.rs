@@ -19,8 +19,9 @@ use toml::Spanned;
 pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
     toml::from_str::<SceneFile>(src.text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        // toml's message can run to several lines (it quotes the source); keep the first.
-        let msg = e.message().lines().next().unwrap_or("invalid scene").trim().to_string();
+        // toml's message can run to several lines ("invalid string" / "expected ..."): one line.
+        let parts: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
         src.error(span, msg)
     })
 }

@@ -1,0 +1,294 @@
+//! The BVH against a brute-force intersector, intersections against double precision,
+//! reintersection of spawned rays, and watertightness of shared edges and closed meshes.
+
+use glam::{vec3a, Vec3A};
+use glint::accel::{brute_force_closest, Accel};
+use glint::geometry::{offset_ray_origin, Ray, Shape, Sphere, Triangle};
+use glint::scene::SceneBuilder;
+
+/// xorshift64*: a small deterministic generator so that failures reproduce.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 40) as f32) / (1u64 << 24) as f32
+    }
+    fn range(&mut self, a: f32, b: f32) -> f32 {
+        a + (b - a) * self.next()
+    }
+    fn point(&mut self, s: f32) -> Vec3A {
+        vec3a(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+    fn dir(&mut self) -> Vec3A {
+        loop {
+            let v = self.point(1.0);
+            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
+    (0..n)
+        .map(|i| {
+            let c = rng.point(20.0);
+            if i % 3 == 0 {
+                Shape::Sphere(Sphere { center: c, radius: rng.range(0.05, 1.5) })
+            } else {
+                Shape::Triangle(Triangle::new(c, c + rng.point(1.5), c + rng.point(1.5)))
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn bvh_agrees_with_brute_force() {
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let shapes = random_shapes(&mut rng, 3000);
+    let accel = Accel::build(&shapes);
+    let mut hits = 0;
+    for i in 0..20_000 {
+        let o = rng.point(30.0);
+        // Half the rays aim into the cloud, half anywhere; some with a finite tmax.
+        let d = if i % 2 == 0 { (rng.point(15.0) - o).normalize() } else { rng.dir() };
+        let mut ray = Ray::new(o, d);
+        if i % 5 == 0 {
+            ray.tmax = rng.range(1.0, 40.0);
+        }
+        let a = accel.closest_hit(&ray);
+        let b = brute_force_closest(&shapes, &ray);
+        match (a, b) {
+            (None, None) => {}
+            (Some(a), Some(b)) => {
+                hits += 1;
+                assert_eq!(a.t, b.t, "ray {i}: t differs");
+                assert!(a.prim == b.prim || a.t == b.t, "ray {i}: prim {} vs {}", a.prim, b.prim);
+                assert_eq!((a.b1, a.b2), (b.b1, b.b2));
+            }
+            _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
+        }
+        assert_eq!(accel.occluded(&ray), b.is_some(), "ray {i}: occluded disagrees");
+    }
+    assert!(hits > 5000, "too few hits ({hits}) to mean anything");
+}
+
+#[test]
+fn empty_scene_misses_everything() {
+    let accel = Accel::build(&[]);
+    let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+    assert!(accel.closest_hit(&ray).is_none());
+    assert!(!accel.occluded(&ray));
+}
+
+#[test]
+fn occluded_by_sees_each_blocker_once() {
+    // Five parallel slabs (pairs of triangles) along x: the visitor must see ten triangles once each.
+    let mut shapes = Vec::new();
+    for k in 0..5 {
+        let x = k as f32 + 1.0;
+        let (a, b, c, d) =
+            (vec3a(x, -1.0, -1.0), vec3a(x, 1.0, -1.0), vec3a(x, 1.0, 1.0), vec3a(x, -1.0, 1.0));
+        shapes.push(Shape::Triangle(Triangle::new(a, b, c)));
+        shapes.push(Shape::Triangle(Triangle::new(a, c, d)));
+    }
+    let accel = Accel::build(&shapes);
+    let mut seen = Vec::new();
+    let ray = Ray::segment(vec3a(0.0, 0.3, 0.2), Vec3A::X, 10.0);
+    let stopped = accel.occluded_by(&ray, |p| {
+        seen.push(p);
+        glint::accel::Visit::Continue
+    });
+    assert!(!stopped);
+    seen.sort();
+    // The ray at (y, z) = (0.3, 0.2) is in triangle a-b-c (y > z side) of every slab: 0, 2, 4, 6, 8.
+    assert_eq!(seen, vec![0, 2, 4, 6, 8]);
+}
+
+/// Double-precision ray-sphere distance (plain quadratic, f64).
+fn sphere_t64(s: &Sphere, o: Vec3A, d: Vec3A) -> Option<f64> {
+    let (o, d, c) = (o.as_dvec3(), d.as_dvec3(), s.center.as_dvec3());
+    let oc = o - c;
+    let b = oc.dot(d);
+    let disc = b * b - (oc.dot(oc) - (s.radius as f64).powi(2));
+    if disc < 0.0 {
+        return None;
+    }
+    let (t0, t1) = (-b - disc.sqrt(), -b + disc.sqrt());
+    [t0, t1].into_iter().find(|&t| t > 0.0)
+}
+
+#[test]
+fn sphere_distances_match_double_precision_at_every_scale() {
+    let mut rng = Rng(7);
+    for scale in [1e-3f32, 1e-1, 1.0, 1e2, 1e4] {
+        for _ in 0..2000 {
+            let far = rng.point(100.0 * scale);
+            let s = Sphere { center: far, radius: scale * rng.range(0.5, 2.0) };
+            let o = far + rng.point(10.0 * scale);
+            let d = (far + rng.point(scale) - o).normalize();
+            let got = s.intersect(&Ray::new(o, d)).map(|h| h.t as f64);
+            let want = sphere_t64(&s, o, d);
+            match (got, want) {
+                (Some(g), Some(w)) => {
+                    assert!((g - w).abs() <= 1e-4 * w.max(scale as f64), "scale {scale}: {g} vs {w}")
+                }
+                (None, None) => {}
+                // Tangent rays may differ in f32; they must be tangent then.
+                (g, w) => {
+                    let oc = (o - s.center).as_dvec3();
+                    let b = oc.dot(d.as_dvec3());
+                    let miss_dist = (oc.length_squared() - b * b).max(0.0).sqrt();
+                    assert!(
+                        (miss_dist - s.radius as f64).abs() < 1e-4 * s.radius as f64,
+                        "scale {scale}: {g:?} vs {w:?}, not tangent"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A one-primitive scene, to get the same surface the tracer sees.
+fn scene_of(shape: Shape) -> glint::Scene {
+    let cam = glint::camera::Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 40.0).unwrap();
+    let mut b = SceneBuilder::new(cam);
+    let m = b.default_material();
+    match shape {
+        Shape::Sphere(s) => b.add_sphere(s.center, s.radius, m),
+        Shape::Triangle(t) => assert!(b.add_triangle(t, None, None, m)),
+    }
+    b.finish()
+}
+
+#[test]
+fn spawned_rays_do_not_reintersect_their_surface() {
+    let mut rng = Rng(42);
+    let mut checked = 0;
+    for scale in [1e-3f32, 1e-1, 1.0, 1e2, 1e4] {
+        for k in 0..400 {
+            let far = rng.point(1000.0 * scale);
+            let shape = if k % 2 == 0 {
+                Shape::Sphere(Sphere { center: far, radius: scale })
+            } else {
+                Shape::Triangle(Triangle::new(far, far + rng.point(scale), far + rng.point(scale)))
+            };
+            let scene = scene_of(shape);
+            // Outside the sphere: from inside, the reflection off the far wall rightly hits it again.
+            let o = far + rng.dir() * rng.range(1.5, 5.0) * scale;
+            let target = match shape {
+                Shape::Sphere(s) => s.center + 0.9 * s.radius * rng.dir(),
+                Shape::Triangle(t) => t.point_at(rng.range(0.05, 0.45), rng.range(0.05, 0.45)),
+            };
+            let ray = Ray::new(o, (target - o).normalize());
+            let Some(hit) = scene.accel.closest_hit(&ray) else { continue };
+            let s = scene.surface(&hit, &ray);
+            let ng = if ray.dir.dot(s.ng) < 0.0 { s.ng } else { -s.ng };
+            // Reflected ray, and a shadow ray to a random point on the same side: the surface
+            // faces them away (sphere: convex; triangle: flat), so nothing may be hit.
+            let refl = glint::shade::reflect(ray.dir, ng);
+            let r = Ray::new(offset_ray_origin(s.p, ng), refl);
+            assert!(scene.accel.closest_hit(&r).is_none(), "scale {scale}: reflected ray re-hit {shape:?}");
+            let mut l = rng.dir();
+            if l.dot(ng) < 0.0 {
+                l = -l;
+            }
+            let sh = Ray::segment(offset_ray_origin(s.p, ng), l, 1e3 * scale);
+            assert!(!scene.accel.occluded(&sh), "scale {scale}: shadow ray self-occluded");
+            // A ray into the sphere must find its far side, a chord away, not its own entry point.
+            if let Shape::Sphere(sp) = shape {
+                if ray.dir.dot(s.ng) < 0.0 {
+                    let t = glint::shade::refract(ray.dir, ng, 1.0 / 1.5).unwrap();
+                    let inside = Ray::new(offset_ray_origin(s.p, -ng), t);
+                    let h2 = scene.accel.closest_hit(&inside).expect("refracted ray escaped the sphere");
+                    // The far side, a chord away from the (offset) origin, not the entry point.
+                    let want = sphere_t64(&sp, inside.origin, t).expect("origin is inside");
+                    assert!(
+                        (h2.t as f64 - want).abs() < 1e-3 * sp.radius as f64,
+                        "scale {scale}: far side at {} vs {want}",
+                        h2.t
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 1500);
+}
+
+#[test]
+fn rays_through_a_shared_edge_never_slip_between() {
+    // A quad split along its diagonal x = y; rays aimed at points of the diagonal, exactly and from
+    // oblique origins, must hit one of the two triangles.
+    let (a, b, c, d) =
+        (vec3a(0.0, 0.0, 0.0), vec3a(1.0, 0.0, 0.0), vec3a(1.0, 1.0, 0.0), vec3a(0.0, 1.0, 0.0));
+    let shapes = [Shape::Triangle(Triangle::new(a, b, c)), Shape::Triangle(Triangle::new(a, c, d))];
+    let accel = Accel::build(&shapes);
+    let mut rng = Rng(3);
+    for i in 1..10_000 {
+        let s = i as f32 / 10_000.0;
+        // Straight down onto the edge: the edge point is exactly representable.
+        let ray = Ray::new(vec3a(s, s, 1.0), vec3a(0.0, 0.0, -1.0));
+        assert!(accel.closest_hit(&ray).is_some(), "axis ray at s = {s} slipped through");
+        // From anywhere above, through a point of the edge.
+        let o = vec3a(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(0.1, 3.0));
+        let ray = Ray::new(o, (vec3a(s, s, 0.0) - o).normalize());
+        assert!(accel.closest_hit(&ray).is_some(), "oblique ray at s = {s} slipped through");
+    }
+}
+
+/// A closed triangulated sphere: an octahedron subdivided `levels` times, pushed onto the sphere.
+fn tessellated_sphere(levels: u32) -> Vec<Shape> {
+    let v = [Vec3A::X, Vec3A::Y, Vec3A::Z, -Vec3A::X, -Vec3A::Y, -Vec3A::Z];
+    let mut tris: Vec<[Vec3A; 3]> = vec![
+        [v[0], v[1], v[2]],
+        [v[1], v[3], v[2]],
+        [v[3], v[4], v[2]],
+        [v[4], v[0], v[2]],
+        [v[1], v[0], v[5]],
+        [v[3], v[1], v[5]],
+        [v[4], v[3], v[5]],
+        [v[0], v[4], v[5]],
+    ];
+    for _ in 0..levels {
+        tris = tris
+            .iter()
+            .flat_map(|&[a, b, c]| {
+                // Midpoints are computed from the same two endpoints on both sides of an edge, and
+                // normalised identically, so neighbouring triangles share vertices bit for bit.
+                let mid = |p: Vec3A, q: Vec3A| ((p + q) * 0.5).normalize();
+                let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+                [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    tris.into_iter().map(|[a, b, c]| Shape::Triangle(Triangle::new(a, b, c))).collect()
+}
+
+#[test]
+fn rays_from_inside_a_closed_mesh_never_escape() {
+    let shapes = tessellated_sphere(5); // 8192 triangles
+    let accel = Accel::build(&shapes);
+    let mut rng = Rng(11);
+    let mut leaks = 0;
+    for _ in 0..200_000 {
+        let o = rng.point(0.5);
+        let ray = Ray::new(o, rng.dir());
+        if accel.closest_hit(&ray).is_none() {
+            leaks += 1;
+        }
+    }
+    // Also straight through every vertex from the centre: the worst case for a non-watertight test.
+    for s in &shapes {
+        if let Shape::Triangle(t) = s {
+            for p in t.p {
+                if accel.closest_hit(&Ray::new(Vec3A::ZERO, p.normalize())).is_none() {
+                    leaks += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(leaks, 0);
+}

@@ -1,0 +1,187 @@
+//! The command line as users (and tests outside the repo) drive it: bad scenes, outputs, defaults.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn glint(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
+}
+
+fn manifest() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn every_bad_scene_gives_one_located_error_and_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut n = 0;
+    let mut files: Vec<_> =
+        std::fs::read_dir(manifest().join("tests/bad")).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .expect("first line: # expect: L:C: text");
+        let (loc, what) = expect.split_at(expect.find(": ").map_or(expect.len(), |i| i + 2));
+        let name = path.file_name().unwrap().to_str().unwrap();
+        let out = dir.path().join("out.png");
+        // An existing output file must survive a failed render untouched.
+        std::fs::write(&out, b"precious").unwrap();
+        let o =
+            glint(&["render", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"], dir.path());
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{name}: exit status {:?}", o.status);
+        assert_eq!(o.status.code(), Some(1), "{name}: not a clean error exit: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(lines.len(), 1, "{name}: expected one error line, got:\n{err}");
+        let want = format!("{name}:{}", loc.trim_end_matches(' '));
+        assert!(lines[0].contains(&want), "{name}: expected `{want}` in `{}`", lines[0]);
+        assert!(lines[0].contains(what.trim()), "{name}: expected `{what}` in `{}`", lines[0]);
+        assert_eq!(std::fs::read(&out).unwrap(), b"precious", "{name}: output damaged");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "{name}: stray files left");
+        n += 1;
+    }
+    assert!(n >= 20, "only {n} bad scenes found");
+}
+
+#[test]
+fn missing_scene_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = glint(&["render", "nowhere.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).starts_with("nowhere.toml: cannot read scene file"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn unknown_output_format_is_refused_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = glint(&["render", "-o", "x.jpg"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("x.jpg: unknown output format"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_failed_write_leaves_every_output_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("a.png");
+    std::fs::write(&good, b"old").unwrap();
+    let o = glint(
+        &["render", "--width", "8", "--height", "6", "-o", "a.png", "-o", "no/such/dir/b.exr", "--quiet"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no/such/dir/b.exr: cannot write"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&good).unwrap(), b"old");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "temporary files left behind");
+}
+
+#[test]
+fn default_scene_renders_to_whitted_png_with_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = glint(&["render", "--width", "64", "--height", "48"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(dir.path().join("whitted.png")).expect("whitted.png").to_rgb8();
+    assert_eq!(img.dimensions(), (64, 48));
+    // The top row looks at the sky: the background colour of scenes/whitted.toml.
+    let sky = [0.25f32, 0.5, 0.95].map(srgb8_by_hand);
+    assert_eq!(img.get_pixel(0, 0).0, sky);
+    // The stats line reports the rays.
+    assert!(stderr(&o).contains("Mrays/s"));
+}
+
+#[test]
+fn bad_flag_values_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in
+        [&["render", "--width", "0"][..], &["render", "--samples", "0"], &["render", "--threads", "0"]]
+    {
+        let o = glint(args, dir.path());
+        assert!(!o.status.success(), "{args:?} was accepted");
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// The sRGB encoding written out from IEC 61966-2-1, then rounded to 8 bits.
+fn srgb8_by_hand(c: f32) -> u8 {
+    let c = c as f64;
+    let e = if c <= 0.0031308 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+    (e * 255.0).round() as u8
+}
+
+#[test]
+fn exr_is_linear_float_rgba_and_png_is_srgb() {
+    let dir = tempfile::tempdir().unwrap();
+    // Nothing in view: every pixel is the background, alpha 0. Background values chosen on both
+    // sides of the sRGB curve's linear toe, and one above 1 (clamped in PNG, kept in EXR).
+    let scene = r#"
+[image]
+width = 4
+height = 3
+background = [0.002, 0.5, 1.7]
+[camera]
+eye = [0.0, 0.0, 5.0]
+look_at = [0.0, 0.0, 0.0]
+fov = 40.0
+"#;
+    std::fs::write(dir.path().join("bg.toml"), scene).unwrap();
+    let o = glint(&["render", "bg.toml", "-o", "bg.exr", "-o", "bg.png", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let exr = exr::prelude::read_first_flat_layer_from_file(dir.path().join("bg.exr")).expect("read exr");
+    assert_eq!(exr.layer_data.size, exr::math::Vec2(4, 3));
+    let channel = |name: &str| {
+        let c = exr.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == name).expect(name);
+        match &c.sample_data {
+            exr::prelude::FlatSamples::F32(v) => v.clone(),
+            other => panic!("{name} is not f32: {other:?}"),
+        }
+    };
+    for (name, want) in [("R", 0.002f32), ("G", 0.5), ("B", 1.7), ("A", 0.0)] {
+        assert!(channel(name).iter().all(|&v| v == want), "{name}");
+    }
+
+    let png = image::open(dir.path().join("bg.png")).unwrap().to_rgb8();
+    // 0.002 is in the linear toe: 12.92·0.002·255 = 6.59 -> 7; 0.5 -> 188; 1.7 clamps to 255.
+    assert_eq!(png.get_pixel(2, 1).0, [7, 188, 255]);
+    assert_eq!(png.get_pixel(2, 1).0, [srgb8_by_hand(0.002), srgb8_by_hand(0.5), 255]);
+}
+
+#[test]
+fn renders_are_identical_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = manifest().join("scenes/whitted.toml");
+    let mut files = Vec::new();
+    for t in ["1", "2", "3"] {
+        let name = format!("t{t}.exr");
+        let o = glint(
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "--width",
+                "96",
+                "--height",
+                "72",
+                "--samples",
+                "4",
+                "--threads",
+                t,
+                "-o",
+                &name,
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        files.push(std::fs::read(dir.path().join(name)).unwrap());
+    }
+    assert!(files.windows(2).all(|w| w[0] == w[1]), "EXR bytes differ between thread counts");
+}
