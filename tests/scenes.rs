@@ -1,0 +1,47 @@
+//! Every scene shipped in `scenes/` loads and renders: no NaN, something in view, and the
+//! built-in default scene is `scenes/whitted.toml`.
+
+use std::path::{Path, PathBuf};
+
+fn scene_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_shipped_scene_renders() {
+    let files = scene_files();
+    assert!(files.len() >= 12, "scenes/ holds only {} scenes", files.len());
+    for path in files {
+        let (mut scene, _) = glint::scene::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
+        // Small, to keep the test quick; the aspect ratio does not matter here.
+        scene.image.width = 40;
+        scene.image.height = 30;
+        let (film, counts) = glint::render::render(&scene, &Default::default()).unwrap();
+        assert_eq!(counts.nonfinite_pixels, 0, "{}", path.display());
+        assert!(counts.primary_hits > 0, "{}: nothing in view", path.display());
+        assert!(film.pixels.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+    }
+}
+
+#[test]
+fn the_default_scene_is_the_shipped_whitted_scene() {
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/whitted.toml")).unwrap();
+    assert_eq!(glint::scene::DEFAULT_SCENE, shipped);
+}
+
+#[test]
+fn the_bunny_mesh_is_all_there() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bunny.toml");
+    let (scene, _) = glint::scene::load_file(&path).unwrap();
+    // 69,451 faces in the OBJ, plus one sphere and the two triangles of the floor quad.
+    assert_eq!(scene.shapes.len(), 69_451 + 1 + 2);
+}
