@@ -168,8 +168,10 @@ impl<'a> Tracer<'a> {
 
     fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, depth: u32, weight: Rgb, kind: RayKind) {
         let ray = Ray::new(offset_ray_origin(p, side), dir);
-        // A ray that degenerate input made non-finite is never traced (it contributes nothing).
-        if ray.is_valid() && weight.is_finite() {
+        // A ray that degenerate input made non-finite is never traced (it contributes nothing), nor
+        // one whose weight has underflowed to zero: it cannot add anything, and without this a ray
+        // trapped inside a glass sphere (10% reflected at each hit) would bounce on to max_depth.
+        if ray.is_valid() && weight.is_finite() && !is_black(weight) {
             self.stack.push(Pending { ray, depth, weight, kind });
         }
     }

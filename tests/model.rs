@@ -347,3 +347,72 @@ material = "glass"
     assert!(close(p[0], 0.9, 1e-6), "{p:?}");
     assert_eq!(p[1], 0.0); // the glass has no ambient term (kd = ka = 0)
 }
+
+/// The contract's example scene (`scenes/example.toml`), whole, against the reference. Its bunny
+/// (native size, 0.15 units) lies entirely inside the opaque sphere, so no ray that could reach
+/// it gets past the sphere: the reference may leave it out, and the images must still agree.
+#[test]
+fn the_contract_example_scene_matches_reference() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/example.toml");
+    let (mut scene, _) = glint::scene::load_file(&path).unwrap();
+    assert_eq!(scene.shapes.len(), 1 + 1 + 69_451);
+    let (w, h) = (64, 48);
+    scene.image.width = w;
+    scene.image.height = h;
+    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    let red = Mat { ks: [0.5; 3], n: 40.0, ..Mat::matte("red_plastic", [0.8, 0.1, 0.1]) };
+    let reference = RefScene {
+        w,
+        h,
+        eye: [0.0, 1.0, 6.0],
+        look: [0.0, 1.0, 0.0],
+        up: [0.0, 1.0, 0.0],
+        fov: 40.0,
+        bg: [0.0; 3],
+        ia: [0.2; 3],
+        max_depth: 5,
+        mats: vec![red],
+        prims: vec![
+            Prim::Sphere { c: [0.0, 1.0, 0.0], r: 1.0, mat: 0 },
+            Prim::Tri { p: [[-5.0, 0.0, -5.0], [-5.0, 0.0, 5.0], [5.0, 0.0, 5.0]], mat: 0 },
+        ],
+        lights: vec![
+            Light::Point { pos: [5.0, 8.0, 5.0], ip: [1.0; 3], att: [1.0, 0.05, 0.01] },
+            Light::Dir { dir: [-1.0, -1.0, -0.5], ip: [0.3; 3] },
+        ],
+    }
+    .render();
+    let (bad, worst) = compare(&film, &reference, 1e-4);
+    assert!(bad <= 2, "{bad} pixels differ, worst {worst}");
+    // And one pixel by hand. At 65 x 49 the centre pixel's ray runs straight down the axis and
+    // meets the sphere's front at (0, 1, 1), with N = V = (0, 0, 1). Point light: L = (5, 7, 4)/√90,
+    // N·L = 4/√90, d = √90, d' = 1 + 0.05·√90 + 0.01·90. Directional light: L = (1, 1, 0.5)/1.5,
+    // N·L = 1/3. R·V = N·L for both (R and L mirror about N, V = N), so the highlights are
+    // 0.5·(4/√90)^40 and 0.5·(1/3)^40. Nothing shadows that point.
+    scene.image.width = 65;
+    scene.image.height = 49;
+    let p = glint::render::render(&scene, &Default::default()).unwrap().0.get(32, 24);
+    let (nl1, d) = (4.0 / 90f64.sqrt(), 90f64.sqrt());
+    let dp = 1.0 + 0.05 * d + 0.01 * 90.0;
+    let nl2 = 1.0 / 3.0;
+    for (k, kd) in [0.8, 0.1, 0.1].into_iter().enumerate() {
+        let want = 0.2 * kd + (kd * nl1 + 0.5 * nl1.powi(40)) / dp + 0.3 * (kd * nl2 + 0.5 * nl2.powi(40));
+        assert!(close(p[k], want, 2e-6), "channel {k}: {} vs {want}", p[k]);
+    }
+}
+
+/// A huge max_depth neither overflows the stack (the tracer keeps its own) nor changes the image
+/// once every path's weight has underflowed: depth 10^6 equals depth 10^4 bit for bit.
+#[test]
+fn huge_max_depth_is_safe() {
+    let (mut scene, _) =
+        glint::scene::load_toml_str(glint::scene::DEFAULT_SCENE, "whitted.toml", std::path::Path::new("."))
+            .unwrap();
+    scene.image.width = 24;
+    scene.image.height = 18;
+    scene.image.max_depth = 1_000_000;
+    let deep = glint::render::render(&scene, &Default::default()).unwrap().0;
+    scene.image.max_depth = 10_000;
+    let shallower = glint::render::render(&scene, &Default::default()).unwrap().0;
+    assert_eq!(deep, shallower);
+}
