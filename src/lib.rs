@@ -12,10 +12,13 @@
 //!
 //! ```no_run
 //! use glint::{output, render, scene};
-//! let (scene, _times) = scene::load_file("scenes/whitted.toml".as_ref()).unwrap();
-//! let (film, counts) = render::render(&scene, &render::RenderOptions::default()).unwrap();
-//! output::write(&film, "whitted.exr".as_ref(), output::Format::Exr).unwrap();
-//! println!("{} rays", counts.total());
+//! fn main() -> Result<(), Box<dyn std::error::Error>> {
+//!     let (scene, _times) = scene::load_file("scenes/whitted.toml".as_ref())?;
+//!     let (film, counts) = render::render(&scene, &render::RenderOptions::default())?;
+//!     output::write(&film, "whitted.exr".as_ref(), output::Format::Exr)?;
+//!     println!("{} rays", counts.total());
+//!     Ok(())
+//! }
 //! ```
 
 pub mod accel;
