@@ -13,11 +13,11 @@ fn scenes_dir() -> &'static Path {
 
 /// The primary rays of a `w × h` pinhole view of the scene, through the pixel centres.
 fn primary_rays(scene: &Scene, w: u32, h: u32) -> Vec<Ray> {
+    let raster = scene.camera.raster(w, h, false);
     let mut rays = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
         for x in 0..w {
-            let d = scene.camera.direction(x as f32 + 0.5, y as f32 + 0.5, w, h);
-            rays.push(Ray::new(scene.camera.eye, d));
+            rays.push(scene.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5));
         }
     }
     rays

@@ -1,40 +1,100 @@
-//! The pinhole camera of the scene file.
+//! The pinhole camera: a frame, a field of view, and how image points map onto it.
 
+use crate::geometry::Ray;
 use glam::Vec3A;
 
+/// How the field of view is given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fov {
+    /// glint's scene files: the vertical field of view across the image's full height, the
+    /// horizontal one following from the aspect ratio. Holds `tan(fov/2)`.
+    Vertical { tan_half: f32 },
+    /// NFF's `angle`: the angle between the outermost eye rays, horizontally and vertically alike
+    /// (through the image corners when sampling at pixel corners, through the centres of the
+    /// outermost pixels otherwise). Holds `tan(angle/2)`.
+    Outermost { tan_half: f32 },
+}
+
 /// A pinhole camera: `forward = normalize(look_at - eye)`, `right = normalize(forward × up)`,
-/// `up' = right × forward`; the vertical field of view is `fov`.
+/// `up' = right × forward` (so `up` need not be perpendicular to the view).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     pub eye: Vec3A,
     pub forward: Vec3A,
     pub right: Vec3A,
     pub up: Vec3A,
-    /// `tan(fov/2)`.
-    pub tan_half_fov: f32,
+    pub fov: Fov,
+    /// Primary rays start this far from the eye (NFF's `hither`); 0 for glint scenes.
+    pub hither: f32,
+}
+
+/// The map from image points (pixel units, x right, y down) to the view plane at distance 1:
+/// `u = (px - cx)·sx`, `v = (cy - py)·sy`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Raster {
+    pub cx: f32,
+    pub cy: f32,
+    pub sx: f32,
+    pub sy: f32,
 }
 
 impl Camera {
-    /// `None` when the frame is undefined: `eye == look_at`, `up` zero or parallel to the view, or
-    /// a non-finite result. `fov` is in degrees.
-    pub fn look_at(eye: Vec3A, look_at: Vec3A, up: Vec3A, fov_deg: f32) -> Option<Camera> {
+    fn frame(eye: Vec3A, look_at: Vec3A, up: Vec3A, fov: Fov) -> Option<Camera> {
         let forward = (look_at - eye).try_normalize()?;
         let right = forward.cross(up).try_normalize()?;
         let up = right.cross(forward);
-        let tan_half_fov = (fov_deg.to_radians() * 0.5).tan();
-        let cam = Camera { eye, forward, right, up, tan_half_fov };
-        (tan_half_fov.is_finite() && tan_half_fov > 0.0).then_some(cam)
+        Some(Camera { eye, forward, right, up, fov, hither: 0.0 })
     }
 
-    /// The unit direction through the image point `(px, py)` in pixel units (x right, y down, the
-    /// pixel `(x, y)` spanning `[x, x+1) × [y, y+1)`) of a `width × height` image:
-    /// `u = (2·px/W - 1)·tan(fov/2)·W/H`, `v = (1 - 2·py/H)·tan(fov/2)`,
-    /// `dir = normalize(forward + u·right + v·up')`. The pixel centre is `(x + 0.5, y + 0.5)`.
-    #[inline]
-    pub fn direction(&self, px: f32, py: f32, width: u32, height: u32) -> Vec3A {
+    fn tan_half(deg: f32) -> Option<f32> {
+        let t = (deg.to_radians() * 0.5).tan();
+        (t.is_finite() && t > 0.0).then_some(t)
+    }
+
+    /// glint's camera with a vertical field of view in degrees. `None` when the frame is undefined:
+    /// `eye == look_at`, `up` zero or parallel to the view, or a field of view outside (0, 180).
+    pub fn look_at(eye: Vec3A, look_at: Vec3A, up: Vec3A, fov_deg: f32) -> Option<Camera> {
+        Self::frame(eye, look_at, up, Fov::Vertical { tan_half: Self::tan_half(fov_deg)? })
+    }
+
+    /// NFF's camera: `angle` (degrees) between the outermost eye rays, primary rays from `hither`.
+    pub fn nff(from: Vec3A, at: Vec3A, up: Vec3A, angle_deg: f32, hither: f32) -> Option<Camera> {
+        let mut c = Self::frame(from, at, up, Fov::Outermost { tan_half: Self::tan_half(angle_deg)? })?;
+        c.hither = hither;
+        Some(c)
+    }
+
+    /// The raster map for a `width × height` image, eye rays through pixel corners or not.
+    ///
+    /// Vertical: `u = (2·px/W - 1)·tan(fov/2)·W/H`, `v = (1 - 2·py/H)·tan(fov/2)`.
+    /// Outermost, corners: the rays at `px = 0` and `px = W` are `angle` apart: `sx = 2·tan/W`.
+    /// Outermost, otherwise: the centres `px = 0.5` and `px = W - 0.5` are: `sx = 2·tan/(W-1)`.
+    pub fn raster(&self, width: u32, height: u32, corners: bool) -> Raster {
         let (w, h) = (width as f32, height as f32);
-        let u = (2.0 * px / w - 1.0) * self.tan_half_fov * w / h;
-        let v = (1.0 - 2.0 * py / h) * self.tan_half_fov;
+        let (sx, sy) = match self.fov {
+            Fov::Vertical { tan_half } => (2.0 * tan_half / h, 2.0 * tan_half / h),
+            Fov::Outermost { tan_half } => {
+                let span = |n: f32| if corners || n <= 1.0 { n } else { n - 1.0 };
+                (2.0 * tan_half / span(w), 2.0 * tan_half / span(h))
+            }
+        };
+        Raster { cx: 0.5 * w, cy: 0.5 * h, sx, sy }
+    }
+
+    /// The unit direction through the image point `(px, py)`:
+    /// `dir = normalize(forward + u·right + v·up')`. The centre of pixel `(x, y)` is `(x + 0.5, y + 0.5)`.
+    #[inline]
+    pub fn direction(&self, r: &Raster, px: f32, py: f32) -> Vec3A {
+        let u = (px - r.cx) * r.sx;
+        let v = (r.cy - py) * r.sy;
         (self.forward + u * self.right + v * self.up).normalize()
+    }
+
+    /// The eye ray through the image point `(px, py)`, starting at `hither`.
+    #[inline]
+    pub fn primary_ray(&self, r: &Raster, px: f32, py: f32) -> Ray {
+        let mut ray = Ray::new(self.eye, self.direction(r, px, py));
+        ray.tmin = self.hither;
+        ray
     }
 }

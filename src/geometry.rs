@@ -38,6 +38,23 @@ impl Ray {
 pub struct Sphere {
     pub center: Vec3A,
     pub radius: f32,
+    /// Only the inside is visible (NFF's negative radius): rays arriving from outside pass through.
+    pub inside_only: bool,
+}
+
+/// A cone or cylinder around the axis from `base` to `apex`, its radius varying linearly from
+/// `base_radius` to `apex_radius` (equal for a cylinder); open ended, no caps, as NFF defines it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    pub base: Vec3A,
+    /// Unit vector from `base` towards the apex.
+    pub axis: Vec3A,
+    /// Distance from `base` to the apex along the axis.
+    pub height: f32,
+    pub base_radius: f32,
+    pub apex_radius: f32,
+    /// Only the inside is visible (NFF's negative radii).
+    pub inside_only: bool,
 }
 
 /// A triangle by its three vertices; the outward (geometric) normal is `(p1 - p0) × (p2 - p0)`.
@@ -51,6 +68,7 @@ pub struct Triangle {
 pub enum Shape {
     Sphere(Sphere),
     Triangle(Triangle),
+    Cone(Cone),
 }
 
 /// Where a ray meets a shape: distance and the barycentric weights of `p1` and `p2`
@@ -63,6 +81,10 @@ pub struct ShapeHit {
 }
 
 impl Sphere {
+    pub fn new(center: Vec3A, radius: f32) -> Self {
+        Sphere { center, radius, inside_only: false }
+    }
+
     /// Ray-sphere intersection, the nearest root in `(tmin, tmax)`; a ray starting inside takes the far root.
     ///
     /// Numerically careful form of Haines, Günther and Akenine-Möller, "Precision Improvements for
@@ -91,7 +113,8 @@ impl Sphere {
                 (bb, a)
             }
         };
-        let t = if t0 > ray.tmin { t0 } else { t1 };
+        // Seen from inside only, the visible root is the far one, where the ray leaves the sphere.
+        let t = if t0 > ray.tmin && !self.inside_only { t0 } else { t1 };
         (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
     }
 
@@ -108,6 +131,129 @@ impl Sphere {
         let u = 0.5 + d.z.atan2(d.x) / std::f32::consts::TAU;
         let v = d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
         [u.rem_euclid(1.0), v]
+    }
+}
+
+impl Cone {
+    /// A cone from its two end circles; `None` when the ends coincide or a radius is negative.
+    pub fn new(
+        base: Vec3A,
+        base_radius: f32,
+        apex: Vec3A,
+        apex_radius: f32,
+        inside_only: bool,
+    ) -> Option<Self> {
+        let d = apex - base;
+        let height = d.length();
+        let ok = height > 0.0 && height.is_finite() && base_radius >= 0.0 && apex_radius >= 0.0;
+        let ok = ok && (base_radius > 0.0 || apex_radius > 0.0);
+        ok.then(|| Cone { base, axis: d / height, height, base_radius, apex_radius, inside_only })
+    }
+
+    /// The slope `k = (apex_radius - base_radius) / height`: `r(s) = base_radius + k·s`.
+    #[inline]
+    fn slope(&self) -> f64 {
+        (self.apex_radius as f64 - self.base_radius as f64) / self.height as f64
+    }
+
+    /// Ray-cone intersection, the nearest root in `(tmin, tmax)` whose axial position lies
+    /// between the ends.
+    ///
+    /// With `o` the origin relative to `base`, `a` the axis, `s(t) = (o + t·d)·a` the axial
+    /// position and `r(s) = r0 + k·s` the radius there, the surface is
+    /// `|o + t·d - s(t)·a|² = r(s(t))²`: a quadratic `A t² + 2B t + C = 0` with
+    /// `A = |d⊥|² - k²(d·a)²`, `B = o⊥·d - k (d·a) r(o·a)`, `C = |o⊥|² - r(o·a)²`, where `⊥` is the part
+    /// perpendicular to the axis. Solved in double precision: `C` cancels for origins on the surface
+    /// (every spawned ray), and the form `q = -(B + sign(B)√Δ)`, roots `q/A` and `C/q`, avoids the
+    /// second cancellation.
+    pub fn intersect(&self, ray: &Ray) -> Option<ShapeHit> {
+        let a = self.axis.as_dvec3();
+        let o = (ray.origin - self.base).as_dvec3();
+        let d = ray.dir.as_dvec3();
+        let k = self.slope();
+        let so = o.dot(a);
+        let sd = d.dot(a);
+        let ow = o - so * a;
+        let dw = d - sd * a;
+        let ro = self.base_radius as f64 + k * so;
+        let qa = dw.length_squared() - k * k * sd * sd;
+        let qb = ow.dot(dw) - k * sd * ro;
+        let qc = ow.length_squared() - ro * ro;
+        let mut roots = [f64::NAN; 2];
+        if qa.abs() < 1e-12 * (qb.abs() + 1e-300) {
+            // Ray parallel to a generator line of the cone: one root.
+            if qb != 0.0 {
+                roots[0] = -qc / (2.0 * qb);
+            }
+        } else {
+            let disc = qb * qb - qa * qc;
+            if disc < 0.0 {
+                return None;
+            }
+            let q = -(qb + disc.sqrt().copysign(qb));
+            let (r0, r1) = (q / qa, if q != 0.0 { qc / q } else { q / qa });
+            roots = if r0 < r1 { [r0, r1] } else { [r1, r0] };
+        }
+        let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
+        for t in roots {
+            if !(t > tmin && t < tmax) {
+                continue;
+            }
+            let s = so + t * sd;
+            if !(0.0..=self.height as f64).contains(&s) {
+                continue;
+            }
+            let tf = t as f32;
+            if !(tf > ray.tmin && tf < ray.tmax) {
+                continue;
+            }
+            if self.inside_only {
+                // Visible only where the ray leaves through the surface (d along the outward normal).
+                let w = ow + t * dw;
+                if d.dot(w - k * (self.base_radius as f64 + k * s) * a) <= 0.0 {
+                    continue;
+                }
+            }
+            return Some(ShapeHit { t: tf, b1: 0.0, b2: 0.0 });
+        }
+        None
+    }
+
+    /// The point on the surface nearest `p`, and the outward unit normal there: the gradient of
+    /// `|x⊥|² - r(s)²`, proportional to `x⊥ - k·r(s)·a`.
+    pub fn surface_at(&self, p: Vec3A) -> (Vec3A, Vec3A) {
+        let k = self.slope() as f32;
+        let rel = p - self.base;
+        let s = rel.dot(self.axis).clamp(0.0, self.height);
+        let w = rel - s * self.axis;
+        let r = self.base_radius + k * s;
+        let radial = w.try_normalize().unwrap_or_else(|| self.axis.any_orthonormal_vector());
+        let on = self.base + s * self.axis + r * radial;
+        let n = (radial - k * self.axis).normalize();
+        (on, n)
+    }
+
+    /// Texture coordinates: `u` the angle around the axis over 2π, `v` the axial position over the
+    /// height (0 at the base).
+    pub fn uv_at(&self, p: Vec3A) -> [f32; 2] {
+        let rel = p - self.base;
+        let s = rel.dot(self.axis);
+        let w = rel - s * self.axis;
+        let e1 = self.axis.any_orthonormal_vector();
+        let e2 = self.axis.cross(e1);
+        let u = 0.5 + w.dot(e2).atan2(w.dot(e1)) / std::f32::consts::TAU;
+        [u.rem_euclid(1.0), s / self.height]
+    }
+
+    /// Bounds: the union of the boxes of the two end circles; a circle of radius `r` around an
+    /// axis `a` extends `r·√(1 - a_i²)` along axis `i`.
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        let e = (Vec3A::ONE - self.axis * self.axis).max(Vec3A::ZERO).to_array().map(f32::sqrt);
+        let e = Vec3A::from_array(e);
+        let apex = self.base + self.height * self.axis;
+        let (b0, b1) = (self.base - e * self.base_radius, self.base + e * self.base_radius);
+        let (a0, a1) = (apex - e * self.apex_radius, apex + e * self.apex_radius);
+        (b0.min(a0), b1.max(a1))
     }
 }
 
@@ -228,6 +374,7 @@ impl Shape {
         match self {
             Shape::Sphere(s) => (s.center - Vec3A::splat(s.radius), s.center + Vec3A::splat(s.radius)),
             Shape::Triangle(t) => (t.p[0].min(t.p[1]).min(t.p[2]), t.p[0].max(t.p[1]).max(t.p[2])),
+            Shape::Cone(c) => c.bounds(),
         }
     }
 
@@ -236,6 +383,7 @@ impl Shape {
         match self {
             Shape::Sphere(s) => s.intersect(ray),
             Shape::Triangle(t) => t.intersect(ray, w),
+            Shape::Cone(c) => c.intersect(ray),
         }
     }
 }
@@ -270,7 +418,7 @@ mod tests {
 
     #[test]
     fn sphere_from_outside_and_inside() {
-        let s = Sphere { center: vec3a(0.0, 0.0, -5.0), radius: 1.0 };
+        let s = Sphere::new(vec3a(0.0, 0.0, -5.0), 1.0);
         let h = s.intersect(&Ray::new(Vec3A::ZERO, vec3a(0.0, 0.0, -1.0))).unwrap();
         assert!((h.t - 4.0).abs() < 1e-6);
         let h = s.intersect(&Ray::new(vec3a(0.0, 0.0, -5.0), vec3a(0.0, 0.0, -1.0))).unwrap();

@@ -29,6 +29,7 @@ pub mod geometry;
 pub mod light;
 pub mod material;
 pub mod output;
+pub mod polygon;
 pub mod render;
 pub mod scene;
 pub mod shade;

@@ -88,7 +88,10 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let img = &mut scene.image;
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
-    img.samples = args.samples.unwrap_or(img.samples);
+    if let Some(n) = args.samples {
+        img.samples = n;
+        img.sampling = scene::Sampling::for_samples(n);
+    }
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
     img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
 

@@ -1,14 +1,15 @@
-//! The render loop: pixels in tiles over a rayon pool, samples placed per pixel.
+//! The render loop: eye rays placed as the sampling mode asks, traced in parallel over a rayon
+//! pool; the only module that imports rayon.
 //!
 //! Every pixel depends only on its coordinates (its samples are seeded from the pixel and sample
-//! index, never from a thread), and tiles are gathered in order, so the image and the ray counts
-//! are bit-for-bit the same whatever the number of threads.
+//! index, never from a thread), and work items are gathered in order, so the image and the ray
+//! counts are bit-for-bit the same whatever the number of threads.
 
+use crate::camera::Raster;
 use crate::color::Rgb;
 use crate::film::Film;
-use crate::geometry::Ray;
-use crate::scene::Scene;
-use crate::trace::{RayCounts, Tracer};
+use crate::scene::{Sampling, Scene};
+use crate::trace::{RayCounts, Sample, Tracer};
 use rayon::prelude::*;
 
 /// Side of the square tiles handed to the workers.
@@ -36,14 +37,11 @@ pub fn sample_random(x: u32, y: u32, s: u32, dim: u32) -> f32 {
     (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
 }
 
-/// Where sample `s` of `n` falls inside the pixel, as an offset in [0, 1)² from its top-left
-/// corner. One sample: the centre. More: stratified and jittered on a grid of
-/// `cols = ceil(√n)` by `rows = ceil(n / cols)` cells, sample `s` in cell `(s mod cols, s div cols)`.
+/// Where stratified sample `s` of `n` falls inside pixel `(x, y)`, as an offset in [0, 1)² from its
+/// top-left corner: on a grid of `cols = ceil(√n)` by `rows = ceil(n / cols)` cells, sample `s` in
+/// cell `(s mod cols, s div cols)`, jittered inside it.
 #[inline]
 pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
-    if n == 1 {
-        return (0.5, 0.5);
-    }
     let cols = (n as f64).sqrt().ceil() as u32;
     let rows = n.div_ceil(cols);
     let (cx, cy) = (s % cols, s / cols);
@@ -52,56 +50,81 @@ pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
     ((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
 }
 
-/// Renders one pixel: the mean of its samples; alpha is the share of primary rays that hit.
-/// A value that comes out NaN or infinite is written black and counted.
-pub fn render_pixel(scene: &Scene, tracer: &mut Tracer, x: u32, y: u32) -> [f32; 4] {
+/// An RGBA pixel from a sum of samples: the mean colour, and alpha the share that hit. A value
+/// that comes out NaN or infinite is written black (alpha kept) and counted.
+fn finish_pixel(sum: Rgb, hits: u32, n: u32, counts: &mut RayCounts) -> [f32; 4] {
+    let c = sum / n as f32;
+    let a = hits as f32 / n as f32;
+    if c.is_finite() {
+        [c.x, c.y, c.z, a]
+    } else {
+        counts.nonfinite_pixels += 1;
+        [0.0, 0.0, 0.0, a]
+    }
+}
+
+/// Renders one pixel with centre or stratified sampling.
+pub fn render_pixel(scene: &Scene, raster: &Raster, tracer: &mut Tracer, x: u32, y: u32) -> [f32; 4] {
     let img = &scene.image;
     let n = img.samples;
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
     for s in 0..n {
-        let (ox, oy) = sample_offset(x, y, s, n);
-        let dir = scene.camera.direction(x as f32 + ox, y as f32 + oy, img.width, img.height);
-        let sample = tracer.trace_primary(Ray::new(scene.camera.eye, dir));
+        let (ox, oy) = match img.sampling {
+            Sampling::Stratified => sample_offset(x, y, s, n),
+            Sampling::Centre | Sampling::Corners => (0.5, 0.5),
+        };
+        let sample = tracer.trace_primary(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
         sum += sample.color;
         hits += sample.hit as u32;
     }
-    let c = sum / n as f32;
-    if !c.is_finite() {
-        tracer.counts.nonfinite_pixels += 1;
-        return [0.0, 0.0, 0.0, hits as f32 / n as f32];
-    }
-    [c.x, c.y, c.z, hits as f32 / n as f32]
+    finish_pixel(sum, hits, n, &mut tracer.counts)
 }
 
-/// Renders the scene at its `[image]` settings.
-pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
+fn pool(opts: &RenderOptions) -> Result<rayon::ThreadPool, String> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = opts.threads {
         builder = builder.num_threads(t);
     }
-    let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
+    builder.build().map_err(|e| format!("cannot start worker threads: {e}"))
+}
+
+/// The number of worker threads a render with these options uses.
+pub fn thread_count(opts: &RenderOptions) -> usize {
+    opts.threads.unwrap_or_else(rayon::current_num_threads)
+}
+
+/// Renders the scene at its `[image]` settings.
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
+    let pool = pool(opts)?;
+    let img = &scene.image;
+    let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
+    Ok(pool.install(|| match img.sampling {
+        Sampling::Corners => render_corners(scene, &raster),
+        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster),
+    }))
+}
+
+fn render_tiles(scene: &Scene, raster: &Raster) -> (Film, RayCounts) {
     let (w, h) = (scene.image.width, scene.image.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let tiles: Vec<(Vec<[f32; 4]>, RayCounts)> = pool.install(|| {
-        (0..tx * ty)
-            .into_par_iter()
-            .map_init(
-                || Tracer::new(scene, scene.image.max_depth),
-                |tracer, t| {
-                    tracer.counts = RayCounts::default();
-                    let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-                    let mut px = Vec::with_capacity((TILE * TILE) as usize);
-                    for y in y0..(y0 + TILE).min(h) {
-                        for x in x0..(x0 + TILE).min(w) {
-                            px.push(render_pixel(scene, tracer, x, y));
-                        }
+    let tiles: Vec<(Vec<[f32; 4]>, RayCounts)> = (0..tx * ty)
+        .into_par_iter()
+        .map_init(
+            || Tracer::new(scene, scene.image.max_depth),
+            |tracer, t| {
+                tracer.counts = RayCounts::default();
+                let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
+                let mut px = Vec::with_capacity((TILE * TILE) as usize);
+                for y in y0..(y0 + TILE).min(h) {
+                    for x in x0..(x0 + TILE).min(w) {
+                        px.push(render_pixel(scene, raster, tracer, x, y));
                     }
-                    (px, tracer.counts)
-                },
-            )
-            .collect()
-    });
+                }
+                (px, tracer.counts)
+            },
+        )
+        .collect();
     let mut film = Film::new(w, h);
     let mut counts = RayCounts::default();
     for (t, (px, c)) in tiles.into_iter().enumerate() {
@@ -109,10 +132,43 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
         let tw = (x0 + TILE).min(w) - x0;
         for (i, p) in px.into_iter().enumerate() {
-            let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
-            film.pixels[(y * w + x) as usize] = p;
+            let (x, y) = ((x0 + i as u32 % tw) as usize, (y0 + i as u32 / tw) as usize);
+            film.pixels[y * w as usize + x] = p;
         }
         counts.add(&c);
     }
-    Ok((film, counts))
+    (film, counts)
+}
+
+/// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
+/// of its four corners.
+fn render_corners(scene: &Scene, raster: &Raster) -> (Film, RayCounts) {
+    let (w, h) = (scene.image.width, scene.image.height);
+    let rows: Vec<(Vec<Sample>, RayCounts)> = (0..=h)
+        .into_par_iter()
+        .map_init(
+            || Tracer::new(scene, scene.image.max_depth),
+            |tracer, y| {
+                tracer.counts = RayCounts::default();
+                let row = (0..=w)
+                    .map(|x| tracer.trace_primary(scene.camera.primary_ray(raster, x as f32, y as f32)))
+                    .collect();
+                (row, tracer.counts)
+            },
+        )
+        .collect();
+    let mut counts = RayCounts::default();
+    for (_, c) in &rows {
+        counts.add(c);
+    }
+    let mut film = Film::new(w, h);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let corners = [rows[y].0[x], rows[y].0[x + 1], rows[y + 1].0[x], rows[y + 1].0[x + 1]];
+            let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
+            let hits = corners.iter().filter(|s| s.hit).count() as u32;
+            film.pixels[y * w as usize + x] = finish_pixel(sum, hits, 4, &mut counts);
+        }
+    }
+    (film, counts)
 }

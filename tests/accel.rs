@@ -36,7 +36,7 @@ fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
         .map(|i| {
             let c = rng.point(20.0);
             if i % 3 == 0 {
-                Shape::Sphere(Sphere { center: c, radius: rng.range(0.05, 1.5) })
+                Shape::Sphere(Sphere::new(c, rng.range(0.05, 1.5)))
             } else {
                 Shape::Triangle(Triangle::new(c, c + rng.point(1.5), c + rng.point(1.5)))
             }
@@ -126,7 +126,7 @@ fn sphere_distances_match_double_precision_at_every_scale() {
     for scale in [1e-3f32, 1e-1, 1.0, 1e2, 1e4] {
         for _ in 0..2000 {
             let far = rng.point(100.0 * scale);
-            let s = Sphere { center: far, radius: scale * rng.range(0.5, 2.0) };
+            let s = Sphere::new(far, scale * rng.range(0.5, 2.0));
             let o = far + rng.point(10.0 * scale);
             let d = (far + rng.point(scale) - o).normalize();
             let got = s.intersect(&Ray::new(o, d)).map(|h| h.t as f64);
@@ -157,7 +157,8 @@ fn scene_of(shape: Shape) -> glint::Scene {
     let mut b = SceneBuilder::new(cam);
     let m = b.default_material();
     match shape {
-        Shape::Sphere(s) => b.add_sphere(s.center, s.radius, m),
+        Shape::Sphere(s) => b.add_sphere(s.center, s.radius, false, m),
+        Shape::Cone(c) => b.add_cone(c, m),
         Shape::Triangle(t) => assert!(b.add_triangle(t, None, None, m)),
     }
     b.finish()
@@ -171,7 +172,7 @@ fn spawned_rays_do_not_reintersect_their_surface() {
         for k in 0..400 {
             let far = rng.point(1000.0 * scale);
             let shape = if k % 2 == 0 {
-                Shape::Sphere(Sphere { center: far, radius: scale })
+                Shape::Sphere(Sphere::new(far, scale))
             } else {
                 Shape::Triangle(Triangle::new(far, far + rng.point(scale), far + rng.point(scale)))
             };
@@ -181,6 +182,7 @@ fn spawned_rays_do_not_reintersect_their_surface() {
             let target = match shape {
                 Shape::Sphere(s) => s.center + 0.9 * s.radius * rng.dir(),
                 Shape::Triangle(t) => t.point_at(rng.range(0.05, 0.45), rng.range(0.05, 0.45)),
+                Shape::Cone(_) => unreachable!("only spheres and triangles here"),
             };
             let ray = Ray::new(o, (target - o).normalize());
             let Some(hit) = scene.accel.closest_hit(&ray) else { continue };

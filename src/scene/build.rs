@@ -3,7 +3,7 @@
 
 use super::error::{SceneError, Source};
 use super::file::{self, Num3, SceneFile, Vec3Def};
-use super::{mesh, ImageField, Scene, SceneBuilder};
+use super::{mesh, ImageField, Sampling, Scene, SceneBuilder};
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::Triangle;
@@ -217,6 +217,20 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
     if let Some(s) = &img.samples {
         b.image.samples = *s.get_ref();
     }
+    b.image.sampling = match &img.sampling {
+        None => Sampling::for_samples(b.image.samples),
+        Some(m) => match m.get_ref().as_str() {
+            "centre" | "center" => Sampling::Centre,
+            "stratified" => Sampling::Stratified,
+            "corners" => Sampling::Corners,
+            other => {
+                return Err(check.err(
+                    m.span(),
+                    format!("unknown sampling \"{other}\" (use \"centre\", \"stratified\" or \"corners\")"),
+                ))
+            }
+        },
+    };
     if let Some(d) = &img.max_depth {
         b.image.max_depth = *d.get_ref();
     }
@@ -224,13 +238,14 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         b.image.background = check.rgb_def(bg, "image background")?;
     }
     if let Err((field, msg)) = b.image.validate() {
-        let value = match field {
-            ImageField::Width => img.width.as_ref(),
-            ImageField::Height => img.height.as_ref(),
-            ImageField::Samples => img.samples.as_ref(),
+        let span = match field {
+            ImageField::Width => img.width.as_ref().map(|v| v.span()),
+            ImageField::Height => img.height.as_ref().map(|v| v.span()),
+            ImageField::Samples => {
+                img.samples.as_ref().map(|v| v.span()).or(img.sampling.as_ref().map(|v| v.span()))
+            }
         };
-        // Defaults never fail, so the value at fault was given; fall back to the top for safety.
-        return Err(check.err(value.map_or(0..0, |v| v.span()), msg));
+        return Err(check.err(span.unwrap_or(0..0), msg));
     }
 
     if let Some(ia) = &def.ambient.intensity {
@@ -275,7 +290,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             return Err(check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}")));
         }
         let m = materials.resolve(&s.material, &mut b, &check)?;
-        b.add_sphere(center, radius, m);
+        b.add_sphere(center, radius, false, m);
     }
 
     for t in &def.triangle {

@@ -40,6 +40,7 @@ pub struct ImageDef {
     pub width: Option<Spanned<u32>>,
     pub height: Option<Spanned<u32>>,
     pub samples: Option<Spanned<u32>>,
+    pub sampling: Option<Spanned<String>>,
     pub max_depth: Option<Spanned<u32>>,
     pub background: Option<Vec3Def>,
 }

@@ -14,7 +14,7 @@ pub use error::{SceneError, Source};
 use crate::accel::{Accel, Hit};
 use crate::camera::Camera;
 use crate::color::Rgb;
-use crate::geometry::{Ray, Shape, Sphere, Triangle};
+use crate::geometry::{Cone, Ray, Shape, Sphere, Triangle};
 use crate::light::Light;
 use crate::material::Material;
 use glam::Vec3A;
@@ -27,6 +27,29 @@ pub const MAX_PIXELS: u64 = 1 << 27;
 /// Largest number of samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
 
+/// Where eye rays go through the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sampling {
+    /// One ray through each pixel centre (`samples` must be 1).
+    Centre,
+    /// `samples` rays per pixel, stratified and jittered, averaged with equal weights.
+    Stratified,
+    /// The SPD procedure: one ray through each pixel corner, `(W+1)·(H+1)` rays, each pixel the
+    /// mean of its four corners (`samples` must be 1).
+    Corners,
+}
+
+impl Sampling {
+    /// What `--samples N` asks for: the pixel centre for one, stratified for more.
+    pub fn for_samples(n: u32) -> Sampling {
+        if n == 1 {
+            Sampling::Centre
+        } else {
+            Sampling::Stratified
+        }
+    }
+}
+
 /// The `[image]` settings, resolved.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageSettings {
@@ -34,6 +57,7 @@ pub struct ImageSettings {
     pub height: u32,
     /// Rays per pixel; 1 is one ray through the pixel centre.
     pub samples: u32,
+    pub sampling: Sampling,
     /// Secondary rays spawned at depth k are traced only while k < max_depth.
     pub max_depth: u32,
     /// The colour of rays that hit nothing.
@@ -42,7 +66,14 @@ pub struct ImageSettings {
 
 impl Default for ImageSettings {
     fn default() -> Self {
-        ImageSettings { width: 640, height: 480, samples: 1, max_depth: 5, background: Rgb::ZERO }
+        ImageSettings {
+            width: 640,
+            height: 480,
+            samples: 1,
+            sampling: Sampling::Centre,
+            max_depth: 5,
+            background: Rgb::ZERO,
+        }
     }
 }
 
@@ -79,6 +110,16 @@ impl ImageSettings {
             return Err((
                 ImageField::Samples,
                 format!("samples must be between 1 and {MAX_SAMPLES}, not {}", self.samples),
+            ));
+        }
+        if self.samples != 1 && self.sampling != Sampling::Stratified {
+            let mode = if self.sampling == Sampling::Corners { "corners" } else { "centre" };
+            return Err((
+                ImageField::Samples,
+                format!(
+                    "sampling \"{mode}\" takes one ray per point: samples must be 1, not {}",
+                    self.samples
+                ),
             ));
         }
         Ok(())
@@ -182,8 +223,13 @@ impl SceneBuilder {
         }
     }
 
-    pub fn add_sphere(&mut self, center: Vec3A, radius: f32, material: u32) {
-        self.shapes.push(Shape::Sphere(Sphere { center, radius }));
+    pub fn add_sphere(&mut self, center: Vec3A, radius: f32, inside_only: bool, material: u32) {
+        self.shapes.push(Shape::Sphere(Sphere { center, radius, inside_only }));
+        self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+    }
+
+    pub fn add_cone(&mut self, cone: Cone, material: u32) {
+        self.shapes.push(Shape::Cone(cone));
         self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
     }
 
@@ -271,7 +317,24 @@ impl Scene {
                 };
                 Surface { p, ng, ns, uv, material: info.material }
             }
+            Shape::Cone(c) => {
+                let (p, n) = c.surface_at(ray.at(hit.t));
+                Surface { p, ng: n, ns: n, uv: c.uv_at(p), material: info.material }
+            }
         }
+    }
+
+    /// Primitives by kind: (spheres, triangles, cones and cylinders).
+    pub fn primitive_counts(&self) -> (usize, usize, usize) {
+        let mut n = (0, 0, 0);
+        for s in &self.shapes {
+            match s {
+                Shape::Sphere(_) => n.0 += 1,
+                Shape::Triangle(_) => n.1 += 1,
+                Shape::Cone(_) => n.2 += 1,
+            }
+        }
+        n
     }
 }
 
