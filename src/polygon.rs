@@ -36,7 +36,7 @@ pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
         return None;
     }
     let n = newell_normal(v);
-    if !(n.length_squared() > 0.0) || !n.is_finite() {
+    if !n.is_finite() || n.length_squared() <= 0.0 {
         return None;
     }
     // Project onto the plane of the two axes other than the normal's dominant one, in an order
