@@ -33,6 +33,7 @@ pub mod polygon;
 pub mod render;
 pub mod scene;
 pub mod shade;
+pub mod stats;
 pub mod trace;
 
 pub use color::Rgb;

@@ -41,6 +41,9 @@ struct RenderArgs {
     /// Worker threads [default: all cores].
     #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
     threads: Option<u32>,
+    /// Write ray counts, times per phase and scene figures as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    stats_json: Option<PathBuf>,
     /// Print nothing but errors and warnings.
     #[arg(long)]
     quiet: bool,
@@ -61,7 +64,6 @@ fn main() -> ExitCode {
 }
 
 fn run_render(args: RenderArgs) -> Result<(), String> {
-    let t_start = Instant::now();
     // Output names are checked before any work, so that a typo costs nothing.
     let stem = match &args.scene {
         Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
@@ -105,6 +107,17 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     output::write_all(&film, &targets)?;
     let write_time = t_write.elapsed();
 
+    let stats = glint::stats::Stats::new(
+        &scene,
+        &counts,
+        &times,
+        render_time,
+        write_time,
+        render::thread_count(&opts),
+    );
+    if let Some(path) = &args.stats_json {
+        output::write_bytes(path, stats.to_json().as_bytes())?;
+    }
     if counts.nonfinite_pixels > 0 {
         eprintln!(
             "warning: {} pixel(s) came out NaN or infinite and were written black",
@@ -112,28 +125,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         );
     }
     if !args.quiet {
-        let secs = render_time.as_secs_f64();
-        eprintln!(
-            "glint: {}x{}, {} primitives, {} lights: parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s, total {:.3} s",
-            scene.image.width,
-            scene.image.height,
-            scene.shapes.len(),
-            scene.lights.len(),
-            times.parse.as_secs_f64(),
-            times.build.as_secs_f64(),
-            secs,
-            write_time.as_secs_f64(),
-            t_start.elapsed().as_secs_f64()
-        );
-        eprintln!(
-            "glint: rays: {} primary ({} hit), {} reflected, {} refracted, {} shadow; {:.2} Mrays/s",
-            counts.primary,
-            counts.primary_hits,
-            counts.reflected,
-            counts.refracted,
-            counts.shadow,
-            counts.total() as f64 / secs.max(1e-9) / 1e6
-        );
+        eprintln!("{}", stats.summary());
         for p in &outputs {
             eprintln!("glint: wrote {}", p.display());
         }

@@ -89,6 +89,16 @@ pub fn write_all(film: &Film, outputs: &[(PathBuf, Format)]) -> Result<(), Strin
     result
 }
 
+/// Writes `bytes` to `path` through a temporary file beside it (for statistics and the like).
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = temp_path(path, 0)?;
+    let result = fs::write(&tmp, bytes).and_then(|()| fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result.map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
 /// A hidden temporary name beside `path`, unique to this process and output index.
 fn temp_path(path: &Path, index: usize) -> Result<PathBuf, String> {
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;

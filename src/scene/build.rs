@@ -6,9 +6,10 @@ use super::file::{self, Num3, SceneFile, Vec3Def};
 use super::{mesh, ImageField, Sampling, Scene, SceneBuilder};
 use crate::camera::Camera;
 use crate::color::Rgb;
-use crate::geometry::Triangle;
+use crate::geometry::{Cone, Triangle};
 use crate::light::Light;
 use crate::material::{Checker, Material};
+use crate::polygon;
 use glam::{Vec3, Vec3A};
 use std::collections::HashMap;
 use std::ops::Range;
@@ -190,17 +191,41 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         Some(u) => check.direction(u, "camera up")?,
         None => Vec3A::Y,
     };
-    let fov = check.finite(&cam.fov, "camera fov")?;
-    if !(fov > 0.0 && fov < 180.0) {
-        return Err(check.err(
-            cam.fov.span(),
-            format!("camera fov must be between 0 and 180 degrees (exclusive), not {fov}"),
-        ));
-    }
     if eye == look_at {
         return Err(check.err(cam.look_at.span(), "camera look_at must differ from eye"));
     }
-    let camera = Camera::look_at(eye, look_at, up, fov).ok_or_else(|| {
+    let hither = match &cam.hither {
+        Some(h) => {
+            let v = check.finite(h, "camera hither")?;
+            if v < 0.0 {
+                return Err(check.err(h.span(), format!("camera hither must not be negative, not {v}")));
+            }
+            v
+        }
+        None => 0.0,
+    };
+    let (key, fov) = match (&cam.fov, &cam.angle) {
+        (Some(f), None) => ("fov", f),
+        (None, Some(a)) => ("angle", a),
+        (Some(_), Some(a)) => return Err(check.err(a.span(), "camera takes fov or angle, not both")),
+        (None, None) => return Err(check.err(cam_span, "camera needs fov (vertical field of view, degrees)")),
+    };
+    let deg = check.finite(fov, &format!("camera {key}"))?;
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(check.err(
+            fov.span(),
+            format!("camera {key} must be between 0 and 180 degrees (exclusive), not {deg}"),
+        ));
+    }
+    let camera = if key == "fov" {
+        Camera::look_at(eye, look_at, up, deg).map(|mut c| {
+            c.hither = hither;
+            c
+        })
+    } else {
+        Camera::nff(eye, look_at, up, deg, hither)
+    };
+    let camera = camera.ok_or_else(|| {
         let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
         check.err(span, "camera up must not be parallel to the view direction")
     })?;
@@ -290,7 +315,83 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             return Err(check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}")));
         }
         let m = materials.resolve(&s.material, &mut b, &check)?;
-        b.add_sphere(center, radius, false, m);
+        b.add_sphere(center, radius, s.inside_only.unwrap_or(false), m);
+    }
+
+    let cones = def
+        .cylinder
+        .iter()
+        .map(|c| (&c.base, &c.radius, &c.apex, &c.radius, c.inside_only, &c.material, "cylinder"));
+    let cones = cones.chain(
+        def.cone
+            .iter()
+            .map(|c| (&c.base, &c.base_radius, &c.apex, &c.apex_radius, c.inside_only, &c.material, "cone")),
+    );
+    for (base, r0, apex, r1, inside, mat, kind) in cones {
+        let b0 = check.vec3(base, &format!("{kind} base"))?;
+        let b1 = check.vec3(apex, &format!("{kind} apex"))?;
+        let radius = |r: &Spanned<f32>| -> Result<f32, SceneError> {
+            let v = check.finite(r, &format!("{kind} radius"))?;
+            if v < 0.0 {
+                return Err(check.err(r.span(), format!("{kind} radius must not be negative, not {v}")));
+            }
+            Ok(v)
+        };
+        let (v0, v1) = (radius(r0)?, radius(r1)?);
+        let cone = Cone::new(b0, v0, b1, v1, inside.unwrap_or(false)).ok_or_else(|| {
+            if b0 == b1 {
+                check.err(apex.span(), format!("{kind} apex must differ from its base"))
+            } else {
+                check.err(r0.span(), format!("{kind} radii must not both be zero"))
+            }
+        })?;
+        let m = materials.resolve(mat, &mut b, &check)?;
+        b.add_cone(cone, m);
+    }
+
+    for pd in &def.polygon {
+        let span = pd.vertices.span();
+        let verts = pd
+            .vertices
+            .get_ref()
+            .iter()
+            .map(|v| check.triple(span.clone(), *v, "polygon vertices"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let normals = match &pd.normals {
+            Some(n) => {
+                if n.get_ref().len() != verts.len() {
+                    return Err(check.err(
+                        n.span(),
+                        format!("polygon has {} vertices but {} normals", verts.len(), n.get_ref().len()),
+                    ));
+                }
+                let ns =
+                    n.get_ref()
+                        .iter()
+                        .map(|v| {
+                            check.triple(n.span(), *v, "polygon normals")?.try_normalize().ok_or_else(|| {
+                                check.err(n.span(), "polygon normals must not be zero vectors")
+                            })
+                        })
+                        .collect::<Result<Vec<_>, _>>()?;
+                Some(ns)
+            }
+            None => None,
+        };
+        let m = materials.resolve(&pd.material, &mut b, &check)?;
+        let tri = polygon::triangulate(&verts).ok_or_else(|| {
+            check.err(span.clone(), "degenerate polygon: fewer than three distinct vertices or no area")
+        })?;
+        if tri.not_simple {
+            b.warnings.push(format!(
+                "{}: a polygon is not simple (self-intersecting); triangulated as well as possible",
+                src.file
+            ));
+        }
+        for [i, j, k] in tri.triangles {
+            let ns = normals.as_ref().map(|n| [n[i], n[j], n[k]]);
+            b.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, m);
+        }
     }
 
     for t in &def.triangle {

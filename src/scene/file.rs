@@ -32,6 +32,12 @@ pub struct SceneFile {
     pub quad: Vec<QuadDef>,
     #[serde(default)]
     pub mesh: Vec<MeshDef>,
+    #[serde(default)]
+    pub cylinder: Vec<CylinderDef>,
+    #[serde(default)]
+    pub cone: Vec<ConeDef>,
+    #[serde(default)]
+    pub polygon: Vec<PolygonDef>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -51,7 +57,10 @@ pub struct CameraDef {
     pub eye: Vec3Def,
     pub look_at: Vec3Def,
     pub up: Option<Vec3Def>,
-    pub fov: Spanned<f32>,
+    pub fov: Option<Spanned<f32>>,
+    /// NFF's angle between the outermost eye rays, horizontally and vertically (instead of `fov`).
+    pub angle: Option<Spanned<f32>>,
+    pub hither: Option<Spanned<f32>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -102,6 +111,36 @@ pub struct DirectionalLightDef {
 pub struct SphereDef {
     pub center: Vec3Def,
     pub radius: Spanned<f32>,
+    pub inside_only: Option<bool>,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDef {
+    pub base: Vec3Def,
+    pub apex: Vec3Def,
+    pub radius: Spanned<f32>,
+    pub inside_only: Option<bool>,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConeDef {
+    pub base: Vec3Def,
+    pub base_radius: Spanned<f32>,
+    pub apex: Vec3Def,
+    pub apex_radius: Spanned<f32>,
+    pub inside_only: Option<bool>,
+    pub material: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonDef {
+    pub vertices: Spanned<Vec<[f32; 3]>>,
+    pub normals: Option<Spanned<Vec<[f32; 3]>>>,
     pub material: Option<Spanned<String>>,
 }
 

@@ -8,6 +8,7 @@ pub mod build;
 pub mod error;
 pub mod file;
 pub mod mesh;
+pub mod nff;
 
 pub use error::{SceneError, Source};
 
@@ -338,13 +339,44 @@ impl Scene {
     }
 }
 
-/// Reads and builds a scene file (TOML), timing the two phases.
+/// The formats of scene files, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Toml,
+    Nff,
+}
+
+impl Format {
+    /// `.nff` files are NFF; everything else is read as a glint TOML scene.
+    pub fn of(path: &Path) -> Format {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("nff") => Format::Nff,
+            _ => Format::Toml,
+        }
+    }
+}
+
+/// Reads and builds a scene file (TOML or NFF, by extension), timing the two phases.
 pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
     let label = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
     let base = path.parent().unwrap_or(Path::new("."));
-    load_toml_str(&text, &label, base)
+    match Format::of(path) {
+        Format::Toml => load_toml_str(&text, &label, base),
+        Format::Nff => load_nff_str(&text, &label),
+    }
+}
+
+/// Reads and builds an NFF scene from text; `label` names it in errors.
+pub fn load_nff_str(text: &str, label: &str) -> Result<(Scene, LoadTimes), SceneError> {
+    let src = Source { file: label, text };
+    let t0 = Instant::now();
+    let builder = nff::parse(&src)?;
+    let parse = t0.elapsed();
+    let t1 = Instant::now();
+    let scene = builder.finish();
+    Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
 }
 
 /// Reads and builds a TOML scene from text; `label` names it in errors, `base` is where relative

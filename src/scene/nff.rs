@@ -1,0 +1,398 @@
+//! Eric Haines' Neutral File Format (NFF.TXT, version 3.9), as the SPD writes it, onto glint's model.
+//!
+//! The text is tokenised (whitespace separated, `#` to the end of the line a comment anywhere), so
+//! that the one-line and the three-line layouts of `c` read alike. Mapping (glint's contract):
+//! - `f r g b Kd Ks Shine T ior`: `kd = Kd·(r,g,b)`, `ka = kd`, `ks = Ks`, `kr = Ks`, `n = Shine`,
+//!   `kt = T`, `ior` (unused, and then allowed to be 0, when `T = 0`).
+//! - With `L` lights, each has intensity `c·√L/(2L)` (`c` its RGB, white if not given) and no
+//!   attenuation; the ambient intensity is `√L/(2L)`; `b` is the background.
+//! - `v`: `angle` between the outermost eye rays, `hither` the eye rays' minimum distance.
+//! - Negative radii (`s`, both radii of `c`): only the inside is visible.
+//! - `p` polygons are triangulated by ear clipping (concave ones included); `pp` patches carry
+//!   vertex normals and are smooth shaded.
+//! - The SPD testing procedure is the default: eye rays through the pixel corners, maximum tree
+//!   depth 5 counting the eye ray (max_depth 4).
+
+use super::error::{SceneError, Source};
+use super::{Sampling, SceneBuilder};
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::geometry::{Cone, Triangle};
+use crate::light::Light;
+use crate::material::Material;
+use crate::polygon;
+use glam::Vec3A;
+use std::collections::HashMap;
+
+/// A token: its text and its byte offset in the file.
+#[derive(Clone, Copy, Debug)]
+struct Token<'a> {
+    text: &'a str,
+    at: usize,
+}
+
+fn tokenize(text: &str) -> Vec<Token<'_>> {
+    let mut out = Vec::new();
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'#' {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+        } else if c.is_ascii_whitespace() {
+            i += 1;
+        } else {
+            let start = i;
+            while i < bytes.len() && !bytes[i].is_ascii_whitespace() && bytes[i] != b'#' {
+                i += 1;
+            }
+            // Token boundaries are ASCII, so the slice is on character boundaries.
+            out.push(Token { text: &text[start..i], at: start });
+        }
+    }
+    out
+}
+
+/// The largest vertex count accepted for one polygon (the SPD's largest has 144).
+const MAX_POLYGON_VERTICES: usize = 1 << 20;
+
+struct Parser<'a> {
+    src: &'a Source<'a>,
+    tokens: Vec<Token<'a>>,
+    pos: usize,
+}
+
+impl<'a> Parser<'a> {
+    fn err_at(&self, t: Token, msg: impl Into<String>) -> SceneError {
+        self.src.error(t.at..t.at + t.text.len(), msg)
+    }
+
+    fn err_eof(&self, what: &str) -> SceneError {
+        self.src.error(
+            self.src.text.len()..self.src.text.len(),
+            format!("unexpected end of file: expected {what}"),
+        )
+    }
+
+    fn next(&mut self, what: &str) -> Result<Token<'a>, SceneError> {
+        let t = self.tokens.get(self.pos).copied().ok_or_else(|| self.err_eof(what))?;
+        self.pos += 1;
+        Ok(t)
+    }
+
+    fn peek(&self) -> Option<Token<'a>> {
+        self.tokens.get(self.pos).copied()
+    }
+
+    /// A finite number.
+    fn num(&mut self, what: &str) -> Result<(f32, Token<'a>), SceneError> {
+        let t = self.next(what)?;
+        match t.text.parse::<f32>() {
+            Ok(v) if v.is_finite() => Ok((v, t)),
+            Ok(v) => Err(self.err_at(t, format!("{what} must be a finite number, not {v}"))),
+            Err(_) => Err(self.err_at(t, format!("expected {what} (a number), found `{}`", t.text))),
+        }
+    }
+
+    fn vec3(&mut self, what: &str) -> Result<(Vec3A, Token<'a>), SceneError> {
+        let (x, t) = self.num(what)?;
+        let (y, _) = self.num(what)?;
+        let (z, _) = self.num(what)?;
+        Ok((Vec3A::new(x, y, z), t))
+    }
+
+    fn count(&mut self, what: &str, max: usize) -> Result<(usize, Token<'a>), SceneError> {
+        let t = self.next(what)?;
+        match t.text.parse::<usize>() {
+            Ok(n) if n >= 1 && n <= max => Ok((n, t)),
+            _ => Err(self
+                .err_at(t, format!("expected {what} (a whole number from 1 to {max}), found `{}`", t.text))),
+        }
+    }
+
+    fn next_is_number(&self) -> bool {
+        self.peek().is_some_and(|t| t.text.parse::<f32>().is_ok())
+    }
+}
+
+/// What `v` says.
+struct View {
+    from: Vec3A,
+    at: Vec3A,
+    up: Vec3A,
+    angle: f32,
+    hither: f32,
+    resolution: (u32, u32),
+}
+
+/// Reads an NFF text into a scene builder (the BVH is built by `finish`).
+pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
+    let mut p = Parser { src, tokens: tokenize(src.text), pos: 0 };
+    let mut view: Option<(View, Token)> = None;
+    let mut background = Rgb::ZERO;
+    let mut lights: Vec<(Vec3A, Rgb)> = Vec::new();
+    // Objects are collected first: the camera (and so the builder) exists only once `v` is read,
+    // and NFF allows `b` and lights before it.
+    let mut materials: Vec<Material> = Vec::new();
+    let mut material_ids: HashMap<[u32; 8], u32> = HashMap::new();
+    let mut current: Option<u32> = None;
+    enum Object {
+        Sphere(Vec3A, f32, bool, Option<u32>),
+        Cone(Cone, Option<u32>),
+        Polygon(Vec<Vec3A>, Option<Vec<Vec3A>>, Option<u32>, usize),
+    }
+    let mut objects: Vec<Object> = Vec::new();
+
+    while let Some(t) = p.peek() {
+        p.pos += 1;
+        match t.text {
+            "v" => {
+                if view.is_some() {
+                    return Err(p.err_at(t, "a second view (`v`): an NFF file has one"));
+                }
+                let mut v = View {
+                    from: Vec3A::ZERO,
+                    at: Vec3A::ZERO,
+                    up: Vec3A::Y,
+                    angle: 0.0,
+                    hither: 0.0,
+                    resolution: (0, 0),
+                };
+                let mut seen = [false; 6];
+                while let Some(k) = p.peek() {
+                    let slot = match k.text {
+                        "from" => 0,
+                        "at" => 1,
+                        "up" => 2,
+                        "angle" => 3,
+                        "hither" => 4,
+                        "resolution" => 5,
+                        _ => break,
+                    };
+                    p.pos += 1;
+                    if seen[slot] {
+                        return Err(p.err_at(k, format!("`{}` given twice in the view", k.text)));
+                    }
+                    seen[slot] = true;
+                    match slot {
+                        0 => v.from = p.vec3("the eye position (from)")?.0,
+                        1 => v.at = p.vec3("the point looked at (at)")?.0,
+                        2 => {
+                            let (up, ut) = p.vec3("the up vector")?;
+                            if up == Vec3A::ZERO {
+                                return Err(p.err_at(ut, "the up vector must not be zero"));
+                            }
+                            v.up = up;
+                        }
+                        3 => {
+                            let (a, at) = p.num("the view angle")?;
+                            if !(a > 0.0 && a < 180.0) {
+                                return Err(p.err_at(at, format!("the view angle must be between 0 and 180 degrees (exclusive), not {a}")));
+                            }
+                            v.angle = a;
+                        }
+                        4 => {
+                            let (h, ht) = p.num("hither")?;
+                            if h < 0.0 {
+                                return Err(p.err_at(ht, format!("hither must not be negative, not {h}")));
+                            }
+                            v.hither = h;
+                        }
+                        _ => {
+                            let max = super::MAX_IMAGE_SIDE as usize;
+                            let (w, _) = p.count("the resolution in x", max)?;
+                            let (h, _) = p.count("the resolution in y", max)?;
+                            v.resolution = (w as u32, h as u32);
+                        }
+                    }
+                }
+                for (i, name) in ["from", "at", "", "angle", "", "resolution"].iter().enumerate() {
+                    if !name.is_empty() && !seen[i] {
+                        return Err(p.err_at(t, format!("the view (`v`) has no `{name}`")));
+                    }
+                }
+                view = Some((v, t));
+            }
+            "b" => background = rgb(&mut p, "the background colour")?,
+            "l" => {
+                let (pos, _) = p.vec3("the light position")?;
+                let c = if p.next_is_number() { rgb(&mut p, "the light colour")? } else { Rgb::ONE };
+                lights.push((pos, c));
+            }
+            "f" => {
+                let mut vals = [0.0f32; 8];
+                let names = ["red", "green", "blue", "Kd", "Ks", "Shine", "T", "index of refraction"];
+                let mut toks = Vec::with_capacity(8);
+                for (k, name) in names.iter().enumerate() {
+                    let (v, vt) = p.num(name)?;
+                    if v < 0.0 && k < 7 {
+                        return Err(p.err_at(vt, format!("{name} must not be negative, not {v}")));
+                    }
+                    vals[k] = v;
+                    toks.push(vt);
+                }
+                let [r, g, b, kd, ks, shine, tr, ior] = vals;
+                if tr > 0.0 && ior <= 0.0 {
+                    return Err(p.err_at(
+                        toks[7],
+                        format!(
+                            "a transparent surface (T > 0) needs a positive index of refraction, not {ior}"
+                        ),
+                    ));
+                }
+                let key = vals.map(f32::to_bits);
+                let id = *material_ids.entry(key).or_insert_with(|| {
+                    let kd = kd * Rgb::new(r, g, b);
+                    materials.push(Material {
+                        ka: kd,
+                        kd,
+                        ks: Rgb::splat(ks),
+                        n: shine,
+                        kr: Rgb::splat(ks),
+                        kt: Rgb::splat(tr),
+                        ior: if ior > 0.0 { ior } else { 1.0 },
+                        fresnel: false,
+                        checker: None,
+                    });
+                    (materials.len() - 1) as u32
+                });
+                current = Some(id);
+            }
+            "s" => {
+                let (c, _) = p.vec3("the sphere centre")?;
+                let (r, rt) = p.num("the sphere radius")?;
+                if r == 0.0 {
+                    return Err(p.err_at(rt, "the sphere radius must not be zero"));
+                }
+                objects.push(Object::Sphere(c, r.abs(), r < 0.0, current));
+            }
+            "c" => {
+                let (base, _) = p.vec3("the cone base")?;
+                let (r0, r0t) = p.num("the base radius")?;
+                let (apex, _) = p.vec3("the cone apex")?;
+                let (r1, r1t) = p.num("the apex radius")?;
+                if (r0 < 0.0 && r1 > 0.0) || (r0 > 0.0 && r1 < 0.0) {
+                    return Err(p.err_at(
+                        r1t,
+                        "the cone radii must have the same sign (negative: only the inside is visible)",
+                    ));
+                }
+                let inside = r0 < 0.0 || r1 < 0.0;
+                let cone = Cone::new(base, r0.abs(), apex, r1.abs(), inside).ok_or_else(|| {
+                    if base == apex {
+                        p.err_at(r0t, "the cone's base and apex coincide")
+                    } else {
+                        p.err_at(r0t, "the cone's radii are both zero")
+                    }
+                })?;
+                objects.push(Object::Cone(cone, current));
+            }
+            "p" | "pp" => {
+                let patch = t.text == "pp";
+                let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
+                let mut verts = Vec::with_capacity(n.min(1024));
+                let mut normals = Vec::new();
+                for _ in 0..n {
+                    verts.push(p.vec3("a vertex")?.0);
+                    if patch {
+                        let (nv, nt) = p.vec3("a vertex normal")?;
+                        let nv = nv
+                            .try_normalize()
+                            .ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?;
+                        normals.push(nv);
+                    }
+                }
+                objects.push(Object::Polygon(verts, patch.then_some(normals), current, t.at));
+            }
+            other => {
+                let msg = if other.parse::<f32>().is_ok() {
+                    format!("unexpected number `{other}`: too many values for the directive before it")
+                } else {
+                    format!("unknown NFF directive `{other}` (expected v, b, l, f, c, s, p or pp)")
+                };
+                return Err(p.err_at(t, msg));
+            }
+        }
+    }
+
+    let Some((v, vt)) = view else {
+        return Err(src.error(0..0, "no view (`v`): an NFF file must say where the eye is"));
+    };
+    let camera = Camera::nff(v.from, v.at, v.up, v.angle, v.hither).ok_or_else(|| {
+        if v.from == v.at {
+            p.err_at(vt, "the view's `from` and `at` coincide")
+        } else {
+            p.err_at(vt, "the view's up vector is parallel to the view direction")
+        }
+    })?;
+    let mut b = SceneBuilder::new(camera);
+    b.image.width = v.resolution.0;
+    b.image.height = v.resolution.1;
+    b.image.samples = 1;
+    b.image.sampling = Sampling::Corners;
+    b.image.max_depth = 4; // tree depth 5 with the eye ray as depth 1
+    b.image.background = background;
+    if let Err((_, msg)) = b.image.validate() {
+        return Err(p.err_at(vt, msg));
+    }
+
+    // The SPD's suggestion: every light and the ambient term at √L/(2L); one light's worth (0.5)
+    // of ambient when there is no light at all, so that such a file still shows its objects.
+    let l = lights.len().max(1) as f32;
+    let share = l.sqrt() / (2.0 * l);
+    b.ambient = Rgb::splat(share);
+    for (position, c) in lights {
+        b.lights.push(Light::Point { position, intensity: c * share, kc: 1.0, kl: 0.0, kq: 0.0 });
+    }
+    for m in materials {
+        b.add_material(m);
+    }
+    let (mut degenerate, mut not_simple) = (0usize, 0usize);
+    for o in objects {
+        match o {
+            Object::Sphere(c, r, inside, m) => {
+                let m = m.unwrap_or_else(|| b.default_material());
+                b.add_sphere(c, r, inside, m);
+            }
+            Object::Cone(cone, m) => {
+                let m = m.unwrap_or_else(|| b.default_material());
+                b.add_cone(cone, m);
+            }
+            Object::Polygon(verts, normals, m, _at) => {
+                let m = m.unwrap_or_else(|| b.default_material());
+                match polygon::triangulate(&verts) {
+                    None => degenerate += 1,
+                    Some(tri) => {
+                        not_simple += tri.not_simple as usize;
+                        for [i, j, k] in tri.triangles {
+                            let ns = normals.as_ref().map(|n| [n[i], n[j], n[k]]);
+                            if !b.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, m) {
+                                // A sliver the clipping made from collinear vertices: no area lost.
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if degenerate > 0 {
+        b.warnings.push(format!("{}: {degenerate} polygon(s) without area skipped", src.file));
+    }
+    if not_simple > 0 {
+        b.warnings.push(format!(
+            "{}: {not_simple} polygon(s) are not simple (self-intersecting); triangulated as well as possible",
+            src.file
+        ));
+    }
+    Ok(b)
+}
+
+fn rgb(p: &mut Parser, what: &str) -> Result<Rgb, SceneError> {
+    let (v, t) = p.vec3(what)?;
+    if v.min_element() < 0.0 {
+        return Err(p.err_at(t, format!("{what} must not be negative")));
+    }
+    Ok(Rgb::from(v))
+}

@@ -1,0 +1,141 @@
+//! What a render did, as `--stats-json` writes it and the end-of-render summary prints it.
+
+use crate::scene::{LoadTimes, Scene};
+use crate::trace::RayCounts;
+use serde::Serialize;
+use std::time::Duration;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    pub rays: Rays,
+    pub seconds: Seconds,
+    pub primitives: Primitives,
+    pub lights: usize,
+    pub bvh_nodes: usize,
+    pub threads: usize,
+    pub image: Image,
+    /// Pixels that came out NaN or infinite and were written black.
+    pub nonfinite_pixels: u64,
+}
+
+/// Rays traced, by kind; a shadow ray is one segment towards one light, counted even when it
+/// stops at its first blocker.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Rays {
+    pub primary: u64,
+    pub primary_hits: u64,
+    pub reflected: u64,
+    pub refracted: u64,
+    pub shadow: u64,
+    pub total: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Seconds {
+    pub parse: f64,
+    /// Building the render model, the BVH included.
+    pub build: f64,
+    pub render: f64,
+    pub write: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Primitives {
+    pub spheres: usize,
+    pub triangles: usize,
+    /// Cones and cylinders.
+    pub cones: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub sampling: String,
+    pub max_depth: u32,
+}
+
+impl Stats {
+    pub fn new(
+        scene: &Scene,
+        counts: &RayCounts,
+        load: &LoadTimes,
+        render: Duration,
+        write: Duration,
+        threads: usize,
+    ) -> Self {
+        let (spheres, triangles, cones) = scene.primitive_counts();
+        let img = &scene.image;
+        Stats {
+            rays: Rays {
+                primary: counts.primary,
+                primary_hits: counts.primary_hits,
+                reflected: counts.reflected,
+                refracted: counts.refracted,
+                shadow: counts.shadow,
+                total: counts.total(),
+            },
+            seconds: Seconds {
+                parse: load.parse.as_secs_f64(),
+                build: load.build.as_secs_f64(),
+                render: render.as_secs_f64(),
+                write: write.as_secs_f64(),
+            },
+            primitives: Primitives { spheres, triangles, cones },
+            lights: scene.lights.len(),
+            bvh_nodes: scene.accel.node_count(),
+            threads,
+            image: Image {
+                width: img.width,
+                height: img.height,
+                samples: img.samples,
+                sampling: format!("{:?}", img.sampling).to_lowercase(),
+                max_depth: img.max_depth,
+            },
+            nonfinite_pixels: counts.nonfinite_pixels,
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        // Serialising plain numbers and strings cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Million rays per second in the render phase, every kind counted.
+    pub fn mrays_per_second(&self) -> f64 {
+        self.rays.total as f64 / self.seconds.render.max(1e-9) / 1e6
+    }
+
+    /// The end-of-render summary for stderr.
+    pub fn summary(&self) -> String {
+        let s = &self.seconds;
+        let r = &self.rays;
+        let p = &self.primitives;
+        format!(
+            "glint: {}x{} ({} sampling, max_depth {}), {} spheres, {} triangles, {} cones, {} lights, {} threads\n\
+             glint: parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s\n\
+             glint: rays: {} primary ({} hit), {} reflected, {} refracted, {} shadow, {} in all; {:.2} Mrays/s",
+            self.image.width,
+            self.image.height,
+            self.image.sampling,
+            self.image.max_depth,
+            p.spheres,
+            p.triangles,
+            p.cones,
+            self.lights,
+            self.threads,
+            s.parse,
+            s.build,
+            s.render,
+            s.write,
+            r.primary,
+            r.primary_hits,
+            r.reflected,
+            r.refracted,
+            r.shadow,
+            r.total,
+            self.mrays_per_second()
+        )
+    }
+}
