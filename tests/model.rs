@@ -193,6 +193,8 @@ fn base_scene() -> RefScene {
         mats: vec![],
         prims: vec![],
         lights: vec![],
+        nff: false,
+        hither: 0.0,
     }
 }
 
@@ -380,6 +382,8 @@ fn the_contract_example_scene_matches_reference() {
             Light::Point { pos: [5.0, 8.0, 5.0], ip: [1.0; 3], att: [1.0, 0.05, 0.01] },
             Light::Dir { dir: [-1.0, -1.0, -0.5], ip: [0.3; 3] },
         ],
+        nff: false,
+        hither: 0.0,
     }
     .render();
     let (bad, worst) = compare(&film, &reference, 1e-4);

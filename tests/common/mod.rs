@@ -72,6 +72,10 @@ pub struct RefScene {
     pub mats: Vec<Mat>,
     pub prims: Vec<Prim>,
     pub lights: Vec<Light>,
+    /// NFF's camera and procedure instead: `fov` is the angle between the outermost eye rays
+    /// (through the image corners), eye rays through pixel corners, each pixel the mean of four.
+    pub nff: bool,
+    pub hither: f64,
 }
 
 fn f(v: f64) -> String {
@@ -135,6 +139,66 @@ impl RefScene {
             }
         }
         s
+    }
+
+    /// The scene as an NFF file (materials as `f`, with ka = kd and kr = ks as NFF implies; the
+    /// lights' intensities are NFF's own business: √L/(2L)).
+    pub fn to_nff(&self) -> String {
+        let mut s = format!(
+            "b {} {} {}\nv\nfrom {} {} {}\nat {} {} {}\nup {} {} {}\nangle {}\nhither {}\nresolution {} {}\n",
+            self.bg[0],
+            self.bg[1],
+            self.bg[2],
+            self.eye[0],
+            self.eye[1],
+            self.eye[2],
+            self.look[0],
+            self.look[1],
+            self.look[2],
+            self.up[0],
+            self.up[1],
+            self.up[2],
+            self.fov,
+            self.hither,
+            self.w,
+            self.h
+        );
+        for l in &self.lights {
+            if let Light::Point { pos, ip, .. } = l {
+                s += &format!("l {} {} {} {} {} {}\n", pos[0], pos[1], pos[2], ip[0], ip[1], ip[2]);
+            }
+        }
+        for p in &self.prims {
+            let m = match p {
+                Prim::Sphere { mat, .. } | Prim::Tri { mat, .. } => &self.mats[*mat],
+            };
+            // kd = Kd·rgb with Kd = 1.
+            s += &format!(
+                "f {} {} {} 1 {} {} {} {}\n",
+                m.kd[0], m.kd[1], m.kd[2], m.ks[0], m.n, m.kt[0], m.ior
+            );
+            match p {
+                Prim::Sphere { c, r, .. } => s += &format!("s {} {} {} {}\n", c[0], c[1], c[2], r),
+                Prim::Tri { p, .. } => {
+                    s += "p 3\n";
+                    for v in p {
+                        s += &format!("{} {} {}\n", v[0], v[1], v[2]);
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// The eye ray through the image point (px, py) under NFF's camera: u = (2px/W - 1)·tan(angle/2).
+    pub fn nff_primary(&self, px: f64, py: f64) -> V {
+        let fwd = norm(sub(self.look, self.eye));
+        let right = norm(cross(fwd, self.up));
+        let up = cross(right, fwd);
+        let t = (self.fov.to_radians() / 2.0).tan();
+        let u = (2.0 * px / self.w as f64 - 1.0) * t;
+        let v = (1.0 - 2.0 * py / self.h as f64) * t;
+        norm(add(add(fwd, mul(right, u)), mul(up, v)))
     }
 
     /// The primary ray through the centre of pixel (x, y), as the contract writes it.
@@ -210,7 +274,7 @@ impl RefScene {
 
     /// The intensity along a ray at the given depth, recursively.
     pub fn trace(&self, o: V, d: V, depth: u32) -> V {
-        let eps = 1e-7;
+        let eps = if depth == 0 && self.nff { self.hither } else { 1e-7 };
         let hits = self.hits(o, d, eps, f64::INFINITY);
         let Some(&(t, prim, ng)) = hits.iter().min_by(|a, b| a.0.total_cmp(&b.0)) else {
             return self.bg;
@@ -276,6 +340,19 @@ impl RefScene {
 
     pub fn render(&self) -> Vec<V> {
         let mut out = Vec::new();
+        if self.nff {
+            for y in 0..self.h {
+                for x in 0..self.w {
+                    let mut c = [0.0; 3];
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let d = self.nff_primary((x + dx) as f64, (y + dy) as f64);
+                        c = add(c, mul(self.trace(self.eye, d, 0), 0.25));
+                    }
+                    out.push(c);
+                }
+            }
+            return out;
+        }
         for y in 0..self.h {
             for x in 0..self.w {
                 out.push(self.trace(self.eye, self.primary(x, y), 0));

@@ -1,0 +1,37 @@
+//! Every scene of the Standard Procedural Databases in ../shared/scenes/spd renders at its own
+//! resolution under the SPD procedure (skipped where ../shared is absent; scenes/spd_mini.nff,
+//! inside the repo, always runs).
+
+use std::path::{Path, PathBuf};
+
+fn render_checked(path: &Path) -> glint::trace::RayCounts {
+    let (scene, _) = glint::scene::load_file(path).unwrap_or_else(|e| panic!("{e}"));
+    let (film, counts) = glint::render::render(&scene, &Default::default()).unwrap();
+    assert_eq!(counts.nonfinite_pixels, 0, "{}", path.display());
+    assert_eq!(counts.primary, (scene.image.width as u64 + 1) * (scene.image.height as u64 + 1));
+    assert!(counts.primary_hits > 0, "{}: nothing in view", path.display());
+    assert!(film.pixels.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    counts
+}
+
+#[test]
+fn the_mini_nff_scene_renders() {
+    let c = render_checked(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/spd_mini.nff"));
+    assert!(c.reflected > 0 && c.refracted > 0 && c.shadow > 0);
+}
+
+#[test]
+fn every_spd_scene_renders() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/spd");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("skipped: {} is not here", dir.display());
+        return;
+    };
+    let mut files: Vec<PathBuf> =
+        entries.map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "nff")).collect();
+    files.sort();
+    assert!(files.len() >= 47, "{} NFF files", files.len());
+    for f in files {
+        render_checked(&f);
+    }
+}
