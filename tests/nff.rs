@@ -284,3 +284,24 @@ fn nff_render_matches_reference() {
     let (bad, worst) = compare(&film, &s.render(), 5e-4);
     assert!(bad <= 2, "{bad} pixels differ, worst {worst}");
 }
+
+/// Every NFF scene has a TOML equivalent: scenes/spd_mini.toml, written by hand from the NFF
+/// mapping, renders what scenes/spd_mini.nff renders.
+#[test]
+fn the_toml_equivalent_renders_the_same() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let (a, _) = glint::scene::load_file(&dir.join("spd_mini.nff")).unwrap();
+    let (b, _) = glint::scene::load_file(&dir.join("spd_mini.toml")).unwrap();
+    assert_eq!(a.image, b.image);
+    assert_eq!(a.camera, b.camera);
+    assert_eq!(a.primitive_counts(), b.primitive_counts());
+    let fa = glint::render::render(&a, &Default::default()).unwrap().0;
+    let fb = glint::render::render(&b, &Default::default()).unwrap().0;
+    let worst = fa
+        .pixels
+        .iter()
+        .zip(&fb.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "worst difference {worst}");
+}
