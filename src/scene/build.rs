@@ -3,13 +3,12 @@
 
 use super::error::{SceneError, Source};
 use super::file::{self, Num3, SceneFile, Vec3Def};
-use super::{mesh, ImageField, Sampling, Scene, SceneBuilder};
+use super::{mesh, ImageField, PolygonOutcome, Sampling, Scene, SceneBuilder};
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::{Cone, Triangle};
 use crate::light::Light;
 use crate::material::{Checker, Material};
-use crate::polygon;
 use glam::{Vec3, Vec3A};
 use std::collections::HashMap;
 use std::ops::Range;
@@ -379,18 +378,17 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             None => None,
         };
         let m = materials.resolve(&pd.material, &mut b, &check)?;
-        let tri = polygon::triangulate(&verts).ok_or_else(|| {
-            check.err(span.clone(), "degenerate polygon: fewer than three distinct vertices or no area")
-        })?;
-        if tri.not_simple {
-            b.warnings.push(format!(
+        match b.add_polygon(&verts, normals.as_deref(), m) {
+            PolygonOutcome::Added => {}
+            PolygonOutcome::NotSimple => b.warnings.push(format!(
                 "{}: a polygon is not simple (self-intersecting); triangulated as well as possible",
                 src.file
-            ));
-        }
-        for [i, j, k] in tri.triangles {
-            let ns = normals.as_ref().map(|n| [n[i], n[j], n[k]]);
-            b.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, m);
+            )),
+            PolygonOutcome::Degenerate => {
+                return Err(
+                    check.err(span, "degenerate polygon: fewer than three distinct vertices or no area")
+                )
+            }
         }
     }
 

@@ -175,6 +175,16 @@ pub struct LoadTimes {
     pub build: Duration,
 }
 
+/// What became of a polygon handed to `SceneBuilder::add_polygon`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolygonOutcome {
+    Added,
+    /// Self-intersecting: triangulated as well as possible, perhaps covering area outside it.
+    NotSimple,
+    /// No area (fewer than three distinct vertices, collinear, non-finite): nothing added.
+    Degenerate,
+}
+
 /// Assembles a `Scene` from already-checked values; readers of every format share it.
 pub struct SceneBuilder {
     pub image: ImageSettings,
@@ -256,6 +266,27 @@ impl SceneBuilder {
         self.shapes.push(Shape::Triangle(tri));
         self.prims.push(PrimInfo { material, normals, uvs });
         true
+    }
+
+    /// Adds a planar polygon (concave allowed), triangulated by ear clipping with each triangle in
+    /// the polygon's winding; `normals`, when given, are per vertex.
+    pub fn add_polygon(
+        &mut self,
+        verts: &[Vec3A],
+        normals: Option<&[Vec3A]>,
+        material: u32,
+    ) -> PolygonOutcome {
+        let Some(t) = crate::polygon::triangulate(verts) else { return PolygonOutcome::Degenerate };
+        for [i, j, k] in t.triangles {
+            let ns = normals.map(|n| [n[i], n[j], n[k]]);
+            // A sliver from collinear vertices is skipped: it covers no area.
+            self.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, material);
+        }
+        if t.not_simple {
+            PolygonOutcome::NotSimple
+        } else {
+            PolygonOutcome::Added
+        }
     }
 
     pub fn primitive_count(&self) -> usize {

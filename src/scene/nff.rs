@@ -14,13 +14,12 @@
 //!   depth 5 counting the eye ray (max_depth 4).
 
 use super::error::{SceneError, Source};
-use super::{Sampling, SceneBuilder};
+use super::{PolygonOutcome, Sampling, SceneBuilder};
 use crate::camera::Camera;
 use crate::color::Rgb;
-use crate::geometry::{Cone, Triangle};
+use crate::geometry::Cone;
 use crate::light::Light;
 use crate::material::Material;
-use crate::polygon;
 use glam::Vec3A;
 use std::collections::HashMap;
 
@@ -141,7 +140,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
     enum Object {
         Sphere(Vec3A, f32, bool, Option<u32>),
         Cone(Cone, Option<u32>),
-        Polygon(Vec<Vec3A>, Option<Vec<Vec3A>>, Option<u32>, usize),
+        Polygon(Vec<Vec3A>, Option<Vec<Vec3A>>, Option<u32>),
     }
     let mut objects: Vec<Object> = Vec::new();
 
@@ -304,7 +303,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                         normals.push(nv);
                     }
                 }
-                objects.push(Object::Polygon(verts, patch.then_some(normals), current, t.at));
+                objects.push(Object::Polygon(verts, patch.then_some(normals), current));
             }
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
@@ -360,19 +359,12 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                 let m = m.unwrap_or_else(|| b.default_material());
                 b.add_cone(cone, m);
             }
-            Object::Polygon(verts, normals, m, _at) => {
+            Object::Polygon(verts, normals, m) => {
                 let m = m.unwrap_or_else(|| b.default_material());
-                match polygon::triangulate(&verts) {
-                    None => degenerate += 1,
-                    Some(tri) => {
-                        not_simple += tri.not_simple as usize;
-                        for [i, j, k] in tri.triangles {
-                            let ns = normals.as_ref().map(|n| [n[i], n[j], n[k]]);
-                            if !b.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, m) {
-                                // A sliver the clipping made from collinear vertices: no area lost.
-                            }
-                        }
-                    }
+                match b.add_polygon(&verts, normals.as_deref(), m) {
+                    PolygonOutcome::Added => {}
+                    PolygonOutcome::NotSimple => not_simple += 1,
+                    PolygonOutcome::Degenerate => degenerate += 1,
                 }
             }
         }
