@@ -22,6 +22,7 @@
 //! ```
 
 pub mod accel;
+pub mod aov;
 pub mod camera;
 pub mod color;
 pub mod film;

@@ -41,6 +41,19 @@ struct RenderArgs {
     /// Worker threads [default: all cores].
     #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
     threads: Option<u32>,
+    /// Extra EXR layers, comma separated: ambient, diffuse, specular, reflected, refracted,
+    /// background, lights (light<k> for each light), Z, N, albedo, shadow, or all.
+    #[arg(long, value_name = "LIST")]
+    aov: Option<String>,
+    /// PNG output shows this layer instead of the beauty (e.g. diffuse).
+    #[arg(long, value_name = "NAME")]
+    layer: Option<String>,
+    /// PNG output only: scale values by 2^EV before tone mapping.
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true)]
+    exposure: f32,
+    /// PNG output only: clamp, reinhard or aces.
+    #[arg(long, value_name = "MAP", default_value = "clamp")]
+    tonemap: String,
     /// Write ray counts, times per phase and scene figures as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
@@ -77,6 +90,19 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         args.outputs.clone()
     };
     let formats = outputs.iter().map(|p| output::Format::from_path(p)).collect::<Result<Vec<_>, _>>()?;
+    let tonemap = output::Tonemap::parse(&args.tonemap).map_err(|e| format!("glint: --tonemap: {e}"))?;
+    if !args.exposure.is_finite() {
+        return Err(format!("glint: --exposure must be a finite number, not {}", args.exposure));
+    }
+    let mut aov = match &args.aov {
+        Some(list) => glint::aov::AovSet::parse_list(list).map_err(|e| format!("glint: --aov: {e}"))?,
+        None => glint::aov::AovSet::default(),
+    };
+    if let Some(name) = &args.layer {
+        // The layer a PNG shows is rendered even when --aov does not name it.
+        aov.add_name(name).map_err(|e| format!("glint: --layer: {e}"))?;
+    }
+    let png = output::PngOptions { exposure: args.exposure, tonemap, layer: args.layer.clone() };
 
     let (mut scene, times) = match &args.scene {
         Some(p) => scene::load_file(p),
@@ -90,6 +116,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let img = &mut scene.image;
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
+    img.aov = img.aov.union(aov);
     if let Some(n) = args.samples {
         img.samples = n;
         img.sampling = scene::Sampling::for_samples(n);
@@ -104,7 +131,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
 
     let t_write = Instant::now();
     let targets: Vec<_> = outputs.iter().cloned().zip(formats).collect();
-    output::write_all(&film, &targets)?;
+    output::write_all(&film, &targets, &png)?;
     let write_time = t_write.elapsed();
 
     let stats = glint::stats::Stats::new(

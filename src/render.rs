@@ -5,11 +5,13 @@
 //! index, never from a thread), and work items are gathered in order, so the image and the ray
 //! counts are bit-for-bit the same whatever the number of threads.
 
+use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
 use crate::film::Film;
+use crate::geometry::Ray;
 use crate::scene::{Sampling, Scene};
-use crate::trace::{RayCounts, Sample, Tracer};
+use crate::trace::{RayCounts, Sample, Terms, Tracer};
 use rayon::prelude::*;
 
 /// Side of the square tiles handed to the workers.
@@ -63,8 +65,67 @@ fn finish_pixel(sum: Rgb, hits: u32, n: u32, counts: &mut RayCounts) -> [f32; 4]
     }
 }
 
-/// Renders one pixel with centre or stratified sampling.
-pub fn render_pixel(scene: &Scene, raster: &Raster, tracer: &mut Tracer, x: u32, y: u32) -> [f32; 4] {
+/// A worker's state: its tracer and the scratch space of the layers.
+pub struct Worker<'a> {
+    pub tracer: Tracer<'a>,
+    layout: &'a [LayerSpec],
+    terms: Terms,
+    /// One row of layer values per sample of the pixel being rendered.
+    samples: Vec<f32>,
+    hits: Vec<bool>,
+}
+
+impl<'a> Worker<'a> {
+    pub fn new(scene: &'a Scene, layout: &'a [LayerSpec]) -> Self {
+        Worker {
+            tracer: Tracer::new(scene, scene.image.max_depth),
+            layout,
+            terms: Terms::default(),
+            samples: Vec::new(),
+            hits: Vec::new(),
+        }
+    }
+
+    /// Traces one eye ray; with layers, appends its values to the pixel's sample rows.
+    fn sample(&mut self, ray: Ray) -> Sample {
+        if self.layout.is_empty() {
+            return self.tracer.trace_primary(ray);
+        }
+        let s = self.tracer.trace_primary_terms(ray, &mut self.terms);
+        let at = self.samples.len();
+        self.samples.resize(at + aov::width(self.layout), 0.0);
+        aov::sample_values(self.layout, &self.terms, &mut self.samples[at..]);
+        self.hits.push(s.hit);
+        s
+    }
+
+    /// Combines the sample rows gathered since the last call into `out`, and clears them.
+    fn finish_layers(&mut self, out: &mut Vec<f32>) {
+        if self.layout.is_empty() {
+            return;
+        }
+        let at = out.len();
+        out.resize(at + aov::width(self.layout), 0.0);
+        aov::combine(self.layout, &self.samples, &self.hits, &mut out[at..]);
+        for v in &mut out[at..] {
+            if v.is_nan() {
+                *v = 0.0;
+            }
+        }
+        self.samples.clear();
+        self.hits.clear();
+    }
+}
+
+/// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
+pub fn render_pixel(
+    scene: &Scene,
+    raster: &Raster,
+    worker: &mut Worker,
+    x: u32,
+    y: u32,
+    layers: &mut Vec<f32>,
+) -> [f32; 4] {
     let img = &scene.image;
     let n = img.samples;
     let mut sum = Rgb::ZERO;
@@ -74,11 +135,12 @@ pub fn render_pixel(scene: &Scene, raster: &Raster, tracer: &mut Tracer, x: u32,
             Sampling::Stratified => sample_offset(x, y, s, n),
             Sampling::Centre | Sampling::Corners => (0.5, 0.5),
         };
-        let sample = tracer.trace_primary(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
+        let sample = worker.sample(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
         sum += sample.color;
         hits += sample.hit as u32;
     }
-    finish_pixel(sum, hits, n, &mut tracer.counts)
+    worker.finish_layers(layers);
+    finish_pixel(sum, hits, n, &mut worker.tracer.counts)
 }
 
 fn pool(opts: &RenderOptions) -> Result<rayon::ThreadPool, String> {
@@ -94,46 +156,55 @@ pub fn thread_count(opts: &RenderOptions) -> usize {
     opts.threads.unwrap_or_else(rayon::current_num_threads)
 }
 
-/// Renders the scene at its `[image]` settings.
+/// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
     let pool = pool(opts)?;
     let img = &scene.image;
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
-    Ok(pool.install(|| match img.sampling {
-        Sampling::Corners => render_corners(scene, &raster),
-        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster),
-    }))
+    let layout = aov::layout(img.aov, scene.lights.len());
+    let (mut film, counts) = pool.install(|| match img.sampling {
+        Sampling::Corners => render_corners(scene, &raster, &layout),
+        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout),
+    });
+    film.layers = layout;
+    Ok((film, counts))
 }
 
-fn render_tiles(scene: &Scene, raster: &Raster) -> (Film, RayCounts) {
+fn render_tiles(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, RayCounts) {
     let (w, h) = (scene.image.width, scene.image.height);
+    let lw = aov::width(layout);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let tiles: Vec<(Vec<[f32; 4]>, RayCounts)> = (0..tx * ty)
+    type TileOut = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
+    let tiles: Vec<TileOut> = (0..tx * ty)
         .into_par_iter()
         .map_init(
-            || Tracer::new(scene, scene.image.max_depth),
-            |tracer, t| {
-                tracer.counts = RayCounts::default();
+            || Worker::new(scene, layout),
+            |worker, t| {
+                worker.tracer.counts = RayCounts::default();
                 let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
                 let mut px = Vec::with_capacity((TILE * TILE) as usize);
+                let mut layers = Vec::with_capacity((TILE * TILE) as usize * lw);
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {
-                        px.push(render_pixel(scene, raster, tracer, x, y));
+                        px.push(render_pixel(scene, raster, worker, x, y, &mut layers));
                     }
                 }
-                (px, tracer.counts)
+                (px, layers, worker.tracer.counts)
             },
         )
         .collect();
     let mut film = Film::new(w, h);
+    film.layer_data = vec![0.0; w as usize * h as usize * lw];
     let mut counts = RayCounts::default();
-    for (t, (px, c)) in tiles.into_iter().enumerate() {
+    for (t, (px, layers, c)) in tiles.into_iter().enumerate() {
         let t = t as u32;
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
         let tw = (x0 + TILE).min(w) - x0;
         for (i, p) in px.into_iter().enumerate() {
             let (x, y) = ((x0 + i as u32 % tw) as usize, (y0 + i as u32 / tw) as usize);
-            film.pixels[y * w as usize + x] = p;
+            let at = y * w as usize + x;
+            film.pixels[at] = p;
+            film.layer_data[at * lw..(at + 1) * lw].copy_from_slice(&layers[i * lw..(i + 1) * lw]);
         }
         counts.add(&c);
     }
@@ -142,32 +213,48 @@ fn render_tiles(scene: &Scene, raster: &Raster) -> (Film, RayCounts) {
 
 /// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
 /// of its four corners.
-fn render_corners(scene: &Scene, raster: &Raster) -> (Film, RayCounts) {
+fn render_corners(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, RayCounts) {
     let (w, h) = (scene.image.width, scene.image.height);
-    let rows: Vec<(Vec<Sample>, RayCounts)> = (0..=h)
+    let lw = aov::width(layout);
+    type RowOut = (Vec<Sample>, Vec<f32>, RayCounts);
+    let rows: Vec<RowOut> = (0..=h)
         .into_par_iter()
         .map_init(
-            || Tracer::new(scene, scene.image.max_depth),
-            |tracer, y| {
-                tracer.counts = RayCounts::default();
+            || Worker::new(scene, layout),
+            |worker, y| {
+                worker.tracer.counts = RayCounts::default();
+                worker.samples.clear();
+                worker.hits.clear();
                 let row = (0..=w)
-                    .map(|x| tracer.trace_primary(scene.camera.primary_ray(raster, x as f32, y as f32)))
+                    .map(|x| worker.sample(scene.camera.primary_ray(raster, x as f32, y as f32)))
                     .collect();
-                (row, tracer.counts)
+                (row, std::mem::take(&mut worker.samples), worker.tracer.counts)
             },
         )
         .collect();
     let mut counts = RayCounts::default();
-    for (_, c) in &rows {
+    for (_, _, c) in &rows {
         counts.add(c);
     }
     let mut film = Film::new(w, h);
+    film.layer_data = vec![0.0; w as usize * h as usize * lw];
+    let mut corner_values = vec![0.0f32; 4 * lw];
     for y in 0..h as usize {
         for x in 0..w as usize {
-            let corners = [rows[y].0[x], rows[y].0[x + 1], rows[y + 1].0[x], rows[y + 1].0[x + 1]];
+            let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
+            let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
             let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
             let hits = corners.iter().filter(|s| s.hit).count() as u32;
             film.pixels[y * w as usize + x] = finish_pixel(sum, hits, 4, &mut counts);
+            if lw > 0 {
+                for (k, &(cy, cx)) in at.iter().enumerate() {
+                    corner_values[k * lw..(k + 1) * lw].copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
+                }
+                let p = y * w as usize + x;
+                let out = &mut film.layer_data[p * lw..(p + 1) * lw];
+                aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
+                out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
+            }
         }
     }
     (film, counts)

@@ -47,6 +47,15 @@ struct Pending {
     depth: u32,
     weight: Rgb,
     kind: RayKind,
+    /// Which ray of the primary hit this one descends from, for the term layers.
+    branch: Branch,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Branch {
+    Primary,
+    Reflected,
+    Refracted,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,6 +80,40 @@ pub struct Sample {
     pub hit: bool,
 }
 
+/// The terms of the model at a primary hit, each already weighted, so that
+/// `color = ambient + diffuse + specular + reflected + refracted + background`:
+/// `ambient = ka·Ia`, `diffuse = Σ_i S_i·Ip_i/d'_i·kd (N·L_i)`, `specular` likewise with
+/// `ks (R_i·V)^n`, `reflected = kr_eff·I(reflected ray)`, `refracted = kt_eff·I(refracted ray)`,
+/// and `background` the background a primary ray that missed sees.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Terms {
+    pub ambient: Rgb,
+    pub diffuse: Rgb,
+    pub specular: Rgb,
+    pub reflected: Rgb,
+    pub refracted: Rgb,
+    pub background: Rgb,
+    /// `local_i` for each light, in scene order.
+    pub lights: Vec<Rgb>,
+    /// The mean of `S_i` over the lights (`S_i = 0` where `N·L_i ≤ 0`: no light arrives).
+    pub shadow: Rgb,
+    /// Distance along the primary ray; `INFINITY` where it missed.
+    pub z: f32,
+    /// The shading normal, turned to face the ray.
+    pub n: Vec3A,
+    /// `kd` at the hit.
+    pub albedo: Rgb,
+}
+
+impl Terms {
+    fn reset(&mut self, lights: usize) {
+        let mut lv = std::mem::take(&mut self.lights);
+        lv.clear();
+        lv.resize(lights, Rgb::ZERO);
+        *self = Terms { lights: lv, z: f32::INFINITY, ..Default::default() };
+    }
+}
+
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene, max_depth: u32) -> Self {
         Tracer { scene, max_depth, stack: Vec::new(), counts: RayCounts::default() }
@@ -78,33 +121,62 @@ impl<'a> Tracer<'a> {
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
     pub fn trace_primary(&mut self, ray: Ray) -> Sample {
+        self.trace(ray, None)
+    }
+
+    /// As `trace_primary`, and the terms of the model at the primary hit recorded in `terms`.
+    pub fn trace_primary_terms(&mut self, ray: Ray, terms: &mut Terms) -> Sample {
+        terms.reset(self.scene.lights.len());
+        self.trace(ray, Some(terms))
+    }
+
+    fn trace(&mut self, ray: Ray, mut terms: Option<&mut Terms>) -> Sample {
         let mut color = Rgb::ZERO;
         let mut primary_hit = false;
+        let mut branches = [Rgb::ZERO; 2];
         self.stack.clear();
-        self.stack.push(Pending { ray, depth: 0, weight: Rgb::ONE, kind: RayKind::Primary });
+        let first =
+            Pending { ray, depth: 0, weight: Rgb::ONE, kind: RayKind::Primary, branch: Branch::Primary };
+        self.stack.push(first);
         while let Some(p) = self.stack.pop() {
             match p.kind {
                 RayKind::Primary => self.counts.primary += 1,
                 RayKind::Reflected => self.counts.reflected += 1,
                 RayKind::Refracted => self.counts.refracted += 1,
             }
-            match self.shade(&p) {
+            let record = if p.kind == RayKind::Primary { terms.as_deref_mut() } else { None };
+            let c = match self.shade(&p, record) {
                 Some(local) => {
                     if p.kind == RayKind::Primary {
                         primary_hit = true;
                         self.counts.primary_hits += 1;
                     }
-                    color += p.weight * local;
+                    p.weight * local
                 }
-                None => color += p.weight * self.scene.image.background,
+                None => {
+                    if let (RayKind::Primary, Some(t)) = (p.kind, terms.as_deref_mut()) {
+                        t.background = self.scene.image.background;
+                    }
+                    p.weight * self.scene.image.background
+                }
+            };
+            color += c;
+            match p.branch {
+                Branch::Primary => {}
+                Branch::Reflected => branches[0] += c,
+                Branch::Refracted => branches[1] += c,
             }
+        }
+        if let Some(t) = terms {
+            t.reflected = branches[0];
+            t.refracted = branches[1];
         }
         Sample { color, hit: primary_hit }
     }
 
     /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
     /// spawns; `None` when the ray hits nothing.
-    fn shade(&mut self, p: &Pending) -> Option<Rgb> {
+    fn shade(&mut self, p: &Pending, mut terms: Option<&mut Terms>) -> Option<Rgb> {
         let scene = self.scene;
         let ray = &p.ray;
         let hit = scene.accel.closest_hit(ray)?;
@@ -120,7 +192,13 @@ impl<'a> Tracer<'a> {
         let (ka, kd) = m.ka_kd_at(s.uv);
 
         let mut local = shade::ambient(ka, scene.ambient);
-        for light in &scene.lights {
+        if let Some(t) = terms.as_deref_mut() {
+            t.ambient = local;
+            t.z = hit.t;
+            t.n = n;
+            t.albedo = kd;
+        }
+        for (i, light) in scene.lights.iter().enumerate() {
             let Some(inc) = light.illuminate(s.p) else {
                 continue;
             };
@@ -135,6 +213,15 @@ impl<'a> Tracer<'a> {
             let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { m.ks };
             let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v);
             local += d + sp;
+            if let Some(t) = terms.as_deref_mut() {
+                t.diffuse += d;
+                t.specular += sp;
+                t.lights[i] = d + sp;
+                t.shadow += sv;
+            }
+        }
+        if let Some(t) = terms {
+            t.shadow /= scene.lights.len().max(1) as f32;
         }
 
         if p.depth < self.max_depth {
@@ -157,22 +244,42 @@ impl<'a> Tracer<'a> {
             }
             let depth = p.depth + 1;
             if let Some(t) = refracted.filter(|_| !is_black(kt)) {
-                self.spawn(s.p, -ng, t, depth, p.weight * kt, RayKind::Refracted);
+                let branch = if p.branch == Branch::Primary { Branch::Refracted } else { p.branch };
+                self.spawn(s.p, -ng, t, depth, p.weight * kt, RayKind::Refracted, branch);
             }
             if !is_black(kr) {
-                self.spawn(s.p, ng, shade::reflect(ray.dir, n), depth, p.weight * kr, RayKind::Reflected);
+                let branch = if p.branch == Branch::Primary { Branch::Reflected } else { p.branch };
+                self.spawn(
+                    s.p,
+                    ng,
+                    shade::reflect(ray.dir, n),
+                    depth,
+                    p.weight * kr,
+                    RayKind::Reflected,
+                    branch,
+                );
             }
         }
         Some(local)
     }
 
-    fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, depth: u32, weight: Rgb, kind: RayKind) {
+    #[allow(clippy::too_many_arguments)]
+    fn spawn(
+        &mut self,
+        p: Vec3A,
+        side: Vec3A,
+        dir: Vec3A,
+        depth: u32,
+        weight: Rgb,
+        kind: RayKind,
+        branch: Branch,
+    ) {
         let ray = Ray::new(offset_ray_origin(p, side), dir);
         // A ray that degenerate input made non-finite is never traced (it contributes nothing), nor
         // one whose weight has underflowed to zero: it cannot add anything, and without this a ray
         // trapped inside a glass sphere (10% reflected at each hit) would bounce on to max_depth.
         if ray.is_valid() && weight.is_finite() && !is_black(weight) {
-            self.stack.push(Pending { ray, depth, weight, kind });
+            self.stack.push(Pending { ray, depth, weight, kind, branch });
         }
     }
 

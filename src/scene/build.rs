@@ -258,6 +258,11 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
     if let Some(d) = &img.max_depth {
         b.image.max_depth = *d.get_ref();
     }
+    if let Some(list) = &img.aov {
+        for name in list.get_ref() {
+            b.image.aov.add_name(name).map_err(|e| check.err(list.span(), e))?;
+        }
+    }
     if let Some(bg) = &img.background {
         b.image.background = check.rgb_def(bg, "image background")?;
     }

@@ -49,6 +49,7 @@ pub struct ImageDef {
     pub sampling: Option<Spanned<String>>,
     pub max_depth: Option<Spanned<u32>>,
     pub background: Option<Vec3Def>,
+    pub aov: Option<Spanned<Vec<String>>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -63,6 +63,8 @@ pub struct ImageSettings {
     pub max_depth: u32,
     /// The colour of rays that hit nothing.
     pub background: Rgb,
+    /// The layers to render besides the beauty.
+    pub aov: crate::aov::AovSet,
 }
 
 impl Default for ImageSettings {
@@ -74,6 +76,7 @@ impl Default for ImageSettings {
             sampling: Sampling::Centre,
             max_depth: 5,
             background: Rgb::ZERO,
+            aov: crate::aov::AovSet::default(),
         }
     }
 }

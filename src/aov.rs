@@ -1,0 +1,235 @@
+//! Arbitrary output variables: every term of the model at the primary hit as its own layer, and
+//! the geometric layers a compositor expects, named by the usual EXR convention (`diffuse.R`, `N.X`,
+//! `Z`).
+
+use crate::trace::Terms;
+
+/// A kind of layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AovKind {
+    Ambient,
+    Diffuse,
+    Specular,
+    Reflected,
+    Refracted,
+    Background,
+    /// `light<k>` for every light k = 1.. in scene order.
+    Lights,
+    Z,
+    N,
+    Albedo,
+    Shadow,
+}
+
+impl AovKind {
+    pub const ALL: [AovKind; 11] = [
+        AovKind::Ambient,
+        AovKind::Diffuse,
+        AovKind::Specular,
+        AovKind::Reflected,
+        AovKind::Refracted,
+        AovKind::Background,
+        AovKind::Lights,
+        AovKind::Z,
+        AovKind::N,
+        AovKind::Albedo,
+        AovKind::Shadow,
+    ];
+
+    /// The name on the command line and in scene files (`--aov diffuse,Z`).
+    pub fn name(self) -> &'static str {
+        match self {
+            AovKind::Ambient => "ambient",
+            AovKind::Diffuse => "diffuse",
+            AovKind::Specular => "specular",
+            AovKind::Reflected => "reflected",
+            AovKind::Refracted => "refracted",
+            AovKind::Background => "background",
+            AovKind::Lights => "lights",
+            AovKind::Z => "Z",
+            AovKind::N => "N",
+            AovKind::Albedo => "albedo",
+            AovKind::Shadow => "shadow",
+        }
+    }
+
+    fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+}
+
+/// A set of layer kinds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AovSet(u16);
+
+impl AovSet {
+    pub fn all() -> AovSet {
+        AovSet(AovKind::ALL.iter().fold(0, |m, k| m | k.bit()))
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    pub fn contains(self, k: AovKind) -> bool {
+        self.0 & k.bit() != 0
+    }
+
+    pub fn insert(&mut self, k: AovKind) {
+        self.0 |= k.bit();
+    }
+
+    pub fn union(self, o: AovSet) -> AovSet {
+        AovSet(self.0 | o.0)
+    }
+
+    /// One name: a kind (`diffuse`, `Z`, ...), `light`/`lights`/`light<k>` for the light layers,
+    /// or `all`. Case matters only in that `z` and `n` are accepted for `Z` and `N`.
+    pub fn add_name(&mut self, name: &str) -> Result<(), String> {
+        let name = name.trim();
+        if name == "all" {
+            *self = self.union(AovSet::all());
+            return Ok(());
+        }
+        let lights = name == "light"
+            || name == "lights"
+            || name
+                .strip_prefix("light")
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()));
+        let kind = if lights {
+            Some(AovKind::Lights)
+        } else {
+            AovKind::ALL
+                .iter()
+                .copied()
+                .find(|k| k.name() == name || k.name().eq_ignore_ascii_case(name) && name.len() == 1)
+        };
+        match kind {
+            Some(k) => {
+                self.insert(k);
+                Ok(())
+            }
+            None => {
+                let names: Vec<&str> = AovKind::ALL.iter().map(|k| k.name()).collect();
+                Err(format!("unknown layer \"{name}\" (use {}, light<k> or all)", names.join(", ")))
+            }
+        }
+    }
+
+    /// A comma-separated list.
+    pub fn parse_list(list: &str) -> Result<AovSet, String> {
+        let mut set = AovSet::default();
+        for name in list.split(',').filter(|n| !n.trim().is_empty()) {
+            set.add_name(name)?;
+        }
+        Ok(set)
+    }
+}
+
+/// How a layer's samples combine into a pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Combine {
+    /// The mean over all samples, as the beauty is: the term layers then sum to the beauty.
+    MeanAll,
+    /// The mean over the samples whose primary ray hit (0 where none did): normals, albedo, shadow.
+    MeanHits,
+    /// The nearest: depth.
+    Min,
+}
+
+/// One layer of the output: its name, channel suffixes and how samples combine.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LayerSpec {
+    pub name: String,
+    pub channels: &'static [&'static str],
+    pub combine: Combine,
+}
+
+impl LayerSpec {
+    /// The EXR channel names: `name.R` and so on, or the bare name for a one-channel layer (`Z`).
+    pub fn channel_names(&self) -> Vec<String> {
+        if self.channels.len() == 1 {
+            vec![self.name.clone()]
+        } else {
+            self.channels.iter().map(|c| format!("{}.{c}", self.name)).collect()
+        }
+    }
+}
+
+const RGB: &[&str] = &["R", "G", "B"];
+
+/// The layers of a set for a scene with `lights` lights, in a fixed order.
+pub fn layout(set: AovSet, lights: usize) -> Vec<LayerSpec> {
+    let mut out = Vec::new();
+    let spec = |name: &str, channels, combine| LayerSpec { name: name.to_string(), channels, combine };
+    for k in AovKind::ALL {
+        if !set.contains(k) {
+            continue;
+        }
+        match k {
+            AovKind::Lights => {
+                for i in 1..=lights {
+                    out.push(spec(&format!("light{i}"), RGB, Combine::MeanAll));
+                }
+            }
+            AovKind::Z => out.push(spec("Z", &["Z"], Combine::Min)),
+            AovKind::N => out.push(spec("N", &["X", "Y", "Z"], Combine::MeanHits)),
+            AovKind::Albedo | AovKind::Shadow => out.push(spec(k.name(), RGB, Combine::MeanHits)),
+            _ => out.push(spec(k.name(), RGB, Combine::MeanAll)),
+        }
+    }
+    out
+}
+
+/// Writes one sample's values for `layout` into `out` (as many values as the layout has channels).
+pub fn sample_values(layout: &[LayerSpec], t: &Terms, out: &mut [f32]) {
+    let mut i = 0;
+    let mut put = |v: &[f32]| {
+        out[i..i + v.len()].copy_from_slice(v);
+        i += v.len();
+    };
+    for l in layout {
+        match l.name.as_str() {
+            "ambient" => put(&t.ambient.to_array()),
+            "diffuse" => put(&t.diffuse.to_array()),
+            "specular" => put(&t.specular.to_array()),
+            "reflected" => put(&t.reflected.to_array()),
+            "refracted" => put(&t.refracted.to_array()),
+            "background" => put(&t.background.to_array()),
+            "Z" => put(&[t.z]),
+            "N" => put(&t.n.to_array()),
+            "albedo" => put(&t.albedo.to_array()),
+            "shadow" => put(&t.shadow.to_array()),
+            light => {
+                let k: usize = light.strip_prefix("light").and_then(|k| k.parse().ok()).unwrap_or(1);
+                put(&t.lights.get(k - 1).copied().unwrap_or_default().to_array());
+            }
+        }
+    }
+}
+
+/// The number of values a layout takes per pixel.
+pub fn width(layout: &[LayerSpec]) -> usize {
+    layout.iter().map(|l| l.channels.len()).sum()
+}
+
+/// Combines the samples of one pixel into `out`. `samples` holds `n` rows of `width` values and
+/// `hits[i]` says whether sample `i`'s primary ray hit.
+pub fn combine(layout: &[LayerSpec], samples: &[f32], hits: &[bool], out: &mut [f32]) {
+    let w = width(layout);
+    let n = hits.len();
+    let nh = hits.iter().filter(|&&h| h).count();
+    let mut c = 0;
+    for l in layout {
+        for _ in 0..l.channels.len() {
+            let col = (0..n).map(|s| (samples[s * w + c], hits[s]));
+            out[c] = match l.combine {
+                Combine::MeanAll => col.map(|(v, _)| v).sum::<f32>() / n as f32,
+                Combine::MeanHits if nh == 0 => 0.0,
+                Combine::MeanHits => col.filter(|&(_, h)| h).map(|(v, _)| v).sum::<f32>() / nh as f32,
+                Combine::Min => col.map(|(v, _)| v).fold(f32::INFINITY, f32::min),
+            };
+            c += 1;
+        }
+    }
+}
