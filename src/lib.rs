@@ -31,6 +31,7 @@ pub mod light;
 pub mod material;
 pub mod output;
 pub mod polygon;
+pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod shade;

@@ -4,6 +4,8 @@ use clap::{Args, Parser, Subcommand};
 use glint::{output, render, scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -17,6 +19,14 @@ struct Cli {
 enum Command {
     /// Render a scene (without SCENE: the built-in recreation of Whitted's 1980 picture).
     Render(RenderArgs),
+    /// Parse, validate and build a scene without rendering; print what it holds and its warnings.
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// A .toml or .nff scene (without SCENE: the built-in default scene).
+    scene: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -57,6 +67,9 @@ struct RenderArgs {
     /// Write ray counts, times per phase and scene figures as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
+    /// Skip the render when every output file exists already (for restarted batch jobs).
+    #[arg(long)]
+    no_overwrite: bool,
     /// Print nothing but errors and warnings.
     #[arg(long)]
     quiet: bool,
@@ -66,6 +79,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => run_render(args),
+        Command::Check(args) => run_check(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -74,6 +88,46 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn load(path: &Option<PathBuf>) -> Result<(scene::Scene, scene::LoadTimes), String> {
+    match path {
+        Some(p) => scene::load_file(p),
+        None => scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new(".")),
+    }
+    .map_err(|e| e.to_string())
+}
+
+fn run_check(args: CheckArgs) -> Result<(), String> {
+    let (scene, times) = load(&args.scene)?;
+    let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
+    let (spheres, triangles, cones) = scene.primitive_counts();
+    let img = &scene.image;
+    println!("{name}: ok");
+    println!(
+        "  image: {}x{}, {} sample(s), {:?} sampling, max_depth {}",
+        img.width, img.height, img.samples, img.sampling, img.max_depth
+    );
+    println!("  primitives: {spheres} spheres, {triangles} triangles, {cones} cones and cylinders");
+    let points = scene.lights.iter().filter(|l| matches!(l, glint::light::Light::Point { .. })).count();
+    println!(
+        "  lights: {} ({points} point, {} directional)",
+        scene.lights.len(),
+        scene.lights.len() - points
+    );
+    println!("  materials: {}", scene.materials.len());
+    match glint::accel::bounds(&scene.shapes) {
+        Some((lo, hi)) => {
+            println!("  bounds: [{}, {}, {}] to [{}, {}, {}]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z)
+        }
+        None => println!("  bounds: empty scene"),
+    }
+    println!("  BVH nodes: {}", scene.accel.node_count());
+    println!("  parse {:.3} s, build {:.3} s", times.parse.as_secs_f64(), times.build.as_secs_f64());
+    for w in &scene.warnings {
+        println!("  warning: {w}");
+    }
+    Ok(())
 }
 
 fn run_render(args: RenderArgs) -> Result<(), String> {
@@ -104,11 +158,13 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     }
     let png = output::PngOptions { exposure: args.exposure, tonemap, layer: args.layer.clone() };
 
-    let (mut scene, times) = match &args.scene {
-        Some(p) => scene::load_file(p),
-        None => scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new(".")),
+    if args.no_overwrite && outputs.iter().all(|p| p.exists()) {
+        if !args.quiet {
+            eprintln!("glint: skipped: every output exists (--no-overwrite)");
+        }
+        return Ok(());
     }
-    .map_err(|e| e.to_string())?;
+    let (mut scene, times) = load(&args.scene)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -125,9 +181,21 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
 
     let t_render = Instant::now();
-    let opts = render::RenderOptions { threads: args.threads.map(|t| t as usize) };
-    let (film, counts) = render::render(&scene, &opts)?;
+    let progress = Arc::new(render::Progress::default());
+    // Ctrl-C or SIGTERM: no new tiles start, the ones in flight finish, and what is done is
+    // written. Setting the handler fails only if one is set already; then signals act as usual.
+    let cancel = progress.clone();
+    let _ = ctrlc::set_handler(move || cancel.cancel.store(true, Ordering::Relaxed));
+    let reporter = (!args.quiet).then(|| glint::progress::Reporter::start(progress.clone()));
+    let opts =
+        render::RenderOptions { threads: args.threads.map(|t| t as usize), progress: Some(progress.clone()) };
+    let result = render::render(&scene, &opts);
+    if let Some(r) = reporter {
+        r.finish();
+    }
+    let (film, counts) = result?;
     let render_time = t_render.elapsed();
+    let interrupted = progress.cancel.load(Ordering::Relaxed);
 
     let t_write = Instant::now();
     let targets: Vec<_> = outputs.iter().cloned().zip(formats).collect();
@@ -156,6 +224,12 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         for p in &outputs {
             eprintln!("glint: wrote {}", p.display());
         }
+    }
+    if interrupted {
+        let (done, total) = (progress.done.load(Ordering::Relaxed), progress.total.load(Ordering::Relaxed));
+        return Err(format!(
+            "glint: interrupted: wrote the {done} of {total} tiles that were done (alpha 0 where nothing was rendered)"
+        ));
     }
     Ok(())
 }

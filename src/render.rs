@@ -13,15 +13,43 @@ use crate::geometry::Ray;
 use crate::scene::{Sampling, Scene};
 use crate::trace::{RayCounts, Sample, Terms, Tracer};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// Side of the square tiles handed to the workers.
 const TILE: u32 = 16;
 
 /// How to render: the image settings come from the scene; these are the run's own.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads; `None` for every core.
     pub threads: Option<usize>,
+    /// Shared with whoever reports progress or may cancel the render.
+    pub progress: Option<Arc<Progress>>,
+}
+
+/// A render's progress, updated by the workers as each work item (a tile, or a row of corners)
+/// finishes, and its cancellation: once `cancel` is set no new item starts, the ones in flight
+/// finish, and the items not rendered are left black with alpha 0.
+#[derive(Debug, Default)]
+pub struct Progress {
+    pub done: AtomicU64,
+    pub total: AtomicU64,
+    pub rays: AtomicU64,
+    pub cancel: AtomicBool,
+}
+
+impl Progress {
+    fn cancelled(p: &Option<Arc<Progress>>) -> bool {
+        p.as_ref().is_some_and(|p| p.cancel.load(Ordering::Relaxed))
+    }
+
+    fn finished(p: &Option<Arc<Progress>>, counts: &RayCounts) {
+        if let Some(p) = p {
+            p.done.fetch_add(1, Ordering::Relaxed);
+            p.rays.fetch_add(counts.total(), Ordering::Relaxed);
+        }
+    }
 }
 
 /// A 64-bit mix (splitmix64's finaliser; Steele, Lea and Flood 2014).
@@ -162,18 +190,27 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     let img = &scene.image;
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
     let layout = aov::layout(img.aov, scene.lights.len());
+    let progress = &opts.progress;
     let (mut film, counts) = pool.install(|| match img.sampling {
-        Sampling::Corners => render_corners(scene, &raster, &layout),
-        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout),
+        Sampling::Corners => render_corners(scene, &raster, &layout, progress),
+        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress),
     });
     film.layers = layout;
     Ok((film, counts))
 }
 
-fn render_tiles(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, RayCounts) {
+fn render_tiles(
+    scene: &Scene,
+    raster: &Raster,
+    layout: &[LayerSpec],
+    progress: &Option<Arc<Progress>>,
+) -> (Film, RayCounts) {
     let (w, h) = (scene.image.width, scene.image.height);
     let lw = aov::width(layout);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    if let Some(p) = progress {
+        p.total.store((tx * ty) as u64, Ordering::Relaxed);
+    }
     type TileOut = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
     let tiles: Vec<TileOut> = (0..tx * ty)
         .into_par_iter()
@@ -182,13 +219,18 @@ fn render_tiles(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, 
             |worker, t| {
                 worker.tracer.counts = RayCounts::default();
                 let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-                let mut px = Vec::with_capacity((TILE * TILE) as usize);
-                let mut layers = Vec::with_capacity((TILE * TILE) as usize * lw);
+                let n = (((x0 + TILE).min(w) - x0) * ((y0 + TILE).min(h) - y0)) as usize;
+                if Progress::cancelled(progress) {
+                    return (vec![[0.0; 4]; n], vec![0.0; n * lw], RayCounts::default());
+                }
+                let mut px = Vec::with_capacity(n);
+                let mut layers = Vec::with_capacity(n * lw);
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {
                         px.push(render_pixel(scene, raster, worker, x, y, &mut layers));
                     }
                 }
+                Progress::finished(progress, &worker.tracer.counts);
                 (px, layers, worker.tracer.counts)
             },
         )
@@ -213,9 +255,17 @@ fn render_tiles(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, 
 
 /// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
 /// of its four corners.
-fn render_corners(scene: &Scene, raster: &Raster, layout: &[LayerSpec]) -> (Film, RayCounts) {
+fn render_corners(
+    scene: &Scene,
+    raster: &Raster,
+    layout: &[LayerSpec],
+    progress: &Option<Arc<Progress>>,
+) -> (Film, RayCounts) {
     let (w, h) = (scene.image.width, scene.image.height);
     let lw = aov::width(layout);
+    if let Some(p) = progress {
+        p.total.store(h as u64 + 1, Ordering::Relaxed);
+    }
     type RowOut = (Vec<Sample>, Vec<f32>, RayCounts);
     let rows: Vec<RowOut> = (0..=h)
         .into_par_iter()

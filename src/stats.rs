@@ -16,6 +16,16 @@ pub struct Stats {
     pub image: Image,
     /// Pixels that came out NaN or infinite and were written black.
     pub nonfinite_pixels: u64,
+    /// The process's peak resident memory (Linux's VmHWM), where the system tells it.
+    pub peak_memory_bytes: Option<u64>,
+}
+
+/// The peak resident set size of this process, from /proc/self/status (Linux); `None` elsewhere.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// Rays traced, by kind; a shadow ray is one segment towards one light, counted even when it
@@ -94,6 +104,7 @@ impl Stats {
                 max_depth: img.max_depth,
             },
             nonfinite_pixels: counts.nonfinite_pixels,
+            peak_memory_bytes: peak_memory_bytes(),
         }
     }
 
@@ -115,7 +126,7 @@ impl Stats {
         format!(
             "glint: {}x{} ({} sampling, max_depth {}), {} spheres, {} triangles, {} cones, {} lights, {} threads\n\
              glint: parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s\n\
-             glint: rays: {} primary ({} hit), {} reflected, {} refracted, {} shadow, {} in all; {:.2} Mrays/s",
+             glint: rays: {} primary ({} hit), {} reflected, {} refracted, {} shadow, {} in all; {:.2} Mrays/s{}",
             self.image.width,
             self.image.height,
             self.image.sampling,
@@ -135,7 +146,8 @@ impl Stats {
             r.refracted,
             r.shadow,
             r.total,
-            self.mrays_per_second()
+            self.mrays_per_second(),
+            self.peak_memory_bytes.map_or(String::new(), |b| format!("; peak memory {:.1} MiB", b as f64 / 1048576.0))
         )
     }
 }

@@ -28,18 +28,34 @@ fn sum_of(film: &glint::Film, names: &[&str], x: u32, y: u32) -> [f32; 3] {
 }
 
 fn assert_terms_sum_to_beauty(film: &glint::Film, what: &str) {
-    let lights: Vec<String> = film.layers.iter().map(|l| l.name.clone()).filter(|n| n.starts_with("light")).collect();
+    let lights: Vec<String> =
+        film.layers.iter().map(|l| l.name.clone()).filter(|n| n.starts_with("light")).collect();
     let lights: Vec<&str> = lights.iter().map(String::as_str).collect();
     for y in 0..film.height {
         for x in 0..film.width {
             let beauty = film.get(x, y);
-            let terms = sum_of(film, &["ambient", "diffuse", "specular", "reflected", "refracted", "background"], x, y);
+            let terms = sum_of(
+                film,
+                &["ambient", "diffuse", "specular", "reflected", "refracted", "background"],
+                x,
+                y,
+            );
             let local = sum_of(film, &["diffuse", "specular"], x, y);
             let by_light = sum_of(film, &lights, x, y);
             for k in 0..3 {
                 let tol = 1e-5 * (1.0 + beauty[k].abs());
-                assert!((terms[k] - beauty[k]).abs() <= tol, "{what} ({x},{y})[{k}]: terms {} vs beauty {}", terms[k], beauty[k]);
-                assert!((by_light[k] - local[k]).abs() <= tol, "{what} ({x},{y})[{k}]: lights {} vs local {}", by_light[k], local[k]);
+                assert!(
+                    (terms[k] - beauty[k]).abs() <= tol,
+                    "{what} ({x},{y})[{k}]: terms {} vs beauty {}",
+                    terms[k],
+                    beauty[k]
+                );
+                assert!(
+                    (by_light[k] - local[k]).abs() <= tol,
+                    "{what} ({x},{y})[{k}]: lights {} vs local {}",
+                    by_light[k],
+                    local[k]
+                );
             }
         }
     }
@@ -123,14 +139,34 @@ fn layer_names_parse() {
 fn the_exr_holds_every_layer_by_name_and_png_shows_one() {
     let dir = tempfile::tempdir().unwrap();
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(["render", "--width", "32", "--height", "24", "--aov", "all", "-o", "a.exr", "-o", "d.png", "--layer", "diffuse", "--quiet"])
+        .args([
+            "render", "--width", "32", "--height", "24", "--aov", "all", "-o", "a.exr", "-o", "d.png",
+            "--layer", "diffuse", "--quiet",
+        ])
         .current_dir(dir.path())
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let exr = exr::prelude::read_first_flat_layer_from_file(dir.path().join("a.exr")).unwrap();
     let names: Vec<String> = exr.layer_data.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-    for n in ["R", "G", "B", "A", "ambient.R", "diffuse.G", "specular.B", "reflected.R", "refracted.G", "light1.R", "light2.B", "Z", "N.X", "N.Z", "albedo.R", "shadow.G"] {
+    for n in [
+        "R",
+        "G",
+        "B",
+        "A",
+        "ambient.R",
+        "diffuse.G",
+        "specular.B",
+        "reflected.R",
+        "refracted.G",
+        "light1.R",
+        "light2.B",
+        "Z",
+        "N.X",
+        "N.Z",
+        "albedo.R",
+        "shadow.G",
+    ] {
         assert!(names.iter().any(|c| c == n), "no channel {n} in {names:?}");
     }
     let mut sorted = names.clone();
@@ -160,7 +196,7 @@ fn exposure_and_tone_maps() {
     assert_eq!(Tonemap::Reinhard.apply(1.0), 0.5);
     assert_eq!(Tonemap::Reinhard.apply(3.0), 0.75);
     assert_eq!(Tonemap::Clamp.apply(2.0), 2.0); // clamped after, by the encoder
-    // ACES (Narkowicz): at 1, (2.51 + 0.03)/(2.43 + 0.59 + 0.14) = 2.54/3.16.
+                                                // ACES (Narkowicz): at 1, (2.51 + 0.03)/(2.43 + 0.59 + 0.14) = 2.54/3.16.
     assert!((Tonemap::Aces.apply(1.0) - 2.54 / 3.16).abs() < 1e-6);
     assert_eq!(Tonemap::Aces.apply(0.0), 0.0);
     // Exposure +1 doubles: a film of 0.25 shown at EV +1 is the code of 0.5.

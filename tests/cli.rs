@@ -185,3 +185,105 @@ fn renders_are_identical_across_thread_counts() {
     }
     assert!(files.windows(2).all(|w| w[0] == w[1]), "EXR bytes differ between thread counts");
 }
+
+#[test]
+fn check_prints_what_the_scene_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let bunny = manifest().join("scenes/bunny.toml");
+    let o = glint(&["check", bunny.to_str().unwrap()], dir.path());
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "primitives: 1 spheres, 69453 triangles, 0 cones",
+        "lights: 2 (1 point, 1 directional)",
+        "materials: 3",
+        "BVH nodes:",
+        "bounds:",
+    ] {
+        assert!(out.contains(want), "no `{want}` in:\n{out}");
+    }
+    let bad = manifest().join("tests/bad/unknown_material.toml");
+    let o = glint(&["check", bad.to_str().unwrap()], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unknown_material.toml:12:12: unknown material"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "check wrote a file");
+}
+
+#[test]
+fn progress_on_a_pipe_is_plain_lines() {
+    // Long enough for at least one plain progress line (every 5 s) on a 2-core machine.
+    let dir = tempfile::tempdir().unwrap();
+    let o = glint(
+        &["render", "--width", "1600", "--height", "1200", "--samples", "36", "-o", "p.png"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(!err.contains('\r'), "carriage return in piped progress output");
+    assert!(err.lines().any(|l| l.starts_with("glint: ") && l.contains("% (") && l.contains("ETA")), "{err}");
+    assert!(err.contains("peak memory"), "{err}");
+}
+
+#[test]
+fn no_overwrite_skips_a_finished_job() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("done.png"), b"kept").unwrap();
+    let o = glint(&["render", "-o", "done.png", "--no-overwrite"], dir.path());
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(dir.path().join("done.png")).unwrap(), b"kept");
+    // One output missing: the render runs.
+    let o = glint(
+        &[
+            "render",
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "-o",
+            "done.png",
+            "-o",
+            "new.exr",
+            "--no-overwrite",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success());
+    assert!(dir.path().join("new.exr").exists());
+}
+
+#[test]
+fn sigint_writes_what_is_done_and_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args([
+            "render",
+            "--width",
+            "3000",
+            "--height",
+            "3000",
+            "--samples",
+            "64",
+            "-o",
+            "part.exr",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let k = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(k.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted: wrote the"), "{}", stderr(&o));
+    // A partial image: some pixels rendered (alpha 1 on the floor), the rest alpha 0.
+    let exr =
+        exr::prelude::read_first_flat_layer_from_file(dir.path().join("part.exr")).expect("partial EXR");
+    let a = exr.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == "A").unwrap();
+    let exr::prelude::FlatSamples::F32(a) = &a.sample_data else { panic!() };
+    let rendered = a.iter().filter(|&&v| v > 0.0).count();
+    assert!(rendered > 0, "nothing was written");
+    assert!(rendered < a.len() / 2, "the render was not interrupted ({rendered} of {} pixels)", a.len());
+}

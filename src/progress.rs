@@ -1,0 +1,78 @@
+//! Showing a render's progress on stderr: the only indicatif importer.
+//!
+//! On a terminal, a bar with percentage, rays per second and ETA, redrawn in place. Anywhere else
+//! (a log file, a batch job) a plain line every few seconds and never a carriage return, so logs
+//! stay readable.
+
+use crate::render::Progress;
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// A running progress display; `finish` stops it.
+pub struct Reporter {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+/// How often the plain (non-terminal) line is printed.
+const PLAIN_EVERY: Duration = Duration::from_secs(5);
+
+impl Reporter {
+    /// Starts showing `progress` on stderr.
+    pub fn start(progress: Arc<Progress>) -> Reporter {
+        let stop = Arc::new(AtomicBool::new(false));
+        let stop2 = stop.clone();
+        let terminal = std::io::stderr().is_terminal();
+        let thread = std::thread::spawn(move || {
+            let t0 = Instant::now();
+            let rate = |p: &Progress| {
+                p.rays.load(Ordering::Relaxed) as f64 / t0.elapsed().as_secs_f64().max(1e-9) / 1e6
+            };
+            if terminal {
+                let bar = indicatif::ProgressBar::new(0);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg} ETA {eta}")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                while !stop2.load(Ordering::Relaxed) {
+                    bar.set_length(progress.total.load(Ordering::Relaxed));
+                    bar.set_position(progress.done.load(Ordering::Relaxed));
+                    bar.set_message(format!("{:.2} Mrays/s", rate(&progress)));
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+                bar.finish_and_clear();
+            } else {
+                let mut last = Instant::now();
+                while !stop2.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(100));
+                    if last.elapsed() < PLAIN_EVERY {
+                        continue;
+                    }
+                    last = Instant::now();
+                    let (done, total) =
+                        (progress.done.load(Ordering::Relaxed), progress.total.load(Ordering::Relaxed));
+                    let frac = if total > 0 { done as f64 / total as f64 } else { 0.0 };
+                    let eta =
+                        if frac > 0.0 { t0.elapsed().as_secs_f64() * (1.0 - frac) / frac } else { f64::NAN };
+                    eprintln!(
+                        "glint: {:.0}% ({done} of {total}), {:.2} Mrays/s, ETA {eta:.0} s",
+                        frac * 100.0,
+                        rate(&progress)
+                    );
+                }
+            }
+        });
+        Reporter { stop, thread: Some(thread) }
+    }
+
+    /// Stops the display (clearing the bar).
+    pub fn finish(mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
