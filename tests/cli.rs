@@ -255,7 +255,7 @@ fn no_overwrite_skips_a_finished_job() {
 #[test]
 fn sigint_writes_what_is_done_and_fails() {
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_glint"))
+    let child = Command::new(env!("CARGO_BIN_EXE_glint"))
         .args([
             "render",
             "--width",
