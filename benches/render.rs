@@ -55,7 +55,9 @@ fn renders(c: &mut Criterion) {
     g.throughput(Throughput::Elements(counts.total()));
     for threads in [1usize, 2] {
         g.bench_function(BenchmarkId::new("whitted_640x480_threads", threads), |b| {
-            b.iter(|| render(&whitted, &RenderOptions { threads: Some(threads), ..Default::default() }).unwrap())
+            b.iter(|| {
+                render(&whitted, &RenderOptions { threads: Some(threads), ..Default::default() }).unwrap()
+            })
         });
     }
     let (bunny, _) = load_file(&scenes_dir().join("bunny.toml")).unwrap();

@@ -382,7 +382,9 @@ pub fn fresnel_sin_tan(phi: f64, mu: f64) -> f64 {
 pub fn glint_render(toml: &str, threads: Option<usize>) -> glint::Film {
     let (scene, _) = glint::scene::load_toml_str(toml, "test.toml", std::path::Path::new("."))
         .unwrap_or_else(|e| panic!("scene did not load: {e}\n{toml}"));
-    glint::render::render(&scene, &glint::render::RenderOptions { threads, ..Default::default() }).expect("render").0
+    glint::render::render(&scene, &glint::render::RenderOptions { threads, ..Default::default() })
+        .expect("render")
+        .0
 }
 
 /// Compares a glint film against the reference: returns (pixels beyond `tol`, worst difference).
