@@ -9,6 +9,10 @@ use crate::aov::LayerSpec;
 pub struct Film {
     pub width: u32,
     pub height: u32,
+    /// Where this film's top-left pixel sits in the full image (non-zero for a region render).
+    pub origin: (u32, u32),
+    /// The full image's size; a region render covers part of it.
+    pub display: (u32, u32),
     pub pixels: Vec<[f32; 4]>,
     pub layers: Vec<LayerSpec>,
     pub layer_data: Vec<f32>,
@@ -19,6 +23,8 @@ impl Film {
         Film {
             width,
             height,
+            origin: (0, 0),
+            display: (width, height),
             pixels: vec![[0.0; 4]; width as usize * height as usize],
             layers: Vec::new(),
             layer_data: Vec::new(),

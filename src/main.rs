@@ -21,6 +21,18 @@ enum Command {
     Render(RenderArgs),
     /// Parse, validate and build a scene without rendering; print what it holds and its warnings.
     Check(CheckArgs),
+    /// Assemble region EXRs (from --crop or --tile) into the full image.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// The region EXRs.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The full EXR to write.
+    #[arg(short = 'o', long = "output", value_name = "FULL.exr")]
+    output: PathBuf,
 }
 
 #[derive(Args)]
@@ -67,6 +79,13 @@ struct RenderArgs {
     /// Write ray counts, times per phase and scene figures as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
+    /// Render only the window X0,X1,Y0,Y1 (pixels, half-open, 0-based) of the image.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with = "tile")]
+    crop: Option<String>,
+    /// Render tile I of N: the image cut into N bands of whole rows, I from 0. I may be `auto`,
+    /// read from $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "I/N")]
+    tile: Option<String>,
     /// Skip the render when every output file exists already (for restarted batch jobs).
     #[arg(long)]
     no_overwrite: bool,
@@ -80,6 +99,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Check(args) => run_check(args),
+        Command::Merge(args) => run_merge(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -96,6 +116,27 @@ fn load(path: &Option<PathBuf>) -> Result<(scene::Scene, scene::LoadTimes), Stri
         None => scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new(".")),
     }
     .map_err(|e| e.to_string())
+}
+
+fn run_merge(args: MergeArgs) -> Result<(), String> {
+    if output::Format::from_path(&args.output)? != output::Format::Exr {
+        return Err(format!("{}: merge writes EXR only", args.output.display()));
+    }
+    let r = output::merge_exr(&args.parts, &args.output)?;
+    eprintln!(
+        "glint: merged {} part(s) into {} ({}x{})",
+        args.parts.len(),
+        args.output.display(),
+        r.width,
+        r.height
+    );
+    if r.overlapping > 0 {
+        eprintln!("warning: {} pixel(s) covered by more than one part (the later part kept)", r.overlapping);
+    }
+    if r.uncovered > 0 {
+        return Err(format!("glint: {} pixel(s) covered by no part (written with alpha 0)", r.uncovered));
+    }
+    Ok(())
 }
 
 fn run_check(args: CheckArgs) -> Result<(), String> {
@@ -128,6 +169,22 @@ fn run_check(args: CheckArgs) -> Result<(), String> {
         println!("  warning: {w}");
     }
     Ok(())
+}
+
+/// `I/N`, with `I` a number or `auto` (from the batch scheduler's array index).
+fn parse_tile(t: &str, width: u32, height: u32) -> Result<scene::Window, String> {
+    let (i, n) = t.split_once('/').ok_or_else(|| format!("expected I/N, not \"{t}\""))?;
+    let i = if i == "auto" {
+        ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+            .iter()
+            .find_map(|v| std::env::var(v).ok())
+            .ok_or("I is auto but neither $SLURM_ARRAY_TASK_ID nor $JOB_COMPLETION_INDEX is set")?
+    } else {
+        i.to_string()
+    };
+    let i: u32 = i.trim().parse().map_err(|_| format!("tile index \"{i}\" is not a whole number"))?;
+    let n: u32 = n.trim().parse().map_err(|_| format!("tile count \"{n}\" is not a whole number"))?;
+    scene::Window::band(i, n, width, height)
 }
 
 fn run_render(args: RenderArgs) -> Result<(), String> {
@@ -179,6 +236,13 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     }
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
     img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
+    if let Some(c) = &args.crop {
+        img.crop =
+            Some(scene::Window::parse(c, img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?);
+    }
+    if let Some(t) = &args.tile {
+        img.crop = Some(parse_tile(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
+    }
 
     let t_render = Instant::now();
     let progress = Arc::new(render::Progress::default());

@@ -10,7 +10,7 @@ use crate::camera::Raster;
 use crate::color::Rgb;
 use crate::film::Film;
 use crate::geometry::Ray;
-use crate::scene::{Sampling, Scene};
+use crate::scene::{Sampling, Scene, Window};
 use crate::trace::{RayCounts, Sample, Terms, Tracer};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -191,11 +191,15 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
     let layout = aov::layout(img.aov, scene.lights.len());
     let progress = &opts.progress;
+    let win = img.crop.unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });
+    win.check(img.width, img.height)?;
     let (mut film, counts) = pool.install(|| match img.sampling {
-        Sampling::Corners => render_corners(scene, &raster, &layout, progress),
-        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress),
+        Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
+        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress, win),
     });
     film.layers = layout;
+    film.origin = (win.x0, win.y0);
+    film.display = (img.width, img.height);
     Ok((film, counts))
 }
 
@@ -204,8 +208,11 @@ fn render_tiles(
     raster: &Raster,
     layout: &[LayerSpec],
     progress: &Option<Arc<Progress>>,
+    win: Window,
 ) -> (Film, RayCounts) {
-    let (w, h) = (scene.image.width, scene.image.height);
+    // Tiles cover the window; every pixel is computed from its full-image coordinates alone, so
+    // a region render is bit for bit the same window of a full render.
+    let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let lw = aov::width(layout);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     if let Some(p) = progress {
@@ -227,7 +234,7 @@ fn render_tiles(
                 let mut layers = Vec::with_capacity(n * lw);
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {
-                        px.push(render_pixel(scene, raster, worker, x, y, &mut layers));
+                        px.push(render_pixel(scene, raster, worker, win.x0 + x, win.y0 + y, &mut layers));
                     }
                 }
                 Progress::finished(progress, &worker.tracer.counts);
@@ -260,8 +267,9 @@ fn render_corners(
     raster: &Raster,
     layout: &[LayerSpec],
     progress: &Option<Arc<Progress>>,
+    win: Window,
 ) -> (Film, RayCounts) {
-    let (w, h) = (scene.image.width, scene.image.height);
+    let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let lw = aov::width(layout);
     if let Some(p) = progress {
         p.total.store(h as u64 + 1, Ordering::Relaxed);
@@ -275,9 +283,19 @@ fn render_corners(
                 worker.tracer.counts = RayCounts::default();
                 worker.samples.clear();
                 worker.hits.clear();
+                if Progress::cancelled(progress) {
+                    let miss = Sample { color: Rgb::ZERO, hit: false };
+                    return (
+                        vec![miss; w as usize + 1],
+                        vec![0.0; (w as usize + 1) * lw],
+                        RayCounts::default(),
+                    );
+                }
+                let (cy, x0) = ((win.y0 + y) as f32, win.x0);
                 let row = (0..=w)
-                    .map(|x| worker.sample(scene.camera.primary_ray(raster, x as f32, y as f32)))
+                    .map(|x| worker.sample(scene.camera.primary_ray(raster, (x0 + x) as f32, cy)))
                     .collect();
+                Progress::finished(progress, &worker.tracer.counts);
                 (row, std::mem::take(&mut worker.samples), worker.tracer.counts)
             },
         )

@@ -65,6 +65,54 @@ pub struct ImageSettings {
     pub background: Rgb,
     /// The layers to render besides the beauty.
     pub aov: crate::aov::AovSet,
+    /// Render only this window of the image (a region render); `None` for all of it.
+    pub crop: Option<Window>,
+}
+
+/// A window of pixels: columns `x0..x1`, rows `y0..y1` (half-open, 0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    pub x0: u32,
+    pub x1: u32,
+    pub y0: u32,
+    pub y1: u32,
+}
+
+impl Window {
+    /// `X0,X1,Y0,Y1`, checked against a `width × height` image.
+    pub fn parse(s: &str, width: u32, height: u32) -> Result<Window, String> {
+        let v: Vec<u32> = s
+            .split(',')
+            .map(|t| t.trim().parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""))?;
+        let [x0, x1, y0, y1] = v[..] else {
+            return Err(format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""));
+        };
+        let w = Window { x0, x1, y0, y1 };
+        w.check(width, height)?;
+        Ok(w)
+    }
+
+    pub fn check(&self, width: u32, height: u32) -> Result<(), String> {
+        if self.x0 >= self.x1 || self.y0 >= self.y1 || self.x1 > width || self.y1 > height {
+            return Err(format!(
+                "window {},{},{},{} is empty or outside the {width}x{height} image",
+                self.x0, self.x1, self.y0, self.y1
+            ));
+        }
+        Ok(())
+    }
+
+    /// Tile `i` of `n`: the image cut into `n` horizontal bands of whole rows, band `i` (0-based)
+    /// being rows `floor(i·H/n)..floor((i+1)·H/n)`.
+    pub fn band(i: u32, n: u32, width: u32, height: u32) -> Result<Window, String> {
+        if n == 0 || i >= n || n > height {
+            return Err(format!("tile {i}/{n}: need 0 <= I < N <= the image height ({height})"));
+        }
+        let y = |k: u32| (k as u64 * height as u64 / n as u64) as u32;
+        Ok(Window { x0: 0, x1: width, y0: y(i), y1: y(i + 1) })
+    }
 }
 
 impl Default for ImageSettings {
@@ -77,6 +125,7 @@ impl Default for ImageSettings {
             max_depth: 5,
             background: Rgb::ZERO,
             aov: crate::aov::AovSet::default(),
+            crop: None,
         }
     }
 }

@@ -1,0 +1,123 @@
+//! Region renders and farming out: a crop is the same window of the full render, bit for bit;
+//! tiles merged are the full render; merge refuses other images and reports gaps and overlaps.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn glint(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
+}
+
+fn scene(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name).to_str().unwrap().to_string()
+}
+
+/// Channels by name, the display window's size and the data window's position.
+type Channels = (Vec<(String, Vec<f32>)>, (usize, usize), (i32, i32));
+
+/// Every channel of an EXR by name, with the display window and the data window's position.
+fn channels(path: &Path) -> Channels {
+    let img = exr::prelude::read_first_flat_layer_from_file(path).expect("exr");
+    let d = img.attributes.display_window.size;
+    let p = img.layer_data.attributes.layer_position;
+    let ch = img
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let exr::prelude::FlatSamples::F32(v) = &c.sample_data else { panic!("not f32") };
+            (c.name.to_string(), v.clone())
+        })
+        .collect();
+    (ch, (d.0, d.1), (p.0, p.1))
+}
+
+#[test]
+fn a_crop_is_that_window_of_the_full_render() {
+    for (file, extra) in [("whitted.toml", &["--samples", "4"][..]), ("spd_mini.nff", &[][..])] {
+        let mut s = glint::scene::load_file(Path::new(&scene(file))).unwrap().0;
+        s.image.width = 50;
+        s.image.height = 40;
+        if !extra.is_empty() {
+            s.image.samples = 4;
+            s.image.sampling = glint::scene::Sampling::Stratified;
+        }
+        s.image.aov = glint::aov::AovSet::all();
+        let full = glint::render::render(&s, &Default::default()).unwrap().0;
+        s.image.crop = Some(glint::scene::Window { x0: 7, x1: 31, y0: 13, y1: 38 });
+        let part = glint::render::render(&s, &Default::default()).unwrap().0;
+        assert_eq!((part.width, part.height, part.origin, part.display), (24, 25, (7, 13), (50, 40)));
+        for y in 0..25 {
+            for x in 0..24 {
+                assert_eq!(part.get(x, y), full.get(x + 7, y + 13), "{file} ({x},{y})");
+                assert_eq!(part.layer("diffuse", x, y), full.layer("diffuse", x + 7, y + 13));
+            }
+        }
+    }
+}
+
+#[test]
+fn tiles_merged_are_the_full_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let common = ["--width", "64", "--height", "50", "--aov", "all", "--quiet"];
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["render", "-o", out];
+        args.extend_from_slice(&common);
+        args.extend_from_slice(extra);
+        let o = glint(&args, d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&[], "full.exr");
+    for i in 0..3 {
+        run(&["--tile", &format!("{i}/3")], &format!("t{i}.exr"));
+    }
+    let (_, disp, pos) = channels(&d.join("t1.exr"));
+    assert_eq!((disp, pos), ((64, 50), (0, 16)), "tile 1 of 3 is rows 16..33");
+    let o = glint(&["merge", "t0.exr", "t1.exr", "t2.exr", "-o", "merged.exr"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, _, _) = channels(&d.join("full.exr"));
+    let (b, _, _) = channels(&d.join("merged.exr"));
+    assert_eq!(a.len(), b.len());
+    for ((na, va), (nb, vb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(va.iter().zip(vb).all(|(x, y)| x.to_bits() == y.to_bits()), "channel {na} differs");
+    }
+    // The tile index may come from the batch scheduler.
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(["render", "-o", "auto.exr", "--tile", "auto/3"])
+        .args(common)
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(d.join("auto.exr")).unwrap(), std::fs::read(d.join("t1.exr")).unwrap());
+}
+
+#[test]
+fn merge_reports_gaps_and_overlaps_and_refuses_other_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let crop = |c: &str, out: &str, w: &str| {
+        let o = glint(&["render", "--width", w, "--height", "20", "--crop", c, "-o", out, "--quiet"], d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    crop("0,20,0,12", "a.exr", "20");
+    crop("0,20,8,18", "b.exr", "20");
+    let o = glint(&["merge", "a.exr", "b.exr", "-o", "m.exr"], d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    // Rows 8..12 twice (80 pixels), rows 18..20 by none (40 pixels).
+    assert!(err.contains("warning: 80 pixel(s) covered by more than one part"), "{err}");
+    assert!(err.contains("40 pixel(s) covered by no part"), "{err}");
+    crop("0,10,0,20", "other.exr", "30");
+    let o = glint(&["merge", "a.exr", "other.exr", "-o", "x.exr"], d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("other.exr: a part of another image"));
+    assert!(!d.join("x.exr").exists());
+    let o = glint(&["render", "--crop", "5,5,0,10", "-o", "bad.exr"], d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--crop: window 5,5,0,10 is empty"));
+}
