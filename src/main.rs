@@ -18,7 +18,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene (without SCENE: the built-in recreation of Whitted's 1980 picture).
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Parse, validate and build a scene without rendering; print what it holds and its warnings.
     Check(CheckArgs),
     /// Assemble region EXRs (from --crop or --tile) into the full image.
@@ -86,6 +86,10 @@ struct RenderArgs {
     /// read from $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "I/N")]
     tile: Option<String>,
+    /// Override a value of the scene, VALUE in TOML syntax: --set material.red.kd=[1,0,0],
+    /// --set image.width=1920, --set point_light.0.intensity=[2,2,2]. Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
     /// Skip the render when every output file exists already (for restarted batch jobs).
     #[arg(long)]
     no_overwrite: bool,
@@ -97,7 +101,7 @@ struct RenderArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render(args) => run_render(args),
+        Command::Render(args) => run_render(*args),
         Command::Check(args) => run_check(args),
         Command::Merge(args) => run_merge(args),
     };
@@ -110,10 +114,13 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(path: &Option<PathBuf>) -> Result<(scene::Scene, scene::LoadTimes), String> {
+fn load(path: &Option<PathBuf>, sets: &[String]) -> Result<(scene::Scene, scene::LoadTimes), String> {
     match path {
-        Some(p) => scene::load_file(p),
-        None => scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new(".")),
+        Some(p) => scene::load_file_with(p, sets),
+        None if sets.is_empty() => {
+            scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new("."))
+        }
+        None => scene::apply_overrides(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new("."), sets),
     }
     .map_err(|e| e.to_string())
 }
@@ -140,7 +147,7 @@ fn run_merge(args: MergeArgs) -> Result<(), String> {
 }
 
 fn run_check(args: CheckArgs) -> Result<(), String> {
-    let (scene, times) = load(&args.scene)?;
+    let (scene, times) = load(&args.scene, &[])?;
     let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
     let (spheres, triangles, cones) = scene.primitive_counts();
     let img = &scene.image;
@@ -221,7 +228,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         }
         return Ok(());
     }
-    let (mut scene, times) = load(&args.scene)?;
+    let (mut scene, times) = load(&args.scene, &args.sets)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -254,11 +261,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let opts =
         render::RenderOptions { threads: args.threads.map(|t| t as usize), progress: Some(progress.clone()) };
     let result = render::render(&scene, &opts);
+    let render_time = t_render.elapsed();
     if let Some(r) = reporter {
         r.finish();
     }
     let (film, counts) = result?;
-    let render_time = t_render.elapsed();
     let interrupted = progress.cancel.load(Ordering::Relaxed);
 
     let t_write = Instant::now();

@@ -287,3 +287,50 @@ fn sigint_writes_what_is_done_and_fails() {
     assert!(rendered > 0, "nothing was written");
     assert!(rendered < a.len() / 2, "the render was not interrupted ({rendered} of {} pixels)", a.len());
 }
+
+#[test]
+fn set_overrides_values_and_locates_its_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = manifest().join("scenes/whitted.toml");
+    let s = scene.to_str().unwrap();
+    let o = glint(
+        &["render", s, "--set", "image.width=40", "--set", "image.height=30", "-o", "a.png", "--quiet"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(image::open(dir.path().join("a.png")).unwrap().width(), 40);
+    // A brighter light makes the lit floor brighter: the same pixel, both lights doubled.
+    let px = |extra: &[&str], name: &str| {
+        let mut args = vec!["render", s, "--width", "40", "--height", "30", "-o", name, "--quiet"];
+        args.extend_from_slice(extra);
+        assert!(glint(&args, dir.path()).status.success());
+        let img = exr::prelude::read_first_flat_layer_from_file(dir.path().join(name)).unwrap();
+        let c = img.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == "R").unwrap();
+        let exr::prelude::FlatSamples::F32(v) = &c.sample_data else { panic!() };
+        v[29 * 40 + 20] // bottom row, middle: the floor
+    };
+    let base = px(&[], "b.exr");
+    let bright = px(
+        &[
+            "--set",
+            "point_light.0.intensity=[2.0, 2.0, 2.0]",
+            "--set",
+            "point_light.1.intensity=[0.7,0.7,0.7]",
+        ],
+        "c.exr",
+    );
+    assert!(bright > 1.5 * base, "{bright} vs {base}");
+    for (set, want) in [
+        ("material.glass.kd=[1,0]", "--set:1:19: invalid length 2"),
+        ("material.glas.kd=[1,0,0]", "--set:1:1: no `material.glas` in the scene (did you mean `glass`?)"),
+        ("sphere.0.radius=-1", "--set:1:17: sphere radius must be positive"),
+        ("point_light.7.intensity=[1,1,1]", "--set:1:1: no `point_light.7` in the scene"),
+        ("image.widht=5", "--set:1:13: unknown field `widht`"),
+        ("image.width", "--set:1:1: expected PATH=VALUE"),
+    ] {
+        let o = glint(&["render", s, "--set", set, "-o", "x.png"], dir.path());
+        assert_eq!(o.status.code(), Some(1), "{set}");
+        assert!(stderr(&o).starts_with(want), "{set}: {}", stderr(&o));
+        assert!(!dir.path().join("x.png").exists());
+    }
+}

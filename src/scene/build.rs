@@ -106,7 +106,7 @@ impl Materials<'_> {
 }
 
 /// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.
-fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+pub(crate) fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
     fn edit_distance(a: &str, b: &str) -> usize {
         let b: Vec<char> = b.chars().collect();
         let mut row: Vec<usize> = (0..=b.len()).collect();

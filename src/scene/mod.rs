@@ -9,6 +9,7 @@ pub mod error;
 pub mod file;
 pub mod mesh;
 pub mod nff;
+pub mod overrides;
 
 pub use error::{SceneError, Source};
 
@@ -449,6 +450,46 @@ pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
         Format::Toml => load_toml_str(&text, &label, base),
         Format::Nff => load_nff_str(&text, &label),
     }
+}
+
+/// Reads and builds a scene file with `--set PATH=VALUE` overrides applied (TOML scenes only).
+pub fn load_file_with(path: &Path, sets: &[String]) -> Result<(Scene, LoadTimes), SceneError> {
+    let loaded = load_file(path)?;
+    if sets.is_empty() {
+        return Ok(loaded);
+    }
+    if Format::of(path) != Format::Toml {
+        return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
+    }
+    let label = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    apply_overrides(&text, &label, base, sets)
+}
+
+/// Applies overrides to a TOML scene text that already loads, checking after each one.
+pub fn apply_overrides(
+    text: &str,
+    label: &str,
+    base: &Path,
+    sets: &[String],
+) -> Result<(Scene, LoadTimes), SceneError> {
+    let mut doc: toml::Table =
+        toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
+    let parsed = sets.iter().map(|s| overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let mut result = None;
+    for o in &parsed {
+        overrides::apply(&mut doc, o)?;
+        let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
+        let loaded = load_toml_str(&modified, label, base).map_err(|e| SceneError {
+            file: "--set".into(),
+            position: Some((1, o.value_col)),
+            message: format!("{} (in {})", e.message, o.text),
+        })?;
+        result = Some(loaded);
+    }
+    result.ok_or_else(|| SceneError::whole("--set", "no override"))
 }
 
 /// Reads and builds an NFF scene from text; `label` names it in errors.
