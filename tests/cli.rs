@@ -39,8 +39,11 @@ fn every_bad_scene_gives_one_located_error_and_no_output() {
         let err = stderr(&o);
         assert!(!o.status.success(), "{name}: exit status {:?}", o.status);
         assert_eq!(o.status.code(), Some(1), "{name}: not a clean error exit: {err}");
+        // One error: one located line, then the offending line with a caret under it.
         let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-        assert_eq!(lines.len(), 1, "{name}: expected one error line, got:\n{err}");
+        let located = lines.iter().filter(|l| l.contains(".toml:")).count();
+        assert_eq!(located, 1, "{name}: expected one error, got:\n{err}");
+        assert!(lines.last().is_some_and(|l| l.contains('^')), "{name}: no caret line in:\n{err}");
         let want = format!("{name}:{}", loc.trim_end_matches(' '));
         assert!(lines[0].contains(&want), "{name}: expected `{want}` in `{}`", lines[0]);
         assert!(lines[0].contains(what.trim()), "{name}: expected `{what}` in `{}`", lines[0]);
@@ -325,7 +328,7 @@ fn set_overrides_values_and_locates_its_errors() {
         ("material.glas.kd=[1,0,0]", "--set:1:1: no `material.glas` in the scene (did you mean `glass`?)"),
         ("sphere.0.radius=-1", "--set:1:17: sphere radius must be positive"),
         ("point_light.7.intensity=[1,1,1]", "--set:1:1: no `point_light.7` in the scene"),
-        ("image.widht=5", "--set:1:13: unknown field `widht`"),
+        ("image.widht=5", "--set:1:13: unknown key `widht` (did you mean `width`?)"),
         ("image.width", "--set:1:1: expected PATH=VALUE"),
     ] {
         let o = glint(&["render", s, "--set", set, "-o", "x.png"], dir.path());
@@ -333,4 +336,24 @@ fn set_overrides_values_and_locates_its_errors() {
         assert!(stderr(&o).starts_with(want), "{set}: {}", stderr(&o));
         assert!(!dir.path().join("x.png").exists());
     }
+}
+
+#[test]
+fn every_independent_error_is_reported_with_a_caret() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n\n[material.red]\nkd = [1.0, -1.0, 0.0]\n\n[[sphere]]\ncenter = [0.0, 0.0, 0.0]\nradius = -1.0\nmaterial = \"red\"\n\n[[sphere]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"rde\"\n";
+    std::fs::write(dir.path().join("m.toml"), text).unwrap();
+    let o = glint(&["render", "m.toml", "-o", "x.png"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    for want in [
+        "m.toml:7:6: material \"red\": kd must not be negative",
+        "m.toml:11:10: sphere radius must be positive",
+        "m.toml:17:12: unknown material \"rde\" (did you mean \"red\"?)",
+    ] {
+        assert!(err.contains(want), "no `{want}` in:\n{err}");
+    }
+    // The caret sits under the value: column 12 of `material = "rde"`, five characters wide.
+    assert!(err.contains(" 17 | material = \"rde\"\n    |            ^^^^^"), "{err}");
+    assert!(!dir.path().join("x.png").exists());
 }

@@ -21,7 +21,16 @@ pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
         let span = e.span().unwrap_or(0..0);
         // toml's message can run to several lines ("invalid string" / "expected ..."): one line.
         let parts: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-        let msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
+        let mut msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
+        // serde lists the valid keys: name the one a misspelt key was probably meant to be.
+        if let Some(rest) = msg.strip_prefix("unknown field `") {
+            if let Some((key, expected)) = rest.split_once("`, expected one of ") {
+                let names = expected.split(", ").map(|n| n.trim_matches('`'));
+                if let Some(best) = closest_name(key, names) {
+                    msg = format!("unknown key `{key}` (did you mean `{best}`?)");
+                }
+            }
+        }
         src.error(span, msg)
     })
 }
@@ -107,19 +116,28 @@ impl Materials<'_> {
 
 /// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.
 pub(crate) fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    /// Edit distance with adjacent transpositions counted as one edit (optimal string alignment,
+    /// Damerau 1964): "rde" is one edit from "red".
     fn edit_distance(a: &str, b: &str) -> usize {
-        let b: Vec<char> = b.chars().collect();
-        let mut row: Vec<usize> = (0..=b.len()).collect();
-        for (i, ca) in a.chars().enumerate() {
-            let mut prev = row[0];
-            row[0] = i + 1;
-            for (j, &cb) in b.iter().enumerate() {
-                let cur = row[j + 1];
-                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-                prev = cur;
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+        for (i, row) in d.iter_mut().enumerate() {
+            row[0] = i;
+        }
+        for (j, v) in d[0].iter_mut().enumerate() {
+            *v = j;
+        }
+        for i in 1..=a.len() {
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    v = v.min(d[i - 2][j - 2] + 1);
+                }
+                d[i][j] = v;
             }
         }
-        row[b.len()]
+        d[a.len()][b.len()]
     }
     names
         .map(|n| (edit_distance(name, n), n))
@@ -175,10 +193,8 @@ fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Materi
     Ok(m)
 }
 
-/// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
-pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneError> {
-    let check = Check { src };
-
+/// The camera of the file, checked.
+fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneError> {
     let Some(cam) = &def.camera else {
         return Err(check.err(0..0, "missing [camera] section (eye, look_at, fov)"));
     };
@@ -228,98 +244,151 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
         check.err(span, "camera up must not be parallel to the view direction")
     })?;
+    Ok(camera)
+}
 
+/// Keeps going past an error, so that one run reports every independent mistake.
+fn keep(errors: &mut Vec<SceneError>, r: Result<(), SceneError>) {
+    if let Err(e) = r {
+        errors.push(e);
+    }
+}
+
+/// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
+/// Every item is checked even after one fails, and all the errors come back together.
+pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneError> {
+    let check = Check { src };
+    let mut errors = Vec::new();
+    let camera = camera(&def, &check).unwrap_or_else(|e| {
+        errors.push(e);
+        // A stand-in, so that the rest of the file is still checked.
+        Camera {
+            eye: Vec3A::Z,
+            forward: -Vec3A::Z,
+            right: Vec3A::X,
+            up: Vec3A::Y,
+            fov: crate::camera::Fov::Vertical { tan_half: 0.5 },
+            hither: 0.0,
+        }
+    });
     let mut b = SceneBuilder::new(camera);
 
     let img = &def.image;
-    if let Some(w) = &img.width {
-        b.image.width = *w.get_ref();
-    }
-    if let Some(h) = &img.height {
-        b.image.height = *h.get_ref();
-    }
-    if let Some(s) = &img.samples {
-        b.image.samples = *s.get_ref();
-    }
-    b.image.sampling = match &img.sampling {
-        None => Sampling::for_samples(b.image.samples),
-        Some(m) => match m.get_ref().as_str() {
-            "centre" | "center" => Sampling::Centre,
-            "stratified" => Sampling::Stratified,
-            "corners" => Sampling::Corners,
-            other => {
-                return Err(check.err(
-                    m.span(),
-                    format!("unknown sampling \"{other}\" (use \"centre\", \"stratified\" or \"corners\")"),
-                ))
-            }
-        },
-    };
-    if let Some(d) = &img.max_depth {
-        b.image.max_depth = *d.get_ref();
-    }
-    if let Some(list) = &img.aov {
-        for name in list.get_ref() {
-            b.image.aov.add_name(name).map_err(|e| check.err(list.span(), e))?;
+    let r = (|| -> Result<(), SceneError> {
+        if let Some(w) = &img.width {
+            b.image.width = *w.get_ref();
         }
-    }
-    if let Some(bg) = &img.background {
-        b.image.background = check.rgb_def(bg, "image background")?;
-    }
-    if let Err((field, msg)) = b.image.validate() {
-        let span = match field {
-            ImageField::Width => img.width.as_ref().map(|v| v.span()),
-            ImageField::Height => img.height.as_ref().map(|v| v.span()),
-            ImageField::Samples => {
-                img.samples.as_ref().map(|v| v.span()).or(img.sampling.as_ref().map(|v| v.span()))
-            }
+        if let Some(h) = &img.height {
+            b.image.height = *h.get_ref();
+        }
+        if let Some(s) = &img.samples {
+            b.image.samples = *s.get_ref();
+        }
+        b.image.sampling = match &img.sampling {
+            None => Sampling::for_samples(b.image.samples),
+            Some(m) => match m.get_ref().as_str() {
+                "centre" | "center" => Sampling::Centre,
+                "stratified" => Sampling::Stratified,
+                "corners" => Sampling::Corners,
+                other => {
+                    return Err(check.err(
+                        m.span(),
+                        format!(
+                            "unknown sampling \"{other}\" (use \"centre\", \"stratified\" or \"corners\")"
+                        ),
+                    ))
+                }
+            },
         };
-        return Err(check.err(span.unwrap_or(0..0), msg));
-    }
+        if let Some(d) = &img.max_depth {
+            b.image.max_depth = *d.get_ref();
+        }
+        if let Some(list) = &img.aov {
+            for name in list.get_ref() {
+                b.image.aov.add_name(name).map_err(|e| check.err(list.span(), e))?;
+            }
+        }
+        if let Some(bg) = &img.background {
+            b.image.background = check.rgb_def(bg, "image background")?;
+        }
+        if let Err((field, msg)) = b.image.validate() {
+            let span = match field {
+                ImageField::Width => img.width.as_ref().map(|v| v.span()),
+                ImageField::Height => img.height.as_ref().map(|v| v.span()),
+                ImageField::Samples => {
+                    img.samples.as_ref().map(|v| v.span()).or(img.sampling.as_ref().map(|v| v.span()))
+                }
+            };
+            return Err(check.err(span.unwrap_or(0..0), msg));
+        }
+        Ok(())
+    })();
+    keep(&mut errors, r);
 
     if let Some(ia) = &def.ambient.intensity {
-        b.ambient = check.rgb_def(ia, "ambient intensity")?;
+        match check.rgb_def(ia, "ambient intensity") {
+            Ok(v) => b.ambient = v,
+            Err(e) => errors.push(e),
+        }
     }
 
     let mut ids = HashMap::new();
     for (name, m) in &def.material {
-        let id = b.add_material(material(m, &check, name)?);
+        // A material in error still gets its name, so that its users do not report it unknown.
+        let mat = material(m, &check, name).unwrap_or_else(|e| {
+            errors.push(e);
+            Material::default()
+        });
+        let id = b.add_material(mat);
         ids.insert(name.as_str(), id);
     }
     let materials = Materials { ids };
 
     // Lights in file order by kind: point lights first, then directional lights.
     for l in &def.point_light {
-        let position = check.vec3(&l.position, "point_light position")?;
-        let intensity = check.rgb_def(&l.intensity, "point_light intensity")?;
-        let (kc, kl, kq) = match &l.attenuation {
-            Some(a) => {
-                let v = check.rgb_def(a, "point_light attenuation")?;
-                if v == Vec3::ZERO {
-                    return Err(
-                        check.err(a.span(), "point_light attenuation must not be all zero (d' would be 0)")
-                    );
+        let r = (|| -> Result<(), SceneError> {
+            let position = check.vec3(&l.position, "point_light position")?;
+            let intensity = check.rgb_def(&l.intensity, "point_light intensity")?;
+            let (kc, kl, kq) = match &l.attenuation {
+                Some(a) => {
+                    let v = check.rgb_def(a, "point_light attenuation")?;
+                    if v == Vec3::ZERO {
+                        return Err(check
+                            .err(a.span(), "point_light attenuation must not be all zero (d' would be 0)"));
+                    }
+                    (v.x, v.y, v.z)
                 }
-                (v.x, v.y, v.z)
-            }
-            None => (1.0, 0.0, 0.0),
-        };
-        b.lights.push(Light::Point { position, intensity, kc, kl, kq });
+                None => (1.0, 0.0, 0.0),
+            };
+            b.lights.push(Light::Point { position, intensity, kc, kl, kq });
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
     for l in &def.directional_light {
-        let direction = check.direction(&l.direction, "directional_light direction")?;
-        let intensity = check.rgb_def(&l.intensity, "directional_light intensity")?;
-        b.lights.push(Light::Directional { direction, intensity });
+        let r = (|| -> Result<(), SceneError> {
+            let direction = check.direction(&l.direction, "directional_light direction")?;
+            let intensity = check.rgb_def(&l.intensity, "directional_light intensity")?;
+            b.lights.push(Light::Directional { direction, intensity });
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     for s in &def.sphere {
-        let center = check.vec3(&s.center, "sphere center")?;
-        let radius = check.finite(&s.radius, "sphere radius")?;
-        if radius <= 0.0 {
-            return Err(check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}")));
-        }
-        let m = materials.resolve(&s.material, &mut b, &check)?;
-        b.add_sphere(center, radius, s.inside_only.unwrap_or(false), m);
+        let r = (|| -> Result<(), SceneError> {
+            let center = check.vec3(&s.center, "sphere center")?;
+            let radius = check.finite(&s.radius, "sphere radius")?;
+            if radius <= 0.0 {
+                return Err(
+                    check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}"))
+                );
+            }
+            let m = materials.resolve(&s.material, &mut b, &check)?;
+            b.add_sphere(center, radius, s.inside_only.unwrap_or(false), m);
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     let cones = def
@@ -332,45 +401,50 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             .map(|c| (&c.base, &c.base_radius, &c.apex, &c.apex_radius, c.inside_only, &c.material, "cone")),
     );
     for (base, r0, apex, r1, inside, mat, kind) in cones {
-        let b0 = check.vec3(base, &format!("{kind} base"))?;
-        let b1 = check.vec3(apex, &format!("{kind} apex"))?;
-        let radius = |r: &Spanned<f32>| -> Result<f32, SceneError> {
-            let v = check.finite(r, &format!("{kind} radius"))?;
-            if v < 0.0 {
-                return Err(check.err(r.span(), format!("{kind} radius must not be negative, not {v}")));
-            }
-            Ok(v)
-        };
-        let (v0, v1) = (radius(r0)?, radius(r1)?);
-        let cone = Cone::new(b0, v0, b1, v1, inside.unwrap_or(false)).ok_or_else(|| {
-            if b0 == b1 {
-                check.err(apex.span(), format!("{kind} apex must differ from its base"))
-            } else {
-                check.err(r0.span(), format!("{kind} radii must not both be zero"))
-            }
-        })?;
-        let m = materials.resolve(mat, &mut b, &check)?;
-        b.add_cone(cone, m);
+        let r = (|| -> Result<(), SceneError> {
+            let b0 = check.vec3(base, &format!("{kind} base"))?;
+            let b1 = check.vec3(apex, &format!("{kind} apex"))?;
+            let radius = |r: &Spanned<f32>| -> Result<f32, SceneError> {
+                let v = check.finite(r, &format!("{kind} radius"))?;
+                if v < 0.0 {
+                    return Err(check.err(r.span(), format!("{kind} radius must not be negative, not {v}")));
+                }
+                Ok(v)
+            };
+            let (v0, v1) = (radius(r0)?, radius(r1)?);
+            let cone = Cone::new(b0, v0, b1, v1, inside.unwrap_or(false)).ok_or_else(|| {
+                if b0 == b1 {
+                    check.err(apex.span(), format!("{kind} apex must differ from its base"))
+                } else {
+                    check.err(r0.span(), format!("{kind} radii must not both be zero"))
+                }
+            })?;
+            let m = materials.resolve(mat, &mut b, &check)?;
+            b.add_cone(cone, m);
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     for pd in &def.polygon {
-        let span = pd.vertices.span();
-        let verts = pd
-            .vertices
-            .get_ref()
-            .iter()
-            .map(|v| check.triple(span.clone(), *v, "polygon vertices"))
-            .collect::<Result<Vec<_>, _>>()?;
-        let normals = match &pd.normals {
-            Some(n) => {
-                if n.get_ref().len() != verts.len() {
-                    return Err(check.err(
-                        n.span(),
-                        format!("polygon has {} vertices but {} normals", verts.len(), n.get_ref().len()),
-                    ));
-                }
-                let ns =
-                    n.get_ref()
+        let r = (|| -> Result<(), SceneError> {
+            let span = pd.vertices.span();
+            let verts = pd
+                .vertices
+                .get_ref()
+                .iter()
+                .map(|v| check.triple(span.clone(), *v, "polygon vertices"))
+                .collect::<Result<Vec<_>, _>>()?;
+            let normals = match &pd.normals {
+                Some(n) => {
+                    if n.get_ref().len() != verts.len() {
+                        return Err(check.err(
+                            n.span(),
+                            format!("polygon has {} vertices but {} normals", verts.len(), n.get_ref().len()),
+                        ));
+                    }
+                    let ns = n
+                        .get_ref()
                         .iter()
                         .map(|v| {
                             check.triple(n.span(), *v, "polygon normals")?.try_normalize().ok_or_else(|| {
@@ -378,85 +452,105 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
                             })
                         })
                         .collect::<Result<Vec<_>, _>>()?;
-                Some(ns)
+                    Some(ns)
+                }
+                None => None,
+            };
+            let m = materials.resolve(&pd.material, &mut b, &check)?;
+            match b.add_polygon(&verts, normals.as_deref(), m) {
+                PolygonOutcome::Added => {}
+                PolygonOutcome::NotSimple => b.warnings.push(format!(
+                    "{}: a polygon is not simple (self-intersecting); triangulated as well as possible",
+                    src.file
+                )),
+                PolygonOutcome::Degenerate => {
+                    return Err(
+                        check.err(span, "degenerate polygon: fewer than three distinct vertices or no area")
+                    )
+                }
             }
-            None => None,
-        };
-        let m = materials.resolve(&pd.material, &mut b, &check)?;
-        match b.add_polygon(&verts, normals.as_deref(), m) {
-            PolygonOutcome::Added => {}
-            PolygonOutcome::NotSimple => b.warnings.push(format!(
-                "{}: a polygon is not simple (self-intersecting); triangulated as well as possible",
-                src.file
-            )),
-            PolygonOutcome::Degenerate => {
-                return Err(
-                    check.err(span, "degenerate polygon: fewer than three distinct vertices or no area")
-                )
-            }
-        }
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     for t in &def.triangle {
-        let span = t.vertices.span();
-        let v = t.vertices.get_ref();
-        let p = [
-            check.triple(span.clone(), v[0], "triangle vertices")?,
-            check.triple(span.clone(), v[1], "triangle vertices")?,
-            check.triple(span.clone(), v[2], "triangle vertices")?,
-        ];
-        let normals = match &t.normals {
-            Some(n) => {
-                let ns = n.get_ref();
-                let mut out = [Vec3A::ZERO; 3];
-                for k in 0..3 {
-                    out[k] = check
-                        .triple(n.span(), ns[k], "triangle normals")?
-                        .try_normalize()
-                        .ok_or_else(|| check.err(n.span(), "triangle normals must not be zero vectors"))?;
+        let r = (|| -> Result<(), SceneError> {
+            let span = t.vertices.span();
+            let v = t.vertices.get_ref();
+            let p = [
+                check.triple(span.clone(), v[0], "triangle vertices")?,
+                check.triple(span.clone(), v[1], "triangle vertices")?,
+                check.triple(span.clone(), v[2], "triangle vertices")?,
+            ];
+            let normals = match &t.normals {
+                Some(n) => {
+                    let ns = n.get_ref();
+                    let mut out = [Vec3A::ZERO; 3];
+                    for k in 0..3 {
+                        out[k] =
+                            check.triple(n.span(), ns[k], "triangle normals")?.try_normalize().ok_or_else(
+                                || check.err(n.span(), "triangle normals must not be zero vectors"),
+                            )?;
+                    }
+                    Some(out)
                 }
-                Some(out)
+                None => None,
+            };
+            let m = materials.resolve(&t.material, &mut b, &check)?;
+            if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, None, m) {
+                return Err(check.err(span, "degenerate triangle: its vertices are collinear (zero area)"));
             }
-            None => None,
-        };
-        let m = materials.resolve(&t.material, &mut b, &check)?;
-        if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, None, m) {
-            return Err(check.err(span, "degenerate triangle: its vertices are collinear (zero area)"));
-        }
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     for q in &def.quad {
-        let c = check.vec3(&q.corner, "quad corner")?;
-        let e1 = check.vec3(&q.edge1, "quad edge1")?;
-        let e2 = check.vec3(&q.edge2, "quad edge2")?;
-        let m = materials.resolve(&q.material, &mut b, &check)?;
-        let t1 = Triangle::new(c, c + e1, c + e1 + e2);
-        let t2 = Triangle::new(c, c + e1 + e2, c + e2);
-        let ok1 = b.add_triangle(t1, None, Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), m);
-        let ok2 = ok1 && b.add_triangle(t2, None, Some([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), m);
-        if !ok2 {
-            return Err(check.err(q.edge2.span(), "degenerate quad: edge1 and edge2 are parallel or zero"));
-        }
+        let r = (|| -> Result<(), SceneError> {
+            let c = check.vec3(&q.corner, "quad corner")?;
+            let e1 = check.vec3(&q.edge1, "quad edge1")?;
+            let e2 = check.vec3(&q.edge2, "quad edge2")?;
+            let m = materials.resolve(&q.material, &mut b, &check)?;
+            let t1 = Triangle::new(c, c + e1, c + e1 + e2);
+            let t2 = Triangle::new(c, c + e1 + e2, c + e2);
+            let ok1 = b.add_triangle(t1, None, Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), m);
+            let ok2 = ok1 && b.add_triangle(t2, None, Some([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), m);
+            if !ok2 {
+                return Err(
+                    check.err(q.edge2.span(), "degenerate quad: edge1 and edge2 are parallel or zero")
+                );
+            }
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
     for md in &def.mesh {
-        let m = materials.resolve(&md.material, &mut b, &check)?;
-        let transform = mesh_transform(md, &check)?;
-        let path = base.join(md.file.get_ref());
-        let stats = mesh::load_obj(&path, &transform, m, &mut b).map_err(|e| {
-            check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
-        })?;
-        if stats.dropped > 0 {
-            b.warnings.push(format!(
-                "{}: mesh \"{}\": dropped {} degenerate triangle(s) (zero area or non-finite vertices)",
-                src.file,
-                md.file.get_ref(),
-                stats.dropped
-            ));
-        }
+        let r = (|| -> Result<(), SceneError> {
+            let m = materials.resolve(&md.material, &mut b, &check)?;
+            let transform = mesh_transform(md, &check)?;
+            let path = base.join(md.file.get_ref());
+            let stats = mesh::load_obj(&path, &transform, m, &mut b).map_err(|e| {
+                check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
+            })?;
+            if stats.dropped > 0 {
+                b.warnings.push(format!(
+                    "{}: mesh \"{}\": dropped {} degenerate triangle(s) (zero area or non-finite vertices)",
+                    src.file,
+                    md.file.get_ref(),
+                    stats.dropped
+                ));
+            }
+            Ok(())
+        })();
+        keep(&mut errors, r);
     }
 
-    Ok(b.finish())
+    match SceneError::collect(errors) {
+        Some(e) => Err(e),
+        None => Ok(b.finish()),
+    }
 }
 
 fn mesh_transform(md: &file::MeshDef, check: &Check) -> Result<glam::Affine3A, SceneError> {

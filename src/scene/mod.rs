@@ -482,10 +482,9 @@ pub fn apply_overrides(
     for o in &parsed {
         overrides::apply(&mut doc, o)?;
         let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
-        let loaded = load_toml_str(&modified, label, base).map_err(|e| SceneError {
-            file: "--set".into(),
-            position: Some((1, o.value_col)),
-            message: format!("{} (in {})", e.message, o.text),
+        let loaded = load_toml_str(&modified, label, base).map_err(|e| {
+            let len = o.text.chars().count().saturating_sub(o.value_col - 1);
+            SceneError::at("--set", 1, o.value_col, format!("{} (in {})", e.message, o.text), &o.text, len)
         })?;
         result = Some(loaded);
     }

@@ -10,7 +10,7 @@ use super::error::SceneError;
 use toml::{Table, Value};
 
 fn set_error(set: &str, col: usize, msg: impl std::fmt::Display) -> SceneError {
-    SceneError { file: "--set".into(), position: Some((1, col)), message: format!("{msg} (in {set})") }
+    SceneError::at("--set", 1, col, format!("{msg} (in {set})"), set, 1)
 }
 
 /// One parsed override: the key path and the value.
