@@ -76,6 +76,9 @@ struct RenderArgs {
     /// PNG output only: clamp, reinhard or aces.
     #[arg(long, value_name = "MAP", default_value = "clamp")]
     tonemap: String,
+    /// PNG output with straight (un-premultiplied) alpha: the primary rays' coverage.
+    #[arg(long)]
+    alpha: bool,
     /// Write ray counts, times per phase and scene figures as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
@@ -220,7 +223,12 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         // The layer a PNG shows is rendered even when --aov does not name it.
         aov.add_name(name).map_err(|e| format!("glint: --layer: {e}"))?;
     }
-    let png = output::PngOptions { exposure: args.exposure, tonemap, layer: args.layer.clone() };
+    let mut png = output::PngOptions {
+        exposure: args.exposure,
+        tonemap,
+        layer: args.layer.clone(),
+        ..Default::default()
+    };
 
     if args.no_overwrite && outputs.iter().all(|p| p.exists()) {
         if !args.quiet {
@@ -251,6 +259,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         img.crop = Some(parse_tile(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
     }
 
+    if args.alpha {
+        png.alpha_background = Some(scene.image.background);
+    }
     let t_render = Instant::now();
     let progress = Arc::new(render::Progress::default());
     // Ctrl-C or SIGTERM: no new tiles start, the ones in flight finish, and what is done is

@@ -86,6 +86,11 @@ pub struct PngOptions {
     pub tonemap: Tonemap,
     /// A layer of the film instead of the beauty (`diffuse`, `Z`, ...). `N` is shown as `0.5·N + 0.5`.
     pub layer: Option<String>,
+    /// Write RGBA with straight (un-premultiplied) alpha, the coverage of the primary rays. The
+    /// colour is then that of the covered part alone: where a share `a` of a pixel's samples hit,
+    /// the film holds `a·C + (1-a)·background`, and the PNG `C = (film - (1-a)·background)/a`.
+    /// `None`: RGB, the background part of the picture.
+    pub alpha_background: Option<crate::color::Rgb>,
 }
 
 /// Writes the film to `path` in `format`, PNG with default display options.
@@ -285,28 +290,48 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let scale = png.exposure.exp2();
     let code = |c: f32| srgb8(png.tonemap.apply(c * scale));
-    let Some(name) = &png.layer else {
-        return Ok(film.pixels.iter().flat_map(|p| [code(p[0]), code(p[1]), code(p[2])]).collect());
+    let mut out = Vec::with_capacity(film.pixels.len() * 4);
+    let spec = match &png.layer {
+        None => None,
+        Some(name) => Some(
+            film.layers
+                .iter()
+                .find(|l| &l.name == name)
+                .ok_or_else(|| format!("no layer \"{name}\" in this render (ask for it with --aov)"))?,
+        ),
     };
-    let spec = film
-        .layers
-        .iter()
-        .find(|l| &l.name == name)
-        .ok_or_else(|| format!("no layer \"{name}\" in this render (ask for it with --aov)"))?;
-    let normal = spec.name == "N";
-    let mut out = Vec::with_capacity(film.pixels.len() * 3);
     for y in 0..film.height {
         for x in 0..film.width {
-            let v = film.layer(name, x, y).unwrap_or(&[]);
-            let get = |k: usize| {
-                let c = v.get(k.min(v.len().saturating_sub(1))).copied().unwrap_or(0.0);
-                if normal {
-                    0.5 * c + 0.5
-                } else {
-                    c
+            let p = film.get(x, y);
+            let mut c = match spec {
+                None => [p[0], p[1], p[2]],
+                Some(l) => {
+                    let v = film.layer(&l.name, x, y).unwrap_or(&[]);
+                    let get = |k: usize| v.get(k.min(v.len().saturating_sub(1))).copied().unwrap_or(0.0);
+                    let c = [get(0), get(1), get(2)];
+                    if l.name == "N" {
+                        c.map(|n| 0.5 * n + 0.5)
+                    } else {
+                        c
+                    }
                 }
             };
-            out.extend([code(get(0)), code(get(1)), code(get(2))]);
+            match png.alpha_background {
+                None => out.extend(c.map(code)),
+                Some(bg) => {
+                    let a = p[3];
+                    if spec.is_none() {
+                        let bg = bg.to_array();
+                        c = if a > 0.0 {
+                            [0, 1, 2].map(|k| (c[k] - (1.0 - a) * bg[k]) / a)
+                        } else {
+                            [0.0; 3]
+                        };
+                    }
+                    out.extend(c.map(code));
+                    out.push((a.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            }
         }
     }
     Ok(out)
@@ -316,6 +341,11 @@ fn write_png(film: &Film, path: &Path, png: &PngOptions) -> Result<(), String> {
     let bytes = png_bytes(film, png)?;
     let file = fs::File::create(path).map_err(|e| e.to_string())?;
     let encoder = image::codecs::png::PngEncoder::new(BufWriter::new(file));
-    image::ImageEncoder::write_image(encoder, &bytes, film.width, film.height, image::ExtendedColorType::Rgb8)
+    let kind = if png.alpha_background.is_some() {
+        image::ExtendedColorType::Rgba8
+    } else {
+        image::ExtendedColorType::Rgb8
+    };
+    image::ImageEncoder::write_image(encoder, &bytes, film.width, film.height, kind)
         .map_err(|e| e.to_string())
 }

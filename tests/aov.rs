@@ -205,3 +205,22 @@ fn exposure_and_tone_maps() {
     let opts = glint::output::PngOptions { exposure: 1.0, ..Default::default() };
     assert_eq!(glint::output::png_bytes(&film, &opts).unwrap(), vec![glint::output::srgb8(0.5); 3]);
 }
+
+#[test]
+fn png_alpha_is_straight() {
+    // A pixel half covered by a surface of colour 0.8 over a background of 0.2: the film holds
+    // 0.5·0.8 + 0.5·0.2 = 0.5; the straight PNG colour is the surface's own 0.8, alpha 128.
+    let mut film = glint::Film::new(2, 1);
+    film.pixels[0] = [0.5, 0.5, 0.5, 0.5];
+    film.pixels[1] = [0.2, 0.2, 0.2, 0.0]; // background only: colour irrelevant, alpha 0
+    let opts =
+        glint::output::PngOptions { alpha_background: Some(glam::Vec3::splat(0.2)), ..Default::default() };
+    let b = glint::output::png_bytes(&film, &opts).unwrap();
+    let c = glint::output::srgb8(0.8);
+    assert!((b[0] as i32 - c as i32).abs() <= 1 && b[3] == 128, "{b:?}");
+    assert_eq!(b[7], 0);
+    // Without --alpha: RGB of the film as it is.
+    let b = glint::output::png_bytes(&film, &Default::default()).unwrap();
+    assert_eq!(b.len(), 6);
+    assert_eq!(b[0], glint::output::srgb8(0.5));
+}
