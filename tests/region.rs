@@ -121,3 +121,79 @@ fn merge_reports_gaps_and_overlaps_and_refuses_other_images() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--crop: window 5,5,0,10 is empty"));
 }
+
+/// The Slurm job array script, run as Slurm would run each task (SLURM_ARRAY_TASK_ID set), then
+/// merged: the full render, byte for byte. Needs only bash.
+#[test]
+fn the_slurm_task_script_farms_tiles_that_merge_to_the_full_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/farm/slurm/render-tiles.sbatch");
+    let args = "--width 48 --height 40 --aov diffuse,Z";
+    for i in 0..4 {
+        let o = Command::new("bash")
+            .arg(&script)
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
+            .env("SCENE", scene("whitted.toml"))
+            .env("TILES", "4")
+            .env("GLINT", env!("CARGO_BIN_EXE_glint"))
+            .env("GLINT_ARGS", args)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {i}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = glint(&["merge", "tile_0.exr", "tile_1.exr", "tile_2.exr", "tile_3.exr", "-o", "merged.exr"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut full = vec!["render", "-o", "full.exr", "--quiet"];
+    full.extend(args.split(' '));
+    let s = scene("whitted.toml");
+    full.insert(1, &s);
+    assert!(glint(&full, d).status.success());
+    assert_eq!(std::fs::read(d.join("merged.exr")).unwrap(), std::fs::read(d.join("full.exr")).unwrap());
+}
+
+/// A real Slurm job array through scenes/farm/slurm/run.sh, where a cluster answers (for example
+/// one started with ../shared/tools/slurm-lab and its env sourced); skipped elsewhere.
+#[test]
+fn a_real_slurm_job_array_when_a_cluster_is_there() {
+    let up = Command::new("sinfo").arg("-h").output().map(|o| o.status.success() && !o.stdout.is_empty());
+    if !matches!(up, Ok(true)) {
+        eprintln!("skipped: no Slurm cluster answers sinfo");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/farm/slurm/run.sh");
+    let o = Command::new("bash")
+        .args([
+            run.to_str().unwrap(),
+            &scene("whitted.toml"),
+            "3",
+            "full.exr",
+            "--width",
+            "60",
+            "--height",
+            "45",
+        ])
+        .env("GLINT", env!("CARGO_BIN_EXE_glint"))
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = scene("whitted.toml");
+    assert!(glint(
+        &["render", &s, "--width", "60", "--height", "45", "-o", "ref.exr", "--quiet"],
+        dir.path()
+    )
+    .status
+    .success());
+    assert_eq!(
+        std::fs::read(dir.path().join("full.exr")).unwrap(),
+        std::fs::read(dir.path().join("ref.exr")).unwrap()
+    );
+}
