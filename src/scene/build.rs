@@ -429,6 +429,12 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
     for pd in &def.polygon {
         let r = (|| -> Result<(), SceneError> {
             let span = pd.vertices.span();
+            if pd.vertices.get_ref().len() > crate::polygon::MAX_VERTICES {
+                return Err(check.err(
+                    span,
+                    format!("a polygon may have at most {} vertices", crate::polygon::MAX_VERTICES),
+                ));
+            }
             let verts = pd
                 .vertices
                 .get_ref()

@@ -55,7 +55,7 @@ fn tokenize(text: &str) -> Vec<Token<'_>> {
 }
 
 /// The largest vertex count accepted for one polygon (the SPD's largest has 144).
-const MAX_POLYGON_VERTICES: usize = 1 << 20;
+const MAX_POLYGON_VERTICES: usize = crate::polygon::MAX_VERTICES;
 
 struct Parser<'a> {
     src: &'a Source<'a>,
