@@ -11,6 +11,20 @@ pub enum Light {
     Point { position: Vec3A, intensity: Rgb, kc: f32, kl: f32, kq: f32 },
     /// A light at infinity; `direction` is the unit direction in which its light travels.
     Directional { direction: Vec3A, intensity: Rgb },
+    /// OpenGL's spot light: a point light whose light is confined to a cone around the unit
+    /// `direction` `s`, of half-angle `cutoff` (`cos_cutoff` its cosine), and concentrated by
+    /// `exponent`: the spot factor is `max(-L·s, 0)^exponent` inside the cone, 0 outside
+    /// (glLight, OpenGL 1.x specification §2.13.1), times the attenuation `1/d'`.
+    Spot {
+        position: Vec3A,
+        direction: Vec3A,
+        cos_cutoff: f32,
+        exponent: f32,
+        intensity: Rgb,
+        kc: f32,
+        kl: f32,
+        kq: f32,
+    },
 }
 
 /// What arrives at a point from one light, unoccluded.
@@ -40,12 +54,25 @@ impl Light {
             Light::Directional { direction, intensity } => {
                 Some(Incident { l: -direction, distance: f32::INFINITY, ip_over_d: intensity })
             }
+            Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq } => {
+                let to = position - p;
+                let d = to.length();
+                if !(d > 0.0 && d.is_finite()) {
+                    return None;
+                }
+                let l = to / d;
+                let factor = shade::spot_factor(-l.dot(direction), cos_cutoff, exponent);
+                let dp = shade::attenuation(kc, kl, kq, d);
+                Some(Incident { l, distance: d, ip_over_d: intensity * (factor / dp) })
+            }
         }
     }
 
     pub fn intensity(&self) -> Rgb {
         match *self {
-            Light::Point { intensity, .. } | Light::Directional { intensity, .. } => intensity,
+            Light::Point { intensity, .. }
+            | Light::Directional { intensity, .. }
+            | Light::Spot { intensity, .. } => intensity,
         }
     }
 }

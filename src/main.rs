@@ -160,11 +160,13 @@ fn run_check(args: CheckArgs) -> Result<(), String> {
         img.width, img.height, img.samples, img.sampling, img.max_depth
     );
     println!("  primitives: {spheres} spheres, {triangles} triangles, {cones} cones and cylinders");
-    let points = scene.lights.iter().filter(|l| matches!(l, glint::light::Light::Point { .. })).count();
+    let kinds = |f: fn(&glint::light::Light) -> bool| scene.lights.iter().filter(|l| f(l)).count();
     println!(
-        "  lights: {} ({points} point, {} directional)",
+        "  lights: {} ({} point, {} directional, {} spot)",
         scene.lights.len(),
-        scene.lights.len() - points
+        kinds(|l| matches!(l, glint::light::Light::Point { .. })),
+        kinds(|l| matches!(l, glint::light::Light::Directional { .. })),
+        kinds(|l| matches!(l, glint::light::Light::Spot { .. }))
     );
     println!("  materials: {}", scene.materials.len());
     match glint::accel::bounds(&scene.shapes) {

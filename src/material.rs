@@ -23,6 +23,8 @@ pub struct Material {
     pub fresnel: bool,
     /// An optional checker pattern alternating `ka`, `kd` with its own.
     pub checker: Option<Checker>,
+    /// Phong's or Blinn's highlight.
+    pub highlight: crate::shade::Highlight,
 }
 
 /// A checker pattern over the surface's texture coordinates: squares of side `1/squares` in u and v;
@@ -48,6 +50,7 @@ impl Default for Material {
             ior: 1.5,
             fresnel: false,
             checker: None,
+            highlight: crate::shade::Highlight::Phong,
         }
     }
 }

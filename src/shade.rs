@@ -37,14 +37,52 @@ pub fn specular(ks: Rgb, r_dot_v: f32, n: f32) -> Rgb {
     ks * r_dot_v.max(0.0).powf(n)
 }
 
+/// OpenGL's spot factor: `max(-L·s, 0)^exponent` where `-L·s`, the cosine of the angle between the
+/// spot's axis and the direction to the point, is at least `cos(cutoff)`; 0 outside the cone.
+#[inline]
+pub fn spot_factor(cos_angle: f32, cos_cutoff: f32, exponent: f32) -> f32 {
+    if cos_angle < cos_cutoff {
+        0.0
+    } else {
+        cos_angle.max(0.0).powf(exponent)
+    }
+}
+
 /// The attenuation divisor of a point light at distance `d`: `d' = kc + kl·d + kq·d²`.
 #[inline]
 pub fn attenuation(kc: f32, kl: f32, kq: f32, d: f32) -> f32 {
     kc + kl * d + kq * d * d
 }
 
+/// Which highlight the specular term uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Highlight {
+    /// Phong's `(R·V)^n`, `R = 2 (N·L) N - L` (Phong 1975).
+    #[default]
+    Phong,
+    /// Blinn's `(N·H)^n`, `H = normalize(L + V)` (Blinn 1977), as OpenGL's fixed-function lighting
+    /// and the MTL specification use it.
+    Blinn,
+}
+
+/// The unit half vector of `L` and `V`: `H = (L + V) / |L + V|` (`N` when they cancel).
+#[inline]
+pub fn half_vector(l: Vec3A, v: Vec3A, n: Vec3A) -> Vec3A {
+    (l + v).try_normalize().unwrap_or(n)
+}
+
+/// The cosine the highlight is raised to the power `n` of: `R·V` (Phong) or `N·H` (Blinn).
+#[inline]
+pub fn highlight_cos(h: Highlight, n: Vec3A, l: Vec3A, v: Vec3A) -> f32 {
+    match h {
+        Highlight::Phong => phong_reflect(n, l).dot(v),
+        Highlight::Blinn => n.dot(half_vector(l, v, n)),
+    }
+}
+
 /// One light's local contribution:
-/// `local = S · Ip / d' · ( kd (N·L) + ks_eff · max(0, R·V)^n )`, where `ks_eff` is the constant `ks`
+/// `local = S · Ip / d' · ( kd (N·L) + ks_eff · max(0, R·V)^n )` (or `(N·H)^n` with Blinn's
+/// highlight), where `ks_eff` is the constant `ks`
 /// or, with the Fresnel equation, `F(angle between L and N)`; zero unless `N·L > 0`.
 ///
 /// Returned as the two weighted terms (diffuse, specular) so that callers can keep them apart.
@@ -59,14 +97,14 @@ pub fn local(
     n: Vec3A,
     l: Vec3A,
     v: Vec3A,
+    highlight: Highlight,
 ) -> (Rgb, Rgb) {
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return (Rgb::ZERO, Rgb::ZERO);
     }
-    let r = phong_reflect(n, l);
     let w = s * ip_over_d;
-    (w * diffuse(kd, n_dot_l), w * specular(ks_eff, r.dot(v), n_exp))
+    (w * diffuse(kd, n_dot_l), w * specular(ks_eff, highlight_cos(highlight, n, l, v), n_exp))
 }
 
 /// The Fresnel reflectance of unpolarised light at a smooth dielectric boundary,

@@ -203,15 +203,15 @@ impl<'a> Tracer<'a> {
                 continue;
             };
             let n_dot_l = n.dot(inc.l);
-            if n_dot_l <= 0.0 {
-                continue; // no shadow ray where N·L ≤ 0: nothing to shade
+            if n_dot_l <= 0.0 || is_black(inc.ip_over_d) {
+                continue; // no shadow ray where N·L ≤ 0 or no light arrives (outside a spot's cone)
             }
             let sv = self.transmission(s.p, ng, inc.l, inc.distance);
             if is_black(sv) {
                 continue;
             }
             let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { m.ks };
-            let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v);
+            let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v, m.highlight);
             local += d + sp;
             if let Some(t) = terms.as_deref_mut() {
                 t.diffuse += d;

@@ -29,7 +29,17 @@ fn lambert_at_known_angles() {
     // Through `local`: L at 45° in the plane of N: kd·cos45° · Ip/d'.
     let n = vec3a(0.0, 0.0, 1.0);
     let l = vec3a(0.0, 1.0, 1.0).normalize();
-    let (d, s) = shade::local(glam::Vec3::ONE, glam::Vec3::splat(2.0), kd, glam::Vec3::ZERO, 10.0, n, l, n);
+    let (d, s) = shade::local(
+        glam::Vec3::ONE,
+        glam::Vec3::splat(2.0),
+        kd,
+        glam::Vec3::ZERO,
+        10.0,
+        n,
+        l,
+        n,
+        shade::Highlight::Phong,
+    );
     assert!(close(d.x, 0.8 * 2.0 * 0.5f64.sqrt(), 1e-6));
     assert_eq!(s, glam::Vec3::ZERO);
 }
@@ -58,7 +68,8 @@ fn phong_peak_and_falloff() {
     assert!((r - vec3a(-1.0, 1.0, 0.0).normalize()).length() < 1e-6);
     // The highlight through `local`: viewer exactly along R gets kd(N·L) + ks, times Ip/d'.
     let kd = glam::Vec3::splat(0.2);
-    let (d, s) = shade::local(glam::Vec3::ONE, glam::Vec3::ONE, kd, ks, 40.0, n, l, r);
+    let (d, s) =
+        shade::local(glam::Vec3::ONE, glam::Vec3::ONE, kd, ks, 40.0, n, l, r, shade::Highlight::Phong);
     assert!(close(d.x, 0.2 * 0.5f64.sqrt(), 1e-6));
     assert!(close(s.x, 0.5, 1e-5));
 }
@@ -419,4 +430,80 @@ fn huge_max_depth_is_safe() {
     scene.image.max_depth = 10_000;
     let shallower = glint::render::render(&scene, &Default::default()).unwrap().0;
     assert_eq!(deep, shallower);
+}
+
+#[test]
+fn blinn_peak_and_falloff() {
+    use shade::Highlight::Blinn;
+    let ks = glam::Vec3::splat(0.5);
+    let n = vec3a(0.0, 1.0, 0.0);
+    // L at 60° from N, V along N: H halves the angle, N·H = cos 30°, so ks·cos(30°)^n.
+    let l = vec3a(60f32.to_radians().sin(), 60f32.to_radians().cos(), 0.0);
+    let c = shade::highlight_cos(Blinn, n, l, n);
+    assert!(close(c, 30f64.to_radians().cos(), 1e-6));
+    let (_, s) = shade::local(glam::Vec3::ONE, glam::Vec3::ONE, glam::Vec3::ZERO, ks, 8.0, n, l, n, Blinn);
+    assert!(close(s.x, 0.5 * 0.75f64.powi(4), 1e-6), "{}", s.x); // cos²30° = 0.75
+                                                                 // The peak: V the mirror of L, so H = N and (N·H)^n = 1 whatever n.
+    let v = vec3a(-l.x, l.y, 0.0);
+    let (_, s) = shade::local(glam::Vec3::ONE, glam::Vec3::ONE, glam::Vec3::ZERO, ks, 500.0, n, l, v, Blinn);
+    assert!(close(s.x, 0.5, 1e-4));
+    // Phong's cosine for the same L and V is R·V = cos 60°: it falls off twice as fast in angle.
+    assert!(close(shade::highlight_cos(shade::Highlight::Phong, n, l, n), 60f64.to_radians().cos(), 1e-6));
+}
+
+#[test]
+fn spot_light_inside_outside_and_at_the_edge() {
+    // OpenGL: max(-L·s, 0)^exponent inside the cone, 0 outside; the edge itself is inside.
+    let cut = 30f32.to_radians().cos();
+    assert_eq!(shade::spot_factor(1.0, cut, 4.0), 1.0);
+    assert!(close(
+        shade::spot_factor(20f32.to_radians().cos(), cut, 2.0),
+        20f64.to_radians().cos().powi(2),
+        1e-6
+    ));
+    assert_eq!(shade::spot_factor(31f32.to_radians().cos(), cut, 2.0), 0.0);
+    assert!(shade::spot_factor(cut, cut, 1.0) > 0.0);
+    // A whole render: a spot 4 units above a white floor pointing down, cutoff 30°, exponent 2,
+    // no ambient, seen from 10 units above. At floor offset x: θ = atan(x/4), d = 4/cos θ,
+    // N·L = cos θ, factor cos²θ: I = cos³θ / d'(d' = 1) inside, 0 outside.
+    let toml = r#"
+[image]
+width = 9
+height = 1
+[camera]
+eye = [0.0, 10.0, 0.0]
+look_at = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, -1.0]
+fov = 5.0
+[material.white]
+kd = [1.0, 1.0, 1.0]
+[[spot_light]]
+position = [0.0, 4.0, 0.0]
+direction = [0.0, -1.0, 0.0]
+cutoff = 30.0
+exponent = 2.0
+intensity = [1.0, 1.0, 1.0]
+[[quad]]
+corner = [-20.0, 0.0, 20.0]
+edge1 = [40.0, 0.0, 0.0]
+edge2 = [0.0, 0.0, -40.0]
+material = "white"
+"#;
+    let (scene, _) = glint::scene::load_toml_str(toml, "t", std::path::Path::new(".")).unwrap();
+    let film = glint_render(toml, Some(1));
+    let raster = scene.camera.raster(9, 1, false);
+    let mut inside = 0;
+    for px in 0..9 {
+        let dir = scene.camera.direction(&raster, px as f32 + 0.5, 0.5);
+        let x = (dir.x * (10.0 / -dir.y)) as f64;
+        let theta = (x.abs() / 4.0).atan();
+        let want = if theta <= 30f64.to_radians() { theta.cos().powi(3) } else { 0.0 };
+        inside += (want > 0.0) as u32;
+        assert!(
+            close(film.get(px, 0)[0], want, 1e-4),
+            "pixel {px}: {} vs {want} at x = {x}",
+            film.get(px, 0)[0]
+        );
+    }
+    assert!(inside >= 3 && inside < 9, "{inside} pixels inside the cone");
 }

@@ -178,6 +178,18 @@ fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Materi
         }
     }
     m.fresnel = def.fresnel.unwrap_or(false);
+    if let Some(h) = &def.highlight {
+        m.highlight = match h.get_ref().as_str() {
+            "phong" => crate::shade::Highlight::Phong,
+            "blinn" => crate::shade::Highlight::Blinn,
+            other => {
+                return Err(check.err(
+                    h.span(),
+                    format!("{}: unknown \"{other}\" (use \"phong\" or \"blinn\")", what("highlight")),
+                ))
+            }
+        };
+    }
     if let Some(c) = &def.checker {
         let squares = check.finite(&c.squares, &what("checker.squares"))?;
         if squares <= 0.0 {
@@ -344,22 +356,25 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
     }
     let materials = Materials { ids };
 
-    // Lights in file order by kind: point lights first, then directional lights.
+    // Lights in file order by kind: point lights, then directional lights, then spot lights.
+    let attenuation = |a: &Option<Vec3Def>, what: &str| -> Result<(f32, f32, f32), SceneError> {
+        match a {
+            Some(a) => {
+                let v = check.rgb_def(a, &format!("{what} attenuation"))?;
+                if v == Vec3::ZERO {
+                    return Err(check
+                        .err(a.span(), format!("{what} attenuation must not be all zero (d' would be 0)")));
+                }
+                Ok((v.x, v.y, v.z))
+            }
+            None => Ok((1.0, 0.0, 0.0)),
+        }
+    };
     for l in &def.point_light {
         let r = (|| -> Result<(), SceneError> {
             let position = check.vec3(&l.position, "point_light position")?;
             let intensity = check.rgb_def(&l.intensity, "point_light intensity")?;
-            let (kc, kl, kq) = match &l.attenuation {
-                Some(a) => {
-                    let v = check.rgb_def(a, "point_light attenuation")?;
-                    if v == Vec3::ZERO {
-                        return Err(check
-                            .err(a.span(), "point_light attenuation must not be all zero (d' would be 0)"));
-                    }
-                    (v.x, v.y, v.z)
-                }
-                None => (1.0, 0.0, 0.0),
-            };
+            let (kc, kl, kq) = attenuation(&l.attenuation, "point_light")?;
             b.lights.push(Light::Point { position, intensity, kc, kl, kq });
             Ok(())
         })();
@@ -370,6 +385,37 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             let direction = check.direction(&l.direction, "directional_light direction")?;
             let intensity = check.rgb_def(&l.intensity, "directional_light intensity")?;
             b.lights.push(Light::Directional { direction, intensity });
+            Ok(())
+        })();
+        keep(&mut errors, r);
+    }
+    for l in &def.spot_light {
+        let r = (|| -> Result<(), SceneError> {
+            let position = check.vec3(&l.position, "spot_light position")?;
+            let direction = check.direction(&l.direction, "spot_light direction")?;
+            let cutoff = check.finite(&l.cutoff, "spot_light cutoff")?;
+            if !(cutoff > 0.0 && cutoff <= 90.0) {
+                return Err(check.err(
+                    l.cutoff.span(),
+                    format!("spot_light cutoff is a half-angle in (0, 90] degrees, not {cutoff}"),
+                ));
+            }
+            let exponent = match &l.exponent {
+                Some(e) => {
+                    let v = check.finite(e, "spot_light exponent")?;
+                    if v < 0.0 {
+                        return Err(
+                            check.err(e.span(), format!("spot_light exponent must not be negative, not {v}"))
+                        );
+                    }
+                    v
+                }
+                None => 0.0,
+            };
+            let intensity = check.rgb_def(&l.intensity, "spot_light intensity")?;
+            let (kc, kl, kq) = attenuation(&l.attenuation, "spot_light")?;
+            let cos_cutoff = cutoff.to_radians().cos();
+            b.lights.push(Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq });
             Ok(())
         })();
         keep(&mut errors, r);

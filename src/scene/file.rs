@@ -25,6 +25,8 @@ pub struct SceneFile {
     #[serde(default)]
     pub directional_light: Vec<DirectionalLightDef>,
     #[serde(default)]
+    pub spot_light: Vec<SpotLightDef>,
+    #[serde(default)]
     pub sphere: Vec<SphereDef>,
     #[serde(default)]
     pub triangle: Vec<TriangleDef>,
@@ -82,6 +84,7 @@ pub struct MaterialDef {
     pub ior: Option<Spanned<f32>>,
     pub fresnel: Option<bool>,
     pub checker: Option<CheckerDef>,
+    pub highlight: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -105,6 +108,17 @@ pub struct PointLightDef {
 pub struct DirectionalLightDef {
     pub direction: Vec3Def,
     pub intensity: Vec3Def,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpotLightDef {
+    pub position: Vec3Def,
+    pub direction: Vec3Def,
+    pub cutoff: Spanned<f32>,
+    pub exponent: Option<Spanned<f32>>,
+    pub intensity: Vec3Def,
+    pub attenuation: Option<Vec3Def>,
 }
 
 #[derive(Debug, Deserialize)]

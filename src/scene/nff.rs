@@ -254,6 +254,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                         ior: if ior > 0.0 { ior } else { 1.0 },
                         fresnel: false,
                         checker: None,
+                        highlight: crate::shade::Highlight::Phong,
                     });
                     (materials.len() - 1) as u32
                 });
