@@ -505,5 +505,5 @@ material = "white"
             film.get(px, 0)[0]
         );
     }
-    assert!(inside >= 3 && inside < 9, "{inside} pixels inside the cone");
+    assert!((3..9).contains(&inside), "{inside} pixels inside the cone");
 }
