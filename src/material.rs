@@ -1,6 +1,7 @@
 //! Materials of the render model: the coefficients of the local model plus Whitted's ray weights.
 
 use crate::color::Rgb;
+use crate::texture::{Texture, TextureRef};
 
 /// A material with every coefficient resolved (defaults applied, names gone).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,6 +26,12 @@ pub struct Material {
     pub checker: Option<Checker>,
     /// Phong's or Blinn's highlight.
     pub highlight: crate::shade::Highlight,
+    /// Textures multiplying `ka`, `kd` and `ks` (MTL's map_Ka, map_Kd, map_Ks).
+    pub ka_texture: Option<TextureRef>,
+    pub kd_texture: Option<TextureRef>,
+    pub ks_texture: Option<TextureRef>,
+    /// No lighting at all: the colour is `kd` (MTL's illum 0).
+    pub unlit: bool,
 }
 
 /// A checker pattern over the surface's texture coordinates: squares of side `1/squares` in u and v;
@@ -51,15 +58,20 @@ impl Default for Material {
             fresnel: false,
             checker: None,
             highlight: crate::shade::Highlight::Phong,
+            ka_texture: None,
+            kd_texture: None,
+            ks_texture: None,
+            unlit: false,
         }
     }
 }
 
 impl Material {
-    /// `(ka, kd)` at texture coordinates `uv`.
+    /// `(ka, kd, ks)` at texture coordinates `uv`: the checker's pair where it applies, each
+    /// multiplied by its texture.
     #[inline]
-    pub fn ka_kd_at(&self, uv: [f32; 2]) -> (Rgb, Rgb) {
-        match self.checker {
+    pub fn coefficients_at(&self, uv: [f32; 2], textures: &[Texture]) -> (Rgb, Rgb, Rgb) {
+        let (mut ka, mut kd) = match self.checker {
             Some(c) => {
                 let parity = (uv[0] * c.squares).floor() + (uv[1] * c.squares).floor();
                 if parity.rem_euclid(2.0) >= 1.0 {
@@ -69,6 +81,17 @@ impl Material {
                 }
             }
             None => (self.ka, self.kd),
+        };
+        let mut ks = self.ks;
+        if let Some(t) = self.ka_texture {
+            ka *= t.sample(textures, uv);
         }
+        if let Some(t) = self.kd_texture {
+            kd *= t.sample(textures, uv);
+        }
+        if let Some(t) = self.ks_texture {
+            ks *= t.sample(textures, uv);
+        }
+        (ka, kd, ks)
     }
 }

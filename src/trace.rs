@@ -189,7 +189,17 @@ impl<'a> Tracer<'a> {
         let (n, ng) = if entering { (s.ns, s.ng) } else { (-s.ns, -s.ng) };
         let mu = if entering { m.ior } else { 1.0 / m.ior };
         let v = -ray.dir;
-        let (ka, kd) = m.ka_kd_at(s.uv);
+        let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
+        if m.unlit {
+            // MTL's illum 0: the colour is kd, no lighting, no rays.
+            if let Some(t) = terms {
+                t.ambient = kd;
+                t.z = hit.t;
+                t.n = n;
+                t.albedo = kd;
+            }
+            return Some(kd);
+        }
 
         let mut local = shade::ambient(ka, scene.ambient);
         if let Some(t) = terms.as_deref_mut() {
@@ -210,7 +220,7 @@ impl<'a> Tracer<'a> {
             if is_black(sv) {
                 continue;
             }
-            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { m.ks };
+            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
             let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v, m.highlight);
             local += d + sp;
             if let Some(t) = terms.as_deref_mut() {

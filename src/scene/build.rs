@@ -146,9 +146,42 @@ pub(crate) fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>)
         .map(|(_, n)| n)
 }
 
-fn material(def: &file::MaterialDef, check: &Check, name: &str) -> Result<Material, SceneError> {
+fn material(
+    def: &file::MaterialDef,
+    check: &Check,
+    name: &str,
+    b: &mut SceneBuilder,
+    base: &Path,
+) -> Result<Material, SceneError> {
     let mut m = Material::default();
     let what = |k: &str| format!("material \"{name}\": {k}");
+    let scale = match &def.uv_scale {
+        None => [1.0, 1.0],
+        Some(v) => {
+            let s = match v.get_ref()[..] {
+                [s] => [s, s],
+                [u, w] => [u, w],
+                _ => {
+                    return Err(check.err(v.span(), format!("{} takes one or two numbers", what("uv_scale"))))
+                }
+            };
+            if !s.iter().all(|x| x.is_finite()) {
+                return Err(check.err(v.span(), format!("{} must be finite numbers", what("uv_scale"))));
+            }
+            s
+        }
+    };
+    let mut texture =
+        |t: &Option<Spanned<String>>, key: &str| -> Result<Option<crate::texture::TextureRef>, SceneError> {
+            let Some(t) = t else { return Ok(None) };
+            let id = b.texture(&base.join(t.get_ref())).map_err(|e| {
+                check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), t.get_ref()))
+            })?;
+            Ok(Some(crate::texture::TextureRef { id, scale, offset: [0.0, 0.0] }))
+        };
+    m.ka_texture = texture(&def.ka_texture, "ka_texture")?;
+    m.kd_texture = texture(&def.kd_texture, "kd_texture")?;
+    m.ks_texture = texture(&def.ks_texture, "ks_texture")?;
     if let Some(kd) = &def.kd {
         m.kd = check.rgb_def(kd, &what("kd"))?;
     }
@@ -347,7 +380,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
     let mut ids = HashMap::new();
     for (name, m) in &def.material {
         // A material in error still gets its name, so that its users do not report it unknown.
-        let mat = material(m, &check, name).unwrap_or_else(|e| {
+        let mat = material(m, &check, name, &mut b, base).unwrap_or_else(|e| {
             errors.push(e);
             Material::default()
         });
@@ -549,8 +582,17 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
                 }
                 None => None,
             };
+            let uv = match &t.uv {
+                Some(u) => {
+                    if !u.get_ref().iter().flatten().all(|x| x.is_finite()) {
+                        return Err(check.err(u.span(), "triangle uv must be finite numbers"));
+                    }
+                    Some(*u.get_ref())
+                }
+                None => None,
+            };
             let m = materials.resolve(&t.material, &mut b, &check)?;
-            if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, None, m) {
+            if !b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, uv, m) {
                 return Err(check.err(span, "degenerate triangle: its vertices are collinear (zero area)"));
             }
             Ok(())

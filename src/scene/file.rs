@@ -85,6 +85,11 @@ pub struct MaterialDef {
     pub fresnel: Option<bool>,
     pub checker: Option<CheckerDef>,
     pub highlight: Option<Spanned<String>>,
+    pub ka_texture: Option<Spanned<String>>,
+    pub kd_texture: Option<Spanned<String>>,
+    pub ks_texture: Option<Spanned<String>>,
+    /// Texture coordinates are multiplied by this (scalar, or [u, v]) before lookup.
+    pub uv_scale: Option<Spanned<Vec<f32>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -164,6 +169,7 @@ pub struct PolygonDef {
 pub struct TriangleDef {
     pub vertices: Spanned<[[f32; 3]; 3]>,
     pub normals: Option<Spanned<[[f32; 3]; 3]>>,
+    pub uv: Option<Spanned<[[f32; 2]; 3]>>,
     pub material: Option<Spanned<String>>,
 }
 

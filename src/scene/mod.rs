@@ -217,6 +217,8 @@ pub struct Scene {
     pub normals: Vec<[Vec3A; 3]>,
     pub uvs: Vec<[[f32; 2]; 3]>,
     pub accel: Accel,
+    /// Image textures, linear.
+    pub textures: Vec<crate::texture::Texture>,
     /// Things the reader accepted but the user should hear about.
     pub warnings: Vec<String>,
 }
@@ -251,6 +253,8 @@ pub struct SceneBuilder {
     uvs: Vec<[[f32; 2]; 3]>,
     pub warnings: Vec<String>,
     default_material: Option<u32>,
+    textures: Vec<crate::texture::Texture>,
+    texture_ids: std::collections::HashMap<std::path::PathBuf, u32>,
 }
 
 impl SceneBuilder {
@@ -267,7 +271,22 @@ impl SceneBuilder {
             uvs: Vec::new(),
             warnings: Vec::new(),
             default_material: None,
+            textures: Vec::new(),
+            texture_ids: std::collections::HashMap::new(),
         }
+    }
+
+    /// The id of the texture in `path`, read on first use only.
+    pub fn texture(&mut self, path: &Path) -> Result<u32, String> {
+        let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if let Some(&id) = self.texture_ids.get(&key) {
+            return Ok(id);
+        }
+        let t = crate::texture::Texture::load(path)?;
+        self.textures.push(t);
+        let id = (self.textures.len() - 1) as u32;
+        self.texture_ids.insert(key, id);
+        Ok(id)
     }
 
     pub fn add_material(&mut self, m: Material) -> u32 {
@@ -360,6 +379,7 @@ impl SceneBuilder {
             normals: self.normals,
             uvs: self.uvs,
             accel,
+            textures: self.textures,
             warnings: self.warnings,
         }
     }

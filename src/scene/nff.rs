@@ -253,8 +253,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                         kt: Rgb::splat(tr),
                         ior: if ior > 0.0 { ior } else { 1.0 },
                         fresnel: false,
-                        checker: None,
-                        highlight: crate::shade::Highlight::Phong,
+                        ..Material::default()
                     });
                     (materials.len() - 1) as u32
                 });

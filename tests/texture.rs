@@ -1,0 +1,101 @@
+//! Image textures: sRGB texels decoded to linear, bilinear lookup, and a textured quad whose
+//! pixels at the texel centres equal the texel's linear colour times the lighting.
+
+use std::path::Path;
+
+/// The sRGB decoding written out from IEC 61966-2-1.
+fn linear(code: u8) -> f64 {
+    let c = code as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn write_png(path: &Path, w: u32, h: u32, px: &[[u8; 3]]) {
+    let mut img = image::RgbImage::new(w, h);
+    for (i, p) in px.iter().enumerate() {
+        img.put_pixel(i as u32 % w, i as u32 / w, image::Rgb(*p));
+    }
+    img.save(path).unwrap();
+}
+
+#[test]
+fn texels_decode_from_srgb_and_filter_bilinearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.png");
+    write_png(&path, 2, 1, &[[0, 128, 255], [255, 64, 10]]);
+    let t = glint::texture::Texture::load(&path).unwrap();
+    for (k, code) in [0u8, 128, 255].into_iter().enumerate() {
+        assert!((t.texels[0][k] as f64 - linear(code)).abs() < 1e-6);
+    }
+    // At the texel centres, the texels; half way between, their mean; repeat wrapping.
+    let (a, b) = (t.texels[0], t.texels[1]);
+    assert!((t.sample(0.25, 0.5) - a).length() < 1e-6);
+    assert!((t.sample(0.75, 0.5) - b).length() < 1e-6);
+    assert!((t.sample(0.5, 0.5) - (a + b) * 0.5).length() < 1e-6);
+    assert!((t.sample(1.25, 7.5) - a).length() < 1e-6);
+    assert!((t.sample(0.0, 0.5) - (a + b) * 0.5).length() < 1e-6, "u = 0 blends with the wrapped texel");
+}
+
+#[test]
+fn a_textured_quad_shows_the_linear_texels_times_the_lighting() {
+    let dir = tempfile::tempdir().unwrap();
+    // 2 x 2 texels; row 0 is the top of the image (v = 1).
+    let px = [[255, 0, 0], [0, 128, 0], [0, 0, 64], [200, 100, 50]];
+    write_png(&dir.path().join("tex.png"), 2, 2, &px);
+    // The quad fills the 90° view exactly from 1 unit away; with W = H = 6 the pixel centres
+    // 1 and 4 fall on the texel centres (u, v = 0.25, 0.75). A light at infinity straight on:
+    // N·L = 1, Ip = 0.5, kd = 1 times the texture, no ambient: pixel = 0.5 · texel.
+    let toml = r#"
+[image]
+width = 6
+height = 6
+[camera]
+eye = [0.0, 0.0, 1.0]
+look_at = [0.0, 0.0, 0.0]
+fov = 90.0
+[material.tex]
+kd = [1.0, 1.0, 1.0]
+kd_texture = "tex.png"
+[[directional_light]]
+direction = [0.0, 0.0, -1.0]
+intensity = [0.5, 0.5, 0.5]
+[[quad]]
+corner = [-1.0, -1.0, 0.0]
+edge1 = [2.0, 0.0, 0.0]
+edge2 = [0.0, 2.0, 0.0]
+material = "tex"
+"#;
+    let (scene, _) = glint::scene::load_toml_str(toml, "t.toml", dir.path()).unwrap();
+    assert_eq!(scene.textures.len(), 1);
+    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    for (i, (x, y)) in [(1, 1), (4, 1), (1, 4), (4, 4)].into_iter().enumerate() {
+        let p = film.get(x, y);
+        for k in 0..3 {
+            let want = 0.5 * linear(px[i][k]);
+            assert!((p[k] as f64 - want).abs() < 1e-4, "pixel ({x},{y})[{k}]: {} vs {want}", p[k]);
+        }
+    }
+    // The albedo layer shows the textured kd.
+    let mut scene = scene;
+    scene.image.aov = glint::aov::AovSet::parse_list("albedo").unwrap();
+    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    assert!((film.layer("albedo", 1, 1).unwrap()[0] as f64 - linear(255)).abs() < 1e-4);
+}
+
+#[test]
+fn a_missing_texture_is_a_located_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = "[camera]\neye = [0.0, 0.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 90.0\n[material.t]\nkd_texture = \"nope.png\"\n";
+    let e = match glint::scene::load_toml_str(toml, "t.toml", dir.path()) {
+        Err(e) => e,
+        Ok(_) => panic!("accepted"),
+    };
+    assert!(
+        e.to_string()
+            .starts_with("t.toml:6:14: material \"t\": kd_texture: cannot read texture \"nope.png\""),
+        "{e}"
+    );
+}
