@@ -622,10 +622,15 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
 
     for md in &def.mesh {
         let r = (|| -> Result<(), SceneError> {
-            let m = materials.resolve(&md.material, &mut b, &check)?;
+            // Without a material the mesh's MTL materials are used.
+            let m = match &md.material {
+                Some(_) => Some(materials.resolve(&md.material, &mut b, &check)?),
+                None => None,
+            };
             let transform = mesh_transform(md, &check)?;
             let path = base.join(md.file.get_ref());
-            let stats = mesh::load_obj(&path, &transform, m, &mut b).map_err(|e| {
+            let mtl = md.mtl.as_ref().map(|p| base.join(p.get_ref()));
+            let stats = mesh::load_obj(&path, &transform, m, mtl.as_deref(), &mut b).map_err(|e| {
                 check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
             })?;
             if stats.dropped > 0 {

@@ -186,6 +186,8 @@ pub struct QuadDef {
 #[serde(deny_unknown_fields)]
 pub struct MeshDef {
     pub file: Spanned<String>,
+    /// An MTL to use instead of the OBJ's own `mtllib` (faces without `usemtl` take its first).
+    pub mtl: Option<Spanned<String>>,
     pub material: Option<Spanned<String>>,
     pub translate: Option<Vec3Def>,
     pub rotate: Option<Vec3Def>,

@@ -1,11 +1,15 @@
-//! Wavefront OBJ meshes through tobj: triangulated, one index per vertex, transformed into the
-//! scene, degenerate triangles dropped and counted.
+//! Wavefront OBJ meshes through tobj: triangulated, one index per vertex, with their MTL
+//! materials, transformed into the scene, degenerate triangles dropped and counted. A file used by
+//! several `[[mesh]]` entries is read once; each entry transforms it anew.
 
+use super::mtl;
 use super::SceneBuilder;
 use crate::geometry::Triangle;
 use glam::{Affine3A, Vec3A};
+use std::cell::RefCell;
 use std::io::BufReader;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 /// What loading a mesh did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -15,16 +19,27 @@ pub struct MeshStats {
     pub dropped: usize,
 }
 
-/// Loads the OBJ at `path`, transforms it by `transform` and adds its triangles with `material`.
-/// Vertex normals, when the file has them, give smooth shading; texture coordinates are kept.
-/// MTL files are not read here (the scene gives the material).
-pub fn load_obj(
+/// An OBJ file as read, kept for further entries that use it.
+pub struct LoadedObj {
+    pub models: Vec<tobj::Model>,
+    /// Material ids by tobj's material index, when the file's (or the given) MTL was read.
+    pub materials: Vec<u32>,
+    /// For faces with no `usemtl`: the given MTL's first material, else none.
+    pub first: Option<u32>,
+}
+
+/// Reads an OBJ and, unless `with_mtl` is false, its MTL: `mtl` names one explicitly, else the
+/// file's own `mtllib` is used. A missing or unreadable MTL, and `usemtl` names it lacks, are
+/// warnings with file and line, and those faces get the default material.
+pub fn read_obj(
     path: &Path,
-    transform: &Affine3A,
-    material: u32,
+    with_mtl: bool,
+    mtl: Option<&Path>,
     b: &mut SceneBuilder,
-) -> Result<MeshStats, String> {
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+) -> Result<LoadedObj, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let label = path.display().to_string();
+    let dir = path.parent().unwrap_or(Path::new("."));
     // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
     #[allow(clippy::needless_update)]
     let opts = tobj::LoadOptions {
@@ -34,19 +49,110 @@ pub fn load_obj(
         ignore_lines: true,
         ..Default::default()
     };
-    // The material loader refuses: tobj's own MTL reader panics on some valid files (NOTES-obvhs.md).
-    let (models, _) =
-        tobj::load_obj_buf(&mut BufReader::new(file), &opts, |_| Err(tobj::LoadError::OpenFileFailed))
-            .map_err(|e| format!("{e}"))?;
+    // tobj asks for the MTL while it reads the OBJ; glint's own reader prepares it (tobj's panics
+    // on some valid files), and the parse is kept to add its materials afterwards.
+    let parsed: RefCell<Option<(PathBuf, Result<mtl::Parsed, String>)>> = RefCell::new(None);
+    let explicit = mtl.map(Path::to_path_buf);
+    let loader = |name: &Path| -> tobj::MTLLoadResult {
+        if !with_mtl {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        let p = explicit.clone().unwrap_or_else(|| dir.join(name));
+        let r = mtl::parse(&p);
+        let out = match &r {
+            // tobj resolves `usemtl` names through this map.
+            Ok(m) => Ok((
+                m.materials.clone(),
+                m.materials.iter().enumerate().map(|(i, mm)| (mm.name.clone(), i)).collect(),
+            )),
+            Err(_) => Err(tobj::LoadError::OpenFileFailed),
+        };
+        *parsed.borrow_mut() = Some((p, r));
+        out
+    };
+    let (models, _) = if let (true, Some(_)) = (with_mtl, &explicit) {
+        // An MTL given explicitly applies even when the OBJ names none: prepend a mtllib line.
+        // Its own mtllib lines are blanked (not removed, so line numbers stay).
+        let mut withlib = String::from("mtllib given.mtl\n");
+        for line in text.lines() {
+            withlib.push_str(if line.trim_start().starts_with("mtllib") { "" } else { line });
+            withlib.push('\n');
+        }
+        tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader)
+    } else {
+        tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader)
+    }
+    .map_err(|e| format!("{e}"))?;
+    let mut out = LoadedObj { models, materials: Vec::new(), first: None };
+    match parsed.into_inner() {
+        Some((p, Ok(m))) => {
+            let lib = mtl::add(&m, p.parent().unwrap_or(Path::new(".")), b);
+            out.materials =
+                m.materials.iter().map(|mm| lib.ids.get(&mm.name).copied().unwrap_or(0)).collect();
+            if explicit.is_some() {
+                out.first = lib.first;
+            }
+            // `usemtl` names the library lacks, with their lines.
+            for (i, line) in text.lines().enumerate() {
+                if let Some(name) = line.trim().strip_prefix("usemtl ") {
+                    if !lib.ids.contains_key(name.trim()) {
+                        b.warnings.push(format!(
+                            "{label}:{}: usemtl \"{}\" is not in {}: the default material is used",
+                            i + 1,
+                            name.trim(),
+                            p.display()
+                        ));
+                    }
+                }
+            }
+        }
+        Some((p, Err(e))) => b
+            .warnings
+            .push(format!("{label}: cannot read its MTL {}: {e}; the default material is used", p.display())),
+        None => {}
+    }
+    Ok(out)
+}
 
+/// Adds an OBJ's triangles, transformed by `transform`, with `material` for every face, or else
+/// the materials of its MTL. Vertex normals, when the file has them, give smooth shading; texture
+/// coordinates are kept. The file is read once per scene (per MTL choice).
+pub fn load_obj(
+    path: &Path,
+    transform: &Affine3A,
+    material: Option<u32>,
+    mtl: Option<&Path>,
+    b: &mut SceneBuilder,
+) -> Result<MeshStats, String> {
+    let key = (
+        path.canonicalize().unwrap_or_else(|_| path.to_path_buf()),
+        material.is_none(),
+        mtl.map(Path::to_path_buf),
+    );
+    let obj = match b.mesh_cache.get(&key) {
+        Some(o) => o.clone(),
+        None => {
+            let o = Rc::new(read_obj(path, material.is_none(), mtl, b)?);
+            b.meshes_read += 1;
+            b.mesh_cache.insert(key, o.clone());
+            o
+        }
+    };
     let linear = transform.matrix3;
     // Normals transform by the inverse transpose; a mirroring transform flips the winding, which
     // is undone so that the geometric normal stays outward.
     let normal_m = linear.inverse().transpose();
     let mirrored = linear.determinant() < 0.0;
     let mut stats = MeshStats::default();
-    for model in &models {
+    for model in &obj.models {
         let m = &model.mesh;
+        let mat = match material {
+            Some(id) => id,
+            None => match m.material_id.and_then(|i| obj.materials.get(i).copied()).or(obj.first) {
+                Some(id) => id,
+                None => b.default_material(),
+            },
+        };
         let vertex = |i: u32| -> Option<Vec3A> {
             let i = i as usize * 3;
             m.positions.get(i..i + 3).map(|p| transform.transform_point3a(Vec3A::new(p[0], p[1], p[2])))
@@ -78,7 +184,7 @@ pub fn load_obj(
                     [m.texcoords[i], m.texcoords[i + 1]]
                 })
             });
-            if !b.add_triangle(Triangle::new(p0, p1, p2), normals, uvs, material) {
+            if !b.add_triangle(Triangle::new(p0, p1, p2), normals, uvs, mat) {
                 stats.dropped += 1;
             }
         }

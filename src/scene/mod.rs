@@ -8,6 +8,7 @@ pub mod build;
 pub mod error;
 pub mod file;
 pub mod mesh;
+pub mod mtl;
 pub mod nff;
 pub mod overrides;
 
@@ -219,6 +220,8 @@ pub struct Scene {
     pub accel: Accel,
     /// Image textures, linear.
     pub textures: Vec<crate::texture::Texture>,
+    /// How many mesh files were read (each once, however many entries use it).
+    pub meshes_read: usize,
     /// Things the reader accepted but the user should hear about.
     pub warnings: Vec<String>,
 }
@@ -255,7 +258,13 @@ pub struct SceneBuilder {
     default_material: Option<u32>,
     textures: Vec<crate::texture::Texture>,
     texture_ids: std::collections::HashMap<std::path::PathBuf, u32>,
+    /// OBJ files already read, by (path, with its MTL, the MTL given).
+    pub(crate) mesh_cache: std::collections::HashMap<MeshKey, std::rc::Rc<mesh::LoadedObj>>,
+    /// How many OBJ files were read (each once, however many entries use it).
+    pub meshes_read: usize,
 }
+
+pub(crate) type MeshKey = (std::path::PathBuf, bool, Option<std::path::PathBuf>);
 
 impl SceneBuilder {
     pub fn new(camera: Camera) -> Self {
@@ -273,6 +282,8 @@ impl SceneBuilder {
             default_material: None,
             textures: Vec::new(),
             texture_ids: std::collections::HashMap::new(),
+            mesh_cache: std::collections::HashMap::new(),
+            meshes_read: 0,
         }
     }
 
@@ -380,6 +391,7 @@ impl SceneBuilder {
             uvs: self.uvs,
             accel,
             textures: self.textures,
+            meshes_read: self.meshes_read,
             warnings: self.warnings,
         }
     }

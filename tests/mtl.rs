@@ -1,0 +1,170 @@
+//! MTL materials onto the model, row by row of the illum table, and the OBJ loader around them:
+//! warnings with file and line, map options, a mesh used twice read once.
+
+use glam::Vec3;
+use glint::material::Material;
+use glint::shade::Highlight;
+use std::path::Path;
+
+const MTL: &str = "\
+# every illum model once
+newmtl m0
+Kd 0.5 0.4 0.3
+illum 0
+newmtl m1
+Kd 0.5 0.5 0.5
+Ks 0.9 0.9 0.9
+illum 1
+newmtl m2
+Ka 0.1 0.2 0.3
+Kd 0.6 0.6 0.6
+Ks 0.5
+Ns 77
+illum 2
+newmtl m3
+Ks 0.3 0.4 0.5
+illum 3
+newmtl m4
+Ks 0.2
+d 0.25
+illum 4
+newmtl m5
+Ks 0.2
+illum 5
+newmtl m6
+Ks 0.2
+Tf 1 0.5 0.5
+Ni 1.33
+illum 6
+newmtl m7
+Ks 0.2
+Tr 0.6
+Ni 2.4
+illum 7
+newmtl m8
+Ks 0.2
+illum 8
+newmtl m9
+Ks 0.2
+d 0.5
+illum 9
+newmtl m10
+Ks 0.2
+illum 10
+map_Kd -s 2 3 1 -o 0.5 0.25 0 -clamp on tex.png
+Pr 0.5
+";
+
+fn setup(dir: &Path) {
+    std::fs::write(dir.join("m.mtl"), MTL).unwrap();
+    let mut obj = String::from("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    for k in 0..=10 {
+        obj += &format!("usemtl m{k}\nf 1 2 3\n");
+    }
+    obj += "usemtl nosuch\nf 1 2 3\n";
+    std::fs::write(dir.join("m.obj"), obj).unwrap();
+    let mut img = image::RgbImage::new(1, 1);
+    img.put_pixel(0, 0, image::Rgb([255, 255, 255]));
+    img.save(dir.join("tex.png")).unwrap();
+}
+
+fn load(dir: &Path, mesh: &str) -> glint::Scene {
+    let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{mesh}");
+    glint::scene::load_toml_str(&toml, "t.toml", dir).unwrap_or_else(|e| panic!("{e}")).0
+}
+
+/// The material of the k-th face (in file order: m0 .. m10, then the unknown one).
+fn mat(s: &glint::Scene, k: usize) -> &Material {
+    &s.materials[s.prims[k].material as usize]
+}
+
+#[test]
+fn every_illum_row_by_hand() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let s = load(dir.path(), "[[mesh]]\nfile = \"m.obj\"\n");
+    let v = Vec3::splat;
+    // 0: the colour is kd, unlit.
+    assert!(mat(&s, 0).unlit && mat(&s, 0).kd == Vec3::new(0.5, 0.4, 0.3));
+    // 1: ambient + diffuse only, whatever Ks says.
+    assert_eq!((mat(&s, 1).ks, mat(&s, 1).kr, mat(&s, 1).kt), (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO));
+    // 2: Ka, Kd, Ks (one number: a grey), Ns, Blinn's highlight, no rays.
+    let m = mat(&s, 2);
+    assert_eq!((m.ka, m.kd, m.ks, m.n), (Vec3::new(0.1, 0.2, 0.3), v(0.6), v(0.5), 77.0));
+    assert_eq!((m.highlight, m.kr), (Highlight::Blinn, Vec3::ZERO));
+    // 3: + reflected ray, kr = Ks.
+    assert_eq!((mat(&s, 3).ks, mat(&s, 3).kr), (Vec3::new(0.3, 0.4, 0.5), Vec3::new(0.3, 0.4, 0.5)));
+    // 4: as 3, kt = 1 - d.
+    assert_eq!((mat(&s, 4).kr, mat(&s, 4).kt), (v(0.2), v(0.75)));
+    // 5: as 3 with Fresnel.
+    assert!(mat(&s, 5).fresnel && mat(&s, 5).kr == v(0.2) && mat(&s, 5).kt == Vec3::ZERO);
+    // 6: + refracted ray, kt = (1 - Ks)·Tf, ior = Ni.
+    let m = mat(&s, 6);
+    assert_eq!((m.kr, m.kt, m.ior, m.fresnel), (v(0.2), Vec3::new(0.8, 0.4, 0.4), 1.33, false));
+    // 7: as 6 with Fresnel (Tf absent: white; Tr does not enter kt).
+    let m = mat(&s, 7);
+    assert_eq!((m.kt, m.ior, m.fresnel), (v(0.8), 2.4, true));
+    // 8, 9: as 2 and 4, with warnings; 10: as 1, with a warning.
+    assert_eq!((mat(&s, 8).ks, mat(&s, 8).kr), (v(0.2), Vec3::ZERO));
+    assert_eq!((mat(&s, 9).kr, mat(&s, 9).kt), (v(0.2), v(0.5)));
+    assert_eq!(mat(&s, 10).ks, Vec3::ZERO);
+    // map_Kd's -s and -o options are kept, the other options skipped.
+    let t = mat(&s, 10).kd_texture.expect("map_Kd read");
+    assert_eq!((t.scale, t.offset), ([2.0, 3.0], [0.5, 0.25]));
+    // The unknown usemtl: the default material.
+    assert_eq!(*mat(&s, 11), Material::default());
+    let w = s.warnings.join("\n");
+    for want in [
+        "m.mtl:37: material \"m8\": illum 8",
+        "m.mtl:41: material \"m9\": illum 9",
+        "m.mtl:44: material \"m10\": illum 10",
+        "m.mtl:46: `Pr` is not used by glint",
+        "m.obj:27: usemtl \"nosuch\" is not in",
+    ] {
+        assert!(w.contains(want), "no `{want}` in:\n{w}");
+    }
+}
+
+#[test]
+fn a_missing_mtl_warns_and_the_faces_stay_visible() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("a.obj"),
+        "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
+    )
+    .unwrap();
+    let s = load(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
+    assert_eq!(*mat(&s, 0), Material::default());
+    assert!(
+        s.warnings.iter().any(|w| w.contains("a.obj: cannot read its MTL") && w.contains("gone.mtl")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+#[test]
+fn a_mesh_used_twice_is_read_once() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let two = "[[mesh]]\nfile = \"m.obj\"\n[[mesh]]\nfile = \"m.obj\"\ntranslate = [5.0, 0.0, 0.0]\n";
+    let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{two}");
+    let src = glint::scene::Source { file: "t.toml", text: &toml };
+    let def = glint::scene::build::parse(&src).unwrap();
+    // Count reads through the builder the build uses: load twice, expect one read and both copies.
+    let s = glint::scene::build::build(def, &src, dir.path()).unwrap();
+    assert_eq!(s.shapes.len(), 24);
+    assert_eq!(s.meshes_read, 1);
+    // Materials were added once, not per entry: 11 from the MTL plus the default.
+    assert_eq!(s.materials.len(), 12);
+}
+
+#[test]
+fn an_explicit_mtl_textures_a_mesh_that_names_none() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let (s, _) = glint::scene::load_file(&dir.join("spot.toml")).unwrap();
+    assert_eq!(s.textures.len(), 1, "the texture is read once for both cows");
+    assert_eq!(s.meshes_read, 1);
+    let textured = s.prims.iter().filter(|p| s.materials[p.material as usize].kd_texture.is_some()).count();
+    assert_eq!(textured, 2 * 5856);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+}
