@@ -93,6 +93,9 @@ struct RenderArgs {
     /// --set image.width=1920, --set point_light.0.intensity=[2,2,2]. Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     sets: Vec<String>,
+    /// For a bare .obj scene: the MTL to use instead of the file's own mtllib.
+    #[arg(long, value_name = "FILE")]
+    mtl: Option<PathBuf>,
     /// Skip the render when every output file exists already (for restarted batch jobs).
     #[arg(long)]
     no_overwrite: bool,
@@ -238,7 +241,13 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         }
         return Ok(());
     }
-    let (mut scene, times) = load(&args.scene, &args.sets)?;
+    let (mut scene, times) = match (&args.scene, &args.mtl) {
+        (Some(p), Some(mtl)) if scene::Format::of(p) == scene::Format::Obj => {
+            scene::load_obj_file(p, Some(mtl)).map_err(|e| e.to_string())?
+        }
+        (_, Some(_)) => return Err("glint: --mtl applies to a bare .obj scene".into()),
+        _ => load(&args.scene, &args.sets)?,
+    };
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }

@@ -168,3 +168,52 @@ fn an_explicit_mtl_textures_a_mesh_that_names_none() {
     assert_eq!(textured, 2 * 5856);
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
 }
+
+#[test]
+fn a_bare_obj_is_framed_lit_and_rendered_in_one_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let bunny = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/bunny.obj");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args([
+            "render",
+            bunny.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "-o",
+            "b.exr",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The whole bunny in view: some pixels hit, the border does not, the background is grey.
+    let (s, _) = glint::scene::load_obj_file(&bunny, None).unwrap();
+    assert_eq!(s.image.background, Vec3::splat(0.18));
+    assert_eq!(s.lights.len(), 2);
+    let mut s = s;
+    s.image.width = 64;
+    s.image.height = 48;
+    let film = glint::render::render(&s, &Default::default()).unwrap().0;
+    let hits = film.pixels.iter().filter(|p| p[3] == 1.0).count();
+    assert!(hits > 200, "{hits} pixels show the bunny");
+    for x in 0..64 {
+        assert_eq!(film.get(x, 0)[3], 0.0, "the bunny touches the top edge");
+        assert_eq!(film.get(x, 47)[3], 0.0, "the bunny touches the bottom edge");
+    }
+    // Without an MTL: the neutral grey plastic with Blinn's highlight.
+    let m = &s.materials[s.prims[0].material as usize];
+    assert_eq!((m.kd, m.highlight), (Vec3::splat(0.6), Highlight::Blinn));
+}
+
+#[test]
+fn the_cow_with_the_shipped_mtl_is_textured() {
+    let spot = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/spot");
+    let (s, _) =
+        glint::scene::load_obj_file(&spot.join("spot_triangulated.obj"), Some(&spot.join("spot.mtl")))
+            .unwrap();
+    assert_eq!(s.textures.len(), 1);
+    assert!(s.prims.iter().all(|p| s.materials[p.material as usize].kd_texture.is_some()));
+}

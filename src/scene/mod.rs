@@ -460,6 +460,8 @@ impl Scene {
 pub enum Format {
     Toml,
     Nff,
+    /// A bare Wavefront OBJ: framed automatically.
+    Obj,
 }
 
 impl Format {
@@ -467,6 +469,7 @@ impl Format {
     pub fn of(path: &Path) -> Format {
         match path.extension().and_then(|e| e.to_str()) {
             Some(e) if e.eq_ignore_ascii_case("nff") => Format::Nff,
+            Some(e) if e.eq_ignore_ascii_case("obj") => Format::Obj,
             _ => Format::Toml,
         }
     }
@@ -481,7 +484,63 @@ pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
     match Format::of(path) {
         Format::Toml => load_toml_str(&text, &label, base),
         Format::Nff => load_nff_str(&text, &label),
+        Format::Obj => load_obj_file(path, None),
     }
+}
+
+/// A bare OBJ as a scene: its MTL materials (`mtl` instead of the file's own mtllib if given), or
+/// a neutral grey plastic without one; a camera framing its bounds from a three-quarter view
+/// (front right, above), a key and a fill light at infinity, some ambient light, a neutral grey
+/// background.
+pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTimes), SceneError> {
+    let label = path.display().to_string();
+    let t0 = Instant::now();
+    let placeholder = Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 35.0)
+        .ok_or_else(|| SceneError::whole(&label, "cannot set up a camera"))?;
+    let mut b = SceneBuilder::new(placeholder);
+    let has_mtl = mtl.is_some()
+        || std::fs::read_to_string(path)
+            .map(|t| t.lines().any(|l| l.trim_start().starts_with("mtllib")))
+            .unwrap_or(false);
+    let material = (!has_mtl).then(|| {
+        b.add_material(Material {
+            ka: Rgb::splat(0.6),
+            kd: Rgb::splat(0.6),
+            ks: Rgb::splat(0.3),
+            n: 40.0,
+            highlight: crate::shade::Highlight::Blinn,
+            ..Material::default()
+        })
+    });
+    let stats = mesh::load_obj(path, &glam::Affine3A::IDENTITY, material, mtl, &mut b)
+        .map_err(|e| SceneError::whole(&label, format!("cannot load mesh: {e}")))?;
+    if stats.dropped > 0 {
+        b.warnings.push(format!("{label}: dropped {} degenerate triangle(s)", stats.dropped));
+    }
+    let (lo, hi) = crate::accel::bounds(&b.shapes)
+        .ok_or_else(|| SceneError::whole(&label, "the mesh has no triangles to render"))?;
+    let center = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE);
+    let fov = 35.0f32;
+    // Far enough that the bounding sphere fits the vertical field of view, with a margin.
+    let distance = 1.1 * radius / (fov.to_radians() * 0.5).sin();
+    let view = Vec3A::new(0.8, 0.55, 1.2).normalize();
+    b.camera = Camera::look_at(center + distance * view, center, Vec3A::Y, fov)
+        .ok_or_else(|| SceneError::whole(&label, "the mesh's bounds are not finite"))?;
+    b.ambient = Rgb::splat(0.12);
+    b.image.background = Rgb::splat(0.18);
+    b.lights.push(Light::Directional {
+        direction: -Vec3A::new(-0.6, 1.0, 0.8).normalize(),
+        intensity: Rgb::splat(0.85),
+    });
+    b.lights.push(Light::Directional {
+        direction: -Vec3A::new(1.0, 0.3, 0.4).normalize(),
+        intensity: Rgb::splat(0.3),
+    });
+    let parse = t0.elapsed();
+    let t1 = Instant::now();
+    let scene = b.finish();
+    Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
 }
 
 /// Reads and builds a scene file with `--set PATH=VALUE` overrides applied (TOML scenes only).
