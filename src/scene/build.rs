@@ -54,6 +54,15 @@ impl Check<'_> {
         }
     }
 
+    /// A finite number that is not negative.
+    fn non_negative(&self, v: &Spanned<f32>, what: &str) -> Result<f32, SceneError> {
+        let x = self.finite(v, what)?;
+        if x < 0.0 {
+            return Err(self.err(v.span(), format!("{what} must not be negative, not {x}")));
+        }
+        Ok(x)
+    }
+
     fn vec3(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
         self.triple(v.span(), *v.get_ref(), what)
     }
@@ -193,10 +202,7 @@ fn material(
         m.ks = check.coef(ks, &what("ks"))?;
     }
     if let Some(n) = &def.n {
-        m.n = check.finite(n, &what("n"))?;
-        if m.n < 0.0 {
-            return Err(check.err(n.span(), format!("{} must not be negative, not {}", what("n"), m.n)));
-        }
+        m.n = check.non_negative(n, &what("n"))?;
     }
     if let Some(kr) = &def.kr {
         m.kr = check.coef(kr, &what("kr"))?;
@@ -255,13 +261,7 @@ fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneError> {
         return Err(check.err(cam.look_at.span(), "camera look_at must differ from eye"));
     }
     let hither = match &cam.hither {
-        Some(h) => {
-            let v = check.finite(h, "camera hither")?;
-            if v < 0.0 {
-                return Err(check.err(h.span(), format!("camera hither must not be negative, not {v}")));
-            }
-            v
-        }
+        Some(h) => check.non_negative(h, "camera hither")?,
         None => 0.0,
     };
     let (key, fov) = match (&cam.fov, &cam.angle) {
@@ -434,15 +434,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
                 ));
             }
             let exponent = match &l.exponent {
-                Some(e) => {
-                    let v = check.finite(e, "spot_light exponent")?;
-                    if v < 0.0 {
-                        return Err(
-                            check.err(e.span(), format!("spot_light exponent must not be negative, not {v}"))
-                        );
-                    }
-                    v
-                }
+                Some(e) => check.non_negative(e, "spot_light exponent")?,
                 None => 0.0,
             };
             let intensity = check.rgb_def(&l.intensity, "spot_light intensity")?;
@@ -483,13 +475,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         let r = (|| -> Result<(), SceneError> {
             let b0 = check.vec3(base, &format!("{kind} base"))?;
             let b1 = check.vec3(apex, &format!("{kind} apex"))?;
-            let radius = |r: &Spanned<f32>| -> Result<f32, SceneError> {
-                let v = check.finite(r, &format!("{kind} radius"))?;
-                if v < 0.0 {
-                    return Err(check.err(r.span(), format!("{kind} radius must not be negative, not {v}")));
-                }
-                Ok(v)
-            };
+            let radius = |r: &Spanned<f32>| check.non_negative(r, &format!("{kind} radius"));
             let (v0, v1) = (radius(r0)?, radius(r1)?);
             let cone = Cone::new(b0, v0, b1, v1, inside.unwrap_or(false)).ok_or_else(|| {
                 if b0 == b1 {
