@@ -7,17 +7,38 @@
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
 
 use crate::geometry::{Ray, Shape, ShapeHit, WatertightRay};
-use glam::Vec3A;
+use glam::{Affine3A, Vec3A};
 use obvhs::{aabb::Aabb, bvh2::Bvh2, ray::RayHit, Boundable, BvhBuildParams};
 use std::time::Duration;
 
-/// The closest hit of a ray: the caller's primitive index, distance and barycentrics.
+/// The closest hit of a ray: the caller's primitive index, distance and barycentrics. For an
+/// instance (`prim` at or past the shapes), `sub` is the triangle within its mesh; else `NO_SUB`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub prim: u32,
+    pub sub: u32,
     pub t: f32,
     pub b1: f32,
     pub b2: f32,
+}
+
+/// `Hit::sub` of a hit that is not inside an instance.
+pub const NO_SUB: u32 = u32::MAX;
+
+/// A placed copy of a mesh: the mesh's own BVH, built once and shared by every copy, seen through
+/// the copy's transform. Rays are taken into the mesh's space (`o' = M⁻¹o`, `d' = M⁻¹d`, the
+/// direction not renormalised, so that distances `t` stay those of the world ray).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Instance {
+    pub mesh: u32,
+    pub to_world: Affine3A,
+}
+
+/// What the top-level BVH holds: a shape, or an instance of a mesh.
+#[derive(Clone, Copy, Debug)]
+enum Item {
+    Shape(Shape),
+    Instance { mesh: u32, to_object: Affine3A },
 }
 
 /// What an `occluded_by` visitor says of one blocker it is shown.
@@ -41,8 +62,8 @@ struct BoundedShape {
 }
 
 impl BoundedShape {
-    fn new(shape: &Shape, scene_magnitude: f32) -> Self {
-        let (min, max) = shape.bounds();
+    fn new(bounds: (Vec3A, Vec3A), scene_magnitude: f32) -> Self {
+        let (min, max) = bounds;
         let own = min.abs().max(max.abs()).max_element();
         let pad =
             Vec3A::splat(own * (1.0 / 1048576.0) + scene_magnitude * (1.0 / 16777216.0) + f32::MIN_POSITIVE);
@@ -56,13 +77,32 @@ impl Boundable for BoundedShape {
     }
 }
 
-/// The BVH and the shapes in BVH order.
+/// The BVH and what it holds, in BVH order.
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses.
     bvh: Option<Bvh2>,
-    shapes: Vec<Shape>,
-    /// `ids[bvh_order_index]` is the caller's index of that shape.
+    items: Vec<Item>,
+    /// `ids[bvh_order_index]` is the caller's index of that item.
     ids: Vec<u32>,
+    /// The meshes that instances place, each with its own BVH.
+    meshes: Vec<Accel>,
+}
+
+/// The world bounds of a box seen through a transform: the box of its eight corners.
+fn transformed_bounds(b: (Vec3A, Vec3A), m: &Affine3A) -> (Vec3A, Vec3A) {
+    let mut lo = Vec3A::splat(f32::INFINITY);
+    let mut hi = Vec3A::splat(f32::NEG_INFINITY);
+    for k in 0..8 {
+        let c = Vec3A::new(
+            if k & 1 == 0 { b.0.x } else { b.1.x },
+            if k & 2 == 0 { b.0.y } else { b.1.y },
+            if k & 4 == 0 { b.0.z } else { b.1.z },
+        );
+        let w = m.transform_point3a(c);
+        lo = lo.min(w);
+        hi = hi.max(w);
+    }
+    (lo, hi)
 }
 
 impl Accel {
@@ -74,19 +114,40 @@ impl Accel {
     /// `medium_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit
     /// visitor of `occluded_by` sees each blocker once.
     pub fn build(shapes: &[Shape]) -> Accel {
-        if shapes.is_empty() {
-            return Accel { bvh: None, shapes: Vec::new(), ids: Vec::new() };
+        Self::build_with_instances(shapes, Vec::new(), &[])
+    }
+
+    /// Builds the BVH over `shapes` and `instances` of `meshes` (each mesh's own BVH built by the
+    /// caller with `build`). Instance `k` has the index `shapes.len() + k`.
+    pub fn build_with_instances(shapes: &[Shape], meshes: Vec<Accel>, instances: &[Instance]) -> Accel {
+        let mut items: Vec<(Item, (Vec3A, Vec3A))> =
+            shapes.iter().map(|s| (Item::Shape(*s), s.bounds())).collect();
+        for inst in instances {
+            let Some(mesh) = meshes.get(inst.mesh as usize) else { continue };
+            let Some(b) = mesh.bounds() else { continue };
+            let item = Item::Instance { mesh: inst.mesh, to_object: inst.to_world.inverse() };
+            items.push((item, transformed_bounds(b, &inst.to_world)));
         }
-        let magnitude = bounds(shapes).map_or(0.0, |(lo, hi)| lo.abs().max(hi.abs()).max_element());
-        let bounded: Vec<BoundedShape> = shapes.iter().map(|s| BoundedShape::new(s, magnitude)).collect();
+        if items.is_empty() {
+            return Accel { bvh: None, items: Vec::new(), ids: Vec::new(), meshes };
+        }
+        let magnitude =
+            items.iter().map(|(_, (lo, hi))| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
+        let bounded: Vec<BoundedShape> =
+            items.iter().map(|(_, b)| BoundedShape::new(*b, magnitude)).collect();
         let bvh = obvhs::bvh2::builder::build_bvh2(
             &bounded,
             BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
         let ids = bvh.primitive_indices.clone();
-        let ordered = ids.iter().map(|&i| shapes[i as usize]).collect();
-        Accel { bvh: Some(bvh), shapes: ordered, ids }
+        let ordered = ids.iter().map(|&i| items[i as usize].0).collect();
+        Accel { bvh: Some(bvh), items: ordered, ids, meshes }
+    }
+
+    /// The bounds of everything in the BVH.
+    pub fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
+        self.bvh.as_ref().map(|b| (b.nodes[0].aabb.min, b.nodes[0].aabb.max))
     }
 
     /// Number of BVH nodes (for statistics).
@@ -110,46 +171,93 @@ impl Accel {
         }
     }
 
+    /// A ray taken into an instance's mesh space; the same `t` along it reaches the same point.
+    #[inline]
+    fn to_object(ray: &Ray, m: &Affine3A, tmax: f32) -> Ray {
+        Ray {
+            origin: m.transform_point3a(ray.origin),
+            dir: m.transform_vector3a(ray.dir),
+            tmin: ray.tmin,
+            tmax,
+        }
+    }
+
     /// The nearest primitive along the ray within `(tmin, tmax)`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let w = WatertightRay::new(ray.dir);
         let mut best = ShapeHit { t: f32::INFINITY, b1: 0.0, b2: 0.0 };
+        let mut best_sub = NO_SUB;
         let mut hit = RayHit::none();
         let found = bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
             // obvhs shrinks `r.tmax` to the best distance so far and accepts `t < r.tmax`.
             let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: r.tmax };
-            match self.shapes[id].intersect(&local, &w) {
-                Some(h) => {
-                    best = h;
-                    h.t
+            match &self.items[id] {
+                Item::Shape(s) => match s.intersect(&local, &w) {
+                    Some(h) => {
+                        best = h;
+                        best_sub = NO_SUB;
+                        h.t
+                    }
+                    None => f32::INFINITY,
+                },
+                Item::Instance { mesh, to_object } => {
+                    match self.meshes[*mesh as usize].closest_hit(&Self::to_object(ray, to_object, r.tmax)) {
+                        Some(h) => {
+                            best = ShapeHit { t: h.t, b1: h.b1, b2: h.b2 };
+                            best_sub = h.prim;
+                            h.t
+                        }
+                        None => f32::INFINITY,
+                    }
                 }
-                None => f32::INFINITY,
             }
         });
-        found.then(|| Hit { prim: self.ids[hit.primitive_id as usize], t: best.t, b1: best.b1, b2: best.b2 })
+        found.then(|| Hit {
+            prim: self.ids[hit.primitive_id as usize],
+            sub: best_sub,
+            t: best.t,
+            b1: best.b1,
+            b2: best.b2,
+        })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.occluded_by(ray, |_| Visit::Stop)
+        self.occluded_by(ray, |_, _| Visit::Stop)
     }
 
     /// Shows `visit` every primitive along the ray within `(tmin, tmax)`, each once, in no particular
-    /// order, until it answers `Stop`; returns true if it did. For transparent shadows: the visitor
-    /// multiplies up the transmission and stops at an opaque blocker.
-    pub fn occluded_by(&self, ray: &Ray, mut visit: impl FnMut(u32) -> Visit) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else {
-            return false;
-        };
+    /// order, until it answers `Stop`; returns true if it did. It is given the primitive's index
+    /// and, inside an instance, the triangle's index in its mesh (`NO_SUB` otherwise). For
+    /// transparent shadows: the visitor multiplies up the transmission and stops at an opaque blocker.
+    pub fn occluded_by(&self, ray: &Ray, mut visit: impl FnMut(u32, u32) -> Visit) -> bool {
+        self.occluded_by_dyn(ray, &mut visit)
+    }
+
+    fn occluded_by_dyn(&self, ray: &Ray, visit: &mut dyn FnMut(u32, u32) -> Visit) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
         // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
         // hit only when the visitor wants to stop, else keep going.
-        let miss =
-            bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match self.shapes[id].intersect(ray, &w) {
-                Some(h) if visit(self.ids[id]) == Visit::Stop => h.t,
+        let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match &self.items[id] {
+            Item::Shape(s) => match s.intersect(ray, &w) {
+                Some(h) if visit(self.ids[id], NO_SUB) == Visit::Stop => h.t,
                 _ => f32::INFINITY,
-            });
+            },
+            Item::Instance { mesh, to_object } => {
+                let top = self.ids[id];
+                let inner = Self::to_object(ray, to_object, ray.tmax);
+                let stopped =
+                    self.meshes[*mesh as usize].occluded_by_dyn(&inner, &mut |sub, _| visit(top, sub));
+                // Any t below tmax stops the traversal; the blocker's distance is not needed.
+                if stopped {
+                    ray.tmin.max(0.0)
+                } else {
+                    f32::INFINITY
+                }
+            }
+        });
         !miss
     }
 }
@@ -162,7 +270,7 @@ pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
     for (i, s) in shapes.iter().enumerate() {
         if let Some(h) = s.intersect(&r, &w) {
             r.tmax = h.t;
-            best = Some(Hit { prim: i as u32, t: h.t, b1: h.b1, b2: h.b2 });
+            best = Some(Hit { prim: i as u32, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2 });
         }
     }
     best

@@ -306,8 +306,8 @@ impl<'a> Tracer<'a> {
         }
         let scene = self.scene;
         let mut s = Rgb::ONE;
-        let blocked = scene.accel.occluded_by(&ray, |prim| {
-            s *= scene.materials[scene.prims[prim as usize].material as usize].kt;
+        let blocked = scene.accel.occluded_by(&ray, |prim, sub| {
+            s *= scene.materials[scene.material_of(prim, sub) as usize].kt;
             if is_black(s) {
                 Visit::Stop
             } else {

@@ -97,7 +97,7 @@ fn occluded_by_sees_each_blocker_once() {
     let accel = Accel::build(&shapes);
     let mut seen = Vec::new();
     let ray = Ray::segment(vec3a(0.0, 0.3, 0.2), Vec3A::X, 10.0);
-    let stopped = accel.occluded_by(&ray, |p| {
+    let stopped = accel.occluded_by(&ray, |p, _| {
         seen.push(p);
         glint::accel::Visit::Continue
     });
@@ -293,4 +293,66 @@ fn rays_from_inside_a_closed_mesh_never_escape() {
         }
     }
     assert_eq!(leaks, 0);
+}
+
+#[test]
+fn instances_agree_with_their_flattened_copies() {
+    use glam::{Affine3A, Quat, Vec3};
+    use glint::accel::Instance;
+    let mut rng = Rng(77);
+    let mesh: Vec<Shape> = (0..400)
+        .map(|_| {
+            let c = rng.point(2.0);
+            Shape::Triangle(Triangle::new(c, c + rng.point(0.5), c + rng.point(0.5)))
+        })
+        .collect();
+    let transforms: Vec<Affine3A> = (0..6)
+        .map(|k| {
+            let s = if k % 2 == 0 { Vec3::splat(rng.range(0.5, 2.0)) } else { Vec3::new(-1.5, 0.7, 1.2) };
+            let r = Quat::from_euler(
+                glam::EulerRot::XYZ,
+                rng.range(0.0, 6.0),
+                rng.range(0.0, 6.0),
+                rng.range(0.0, 6.0),
+            );
+            Affine3A::from_scale_rotation_translation(s, r, Vec3::from(rng.point(8.0)))
+        })
+        .collect();
+    let instances: Vec<Instance> = transforms.iter().map(|&t| Instance { mesh: 0, to_world: t }).collect();
+    let accel = Accel::build_with_instances(&[], vec![Accel::build(&mesh)], &instances);
+    // The flattened twin: every triangle of every copy, in world space.
+    let mut flat = Vec::new();
+    for t in &transforms {
+        for s in &mesh {
+            let Shape::Triangle(tri) = s else { unreachable!() };
+            flat.push(Shape::Triangle(Triangle::new(
+                t.transform_point3a(tri.p[0]),
+                t.transform_point3a(tri.p[1]),
+                t.transform_point3a(tri.p[2]),
+            )));
+        }
+    }
+    let (mut hits, mut disagree) = (0, 0);
+    for _ in 0..20_000 {
+        let o = rng.point(15.0);
+        let ray = Ray::new(o, (rng.point(8.0) - o).normalize());
+        let a = accel.closest_hit(&ray);
+        let b = brute_force_closest(&flat, &ray);
+        // The two queries of the same structure agree exactly.
+        assert_eq!(accel.occluded(&ray), a.is_some());
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                hits += 1;
+                let same = (a.prim as usize) * mesh.len() + a.sub as usize == b.prim as usize;
+                if !same || (a.t - b.t).abs() > 1e-4 * b.t.max(1.0) {
+                    disagree += 1;
+                }
+            }
+            (None, None) => {}
+            _ => disagree += 1,
+        }
+    }
+    assert!(hits > 3000, "{hits}");
+    // Rounding differs between moving rays and moving vertices: only grazing rays may disagree.
+    assert!(disagree * 1000 <= hits, "{disagree} of {hits} disagree");
 }

@@ -152,10 +152,50 @@ fn a_mesh_used_twice_is_read_once() {
     let def = glint::scene::build::parse(&src).unwrap();
     // Count reads through the builder the build uses: load twice, expect one read and both copies.
     let s = glint::scene::build::build(def, &src, dir.path()).unwrap();
-    assert_eq!(s.shapes.len(), 24);
+    // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
     assert_eq!(s.meshes_read, 1);
+    assert_eq!((s.meshes.len(), s.instances.len(), s.shapes.len()), (1, 2, 0));
+    assert_eq!(s.meshes[0].shapes.len(), 12);
+    assert_eq!(s.primitive_counts().1, 24);
     // Materials were added once, not per entry: 11 from the MTL plus the default.
     assert_eq!(s.materials.len(), 12);
+}
+
+#[test]
+fn an_instanced_mesh_renders_as_its_flattened_copies() {
+    // The same scene twice: two entries of one file (instanced), and of two identical files
+    // (flattened into the scene's BVH). Rotated, scaled, mirrored and moved copies of the bunny.
+    let dir = tempfile::tempdir().unwrap();
+    let bunny = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/bunny.obj");
+    std::fs::copy(&bunny, dir.path().join("a.obj")).unwrap();
+    std::fs::copy(&bunny, dir.path().join("b.obj")).unwrap();
+    let scene = |second: &str| {
+        format!(
+            "[image]\nwidth = 64\nheight = 48\n[camera]\neye = [0.0, 1.0, 4.0]\nlook_at = [0.0, 0.8, 0.0]\nfov = 40.0\n\
+             [material.glass]\nkd = [0.1, 0.1, 0.1]\nkt = 0.8\nkr = 0.1\n[material.red]\nkd = [0.8, 0.2, 0.1]\nks = 0.3\n\
+             [[point_light]]\nposition = [2.0, 4.0, 3.0]\nintensity = [1.0, 1.0, 1.0]\n\
+             [[mesh]]\nfile = \"a.obj\"\nmaterial = \"red\"\nscale = 10.0\nrotate = [0.0, 30.0, 0.0]\ntranslate = [-0.8, -0.3, 0.0]\n\
+             [[mesh]]\nfile = \"{second}\"\nmaterial = \"glass\"\nscale = [-8.0, 8.0, 8.0]\nrotate = [10.0, -40.0, 5.0]\ntranslate = [0.8, -0.2, 0.5]\n\
+             [[quad]]\ncorner = [-4.0, 0.0, 4.0]\nedge1 = [8.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, -8.0]\nmaterial = \"red\"\n"
+        )
+    };
+    let load = |text: String| glint::scene::load_toml_str(&text, "t.toml", dir.path()).unwrap().0;
+    let inst = load(scene("a.obj"));
+    let flat = load(scene("b.obj"));
+    assert_eq!((inst.instances.len(), flat.instances.len()), (2, 0));
+    assert_eq!(inst.primitive_counts(), flat.primitive_counts());
+    let a = glint::render::render(&inst, &Default::default()).unwrap().0;
+    let b = glint::render::render(&flat, &Default::default()).unwrap().0;
+    // Transforming rays instead of vertices rounds differently: equal to 1e-3, but for a few
+    // pixels whose rays graze an edge.
+    let differ = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(p, q)| (0..4).any(|k| (p[k] - q[k]).abs() > 1e-3 * (1.0 + q[k].abs())))
+        .count();
+    assert!(differ <= 6, "{differ} of {} pixels differ", a.pixels.len());
+    assert!(a.pixels.iter().filter(|p| p[3] == 1.0).count() > 1000);
 }
 
 #[test]
@@ -164,8 +204,10 @@ fn an_explicit_mtl_textures_a_mesh_that_names_none() {
     let (s, _) = glint::scene::load_file(&dir.join("spot.toml")).unwrap();
     assert_eq!(s.textures.len(), 1, "the texture is read once for both cows");
     assert_eq!(s.meshes_read, 1);
-    let textured = s.prims.iter().filter(|p| s.materials[p.material as usize].kd_texture.is_some()).count();
-    assert_eq!(textured, 2 * 5856);
+    // Both cows are instances of one mesh, every face textured.
+    assert_eq!((s.meshes.len(), s.instances.len()), (1, 2));
+    assert_eq!(s.meshes[0].shapes.len(), 5856);
+    assert!(s.meshes[0].prims.iter().all(|p| s.materials[p.material as usize].kd_texture.is_some()));
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
 }
 

@@ -606,6 +606,21 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         keep(&mut errors, r);
     }
 
+    // A file used by several entries becomes one shared mesh with an instance per entry; a file
+    // used once is flattened into the scene's own BVH (no second level to traverse).
+    let mesh_key = |base: &Path, md: &file::MeshDef| {
+        let path = base.join(md.file.get_ref());
+        (
+            path.canonicalize().unwrap_or(path),
+            md.material.is_none(),
+            md.mtl.as_ref().map(|p| base.join(p.get_ref())),
+        )
+    };
+    let mut uses: HashMap<super::MeshKey, usize> = HashMap::new();
+    for md in &def.mesh {
+        *uses.entry(mesh_key(base, md)).or_default() += 1;
+    }
+    let mut instanced: HashMap<super::MeshKey, (u32, mesh::MeshStats)> = HashMap::new();
     for md in &def.mesh {
         let r = (|| -> Result<(), SceneError> {
             // Without a material the mesh's MTL materials are used.
@@ -616,7 +631,22 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
             let transform = mesh_transform(md, &check)?;
             let path = base.join(md.file.get_ref());
             let mtl = md.mtl.as_ref().map(|p| base.join(p.get_ref()));
-            let stats = mesh::load_obj(&path, &transform, m, mtl.as_deref(), &mut b).map_err(|e| {
+            let key = mesh_key(base, md);
+            let stats = if uses.get(&key).copied().unwrap_or(0) > 1 {
+                // Several entries use this file: one mesh, shared, and an instance per entry.
+                let id = match instanced.get(&key) {
+                    Some(&(id, stats)) => Ok((id, stats)),
+                    None => mesh::load_obj_mesh(&path, m.is_none(), mtl.as_deref(), &mut b),
+                };
+                id.map(|(id, stats)| {
+                    instanced.insert(key, (id, stats));
+                    b.add_instance(id, transform, m);
+                    stats
+                })
+            } else {
+                mesh::load_obj(&path, &transform, m, mtl.as_deref(), &mut b)
+            }
+            .map_err(|e| {
                 check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
             })?;
             if stats.dropped > 0 {

@@ -28,6 +28,14 @@ pub struct LoadedObj {
     pub first: Option<u32>,
 }
 
+impl LoadedObj {
+    /// Whether some faces have no material of their own (and take the default).
+    fn needs_default(&self) -> bool {
+        self.first.is_none()
+            && self.models.iter().any(|m| m.mesh.material_id.and_then(|i| self.materials.get(i)).is_none())
+    }
+}
+
 /// Reads an OBJ and, unless `with_mtl` is false, its MTL: `mtl` names one explicitly, else the
 /// file's own `mtllib` is used. A missing or unreadable MTL, and `usemtl` names it lacks, are
 /// warnings with file and line, and those faces get the default material.
@@ -114,6 +122,24 @@ pub fn read_obj(
     Ok(out)
 }
 
+/// The OBJ at `path` as read once per scene (per choice of MTL).
+pub fn cached_obj(
+    path: &Path,
+    with_mtl: bool,
+    mtl: Option<&Path>,
+    b: &mut SceneBuilder,
+) -> Result<Rc<LoadedObj>, String> {
+    let key =
+        (path.canonicalize().unwrap_or_else(|_| path.to_path_buf()), with_mtl, mtl.map(Path::to_path_buf));
+    if let Some(o) = b.mesh_cache.get(&key) {
+        return Ok(o.clone());
+    }
+    let o = Rc::new(read_obj(path, with_mtl, mtl, b)?);
+    b.meshes_read += 1;
+    b.mesh_cache.insert(key, o.clone());
+    Ok(o)
+}
+
 /// Adds an OBJ's triangles, transformed by `transform`, with `material` for every face, or else
 /// the materials of its MTL. Vertex normals, when the file has them, give smooth shading; texture
 /// coordinates are kept. The file is read once per scene (per MTL choice).
@@ -124,20 +150,35 @@ pub fn load_obj(
     mtl: Option<&Path>,
     b: &mut SceneBuilder,
 ) -> Result<MeshStats, String> {
-    let key = (
-        path.canonicalize().unwrap_or_else(|_| path.to_path_buf()),
-        material.is_none(),
-        mtl.map(Path::to_path_buf),
-    );
-    let obj = match b.mesh_cache.get(&key) {
-        Some(o) => o.clone(),
-        None => {
-            let o = Rc::new(read_obj(path, material.is_none(), mtl, b)?);
-            b.meshes_read += 1;
-            b.mesh_cache.insert(key, o.clone());
-            o
-        }
-    };
+    let obj = cached_obj(path, material.is_none(), mtl, b)?;
+    let default = if material.is_none() && obj.needs_default() { b.default_material() } else { 0 };
+    Ok(add_triangles(&obj, transform, material, default, b))
+}
+
+/// Reads the OBJ once into a mesh of its own (untransformed) for instances to place; returns its
+/// id. Faces take their MTL materials (an instance may override them all).
+pub fn load_obj_mesh(
+    path: &Path,
+    with_mtl: bool,
+    mtl: Option<&Path>,
+    b: &mut SceneBuilder,
+) -> Result<(u32, MeshStats), String> {
+    let obj = cached_obj(path, with_mtl, mtl, b)?;
+    let default = if obj.needs_default() { b.default_material() } else { 0 };
+    let mut geom = super::MeshGeom::default();
+    let stats = add_triangles(&obj, &Affine3A::IDENTITY, None, default, &mut geom);
+    b.meshes.push(geom);
+    Ok(((b.meshes.len() - 1) as u32, stats))
+}
+
+/// The triangles of a read OBJ into `sink`, transformed.
+fn add_triangles(
+    obj: &LoadedObj,
+    transform: &Affine3A,
+    material: Option<u32>,
+    default: u32,
+    sink: &mut dyn super::TriangleSink,
+) -> MeshStats {
     let linear = transform.matrix3;
     // Normals transform by the inverse transpose; a mirroring transform flips the winding, which
     // is undone so that the geometric normal stays outward.
@@ -146,13 +187,10 @@ pub fn load_obj(
     let mut stats = MeshStats::default();
     for model in &obj.models {
         let m = &model.mesh;
-        let mat = match material {
-            Some(id) => id,
-            None => match m.material_id.and_then(|i| obj.materials.get(i).copied()).or(obj.first) {
-                Some(id) => id,
-                None => b.default_material(),
-            },
-        };
+        let mat = material
+            .or_else(|| m.material_id.and_then(|i| obj.materials.get(i).copied()))
+            .or(obj.first)
+            .unwrap_or(default);
         let vertex = |i: u32| -> Option<Vec3A> {
             let i = i as usize * 3;
             m.positions.get(i..i + 3).map(|p| transform.transform_point3a(Vec3A::new(p[0], p[1], p[2])))
@@ -184,10 +222,10 @@ pub fn load_obj(
                     [m.texcoords[i], m.texcoords[i + 1]]
                 })
             });
-            if !b.add_triangle(Triangle::new(p0, p1, p2), normals, uvs, mat) {
+            if !sink.add_triangle(Triangle::new(p0, p1, p2), normals, uvs, mat) {
                 stats.dropped += 1;
             }
         }
     }
-    Ok(stats)
+    stats
 }

@@ -205,6 +205,75 @@ pub struct Surface {
     pub material: u32,
 }
 
+/// A mesh that instances place: its triangles in its own space, with their shading data.
+#[derive(Clone, Debug, Default)]
+pub struct MeshGeom {
+    pub shapes: Vec<Shape>,
+    pub prims: Vec<PrimInfo>,
+    pub normals: Vec<[Vec3A; 3]>,
+    pub uvs: Vec<[[f32; 2]; 3]>,
+}
+
+/// One placed copy of a mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InstanceInfo {
+    pub mesh: u32,
+    pub to_world: glam::Affine3A,
+    /// The inverse transpose of the linear part: how normals go to the world.
+    pub normal_to_world: glam::Mat3A,
+    /// A material for every face of this copy, instead of the mesh's own.
+    pub material: Option<u32>,
+}
+
+/// Where triangles go: the scene itself, or a mesh to be instanced.
+pub trait TriangleSink {
+    /// Adds a triangle; false (and nothing added) when it is degenerate.
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool;
+}
+
+impl TriangleSink for MeshGeom {
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        if tri.is_degenerate() {
+            return false;
+        }
+        let normals = normals.map_or(NONE, |n| {
+            self.normals.push(n);
+            (self.normals.len() - 1) as u32
+        });
+        let uvs = uvs.map_or(NONE, |uv| {
+            self.uvs.push(uv);
+            (self.uvs.len() - 1) as u32
+        });
+        self.shapes.push(Shape::Triangle(tri));
+        self.prims.push(PrimInfo { material, normals, uvs });
+        true
+    }
+}
+
+impl TriangleSink for SceneBuilder {
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        SceneBuilder::add_triangle(self, tri, normals, uvs, material)
+    }
+}
+
 /// The render model: everything resolved, the BVH built.
 pub struct Scene {
     pub image: ImageSettings,
@@ -218,6 +287,10 @@ pub struct Scene {
     pub normals: Vec<[Vec3A; 3]>,
     pub uvs: Vec<[[f32; 2]; 3]>,
     pub accel: Accel,
+    /// Meshes placed by instances (a file used by several entries), and the instances; instance
+    /// `k` is primitive `shapes.len() + k` of the BVH.
+    pub meshes: Vec<MeshGeom>,
+    pub instances: Vec<InstanceInfo>,
     /// Image textures, linear.
     pub textures: Vec<crate::texture::Texture>,
     /// How many mesh files were read (each once, however many entries use it).
@@ -262,6 +335,8 @@ pub struct SceneBuilder {
     pub(crate) mesh_cache: std::collections::HashMap<MeshKey, std::rc::Rc<mesh::LoadedObj>>,
     /// How many OBJ files were read (each once, however many entries use it).
     pub meshes_read: usize,
+    pub meshes: Vec<MeshGeom>,
+    pub instances: Vec<InstanceInfo>,
 }
 
 pub(crate) type MeshKey = (std::path::PathBuf, bool, Option<std::path::PathBuf>);
@@ -284,6 +359,8 @@ impl SceneBuilder {
             texture_ids: std::collections::HashMap::new(),
             mesh_cache: std::collections::HashMap::new(),
             meshes_read: 0,
+            meshes: Vec::new(),
+            instances: Vec::new(),
         }
     }
 
@@ -325,6 +402,12 @@ impl SceneBuilder {
     pub fn add_cone(&mut self, cone: Cone, material: u32) {
         self.shapes.push(Shape::Cone(cone));
         self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+    }
+
+    /// Places a copy of mesh `mesh` with `to_world`, optionally all in `material`.
+    pub fn add_instance(&mut self, mesh: u32, to_world: glam::Affine3A, material: Option<u32>) {
+        let normal_to_world = to_world.matrix3.inverse().transpose();
+        self.instances.push(InstanceInfo { mesh, to_world, normal_to_world, material });
     }
 
     /// Adds a triangle; returns false (and adds nothing) when it is degenerate.
@@ -378,7 +461,13 @@ impl SceneBuilder {
 
     /// Builds the BVH and hands over the finished scene.
     pub fn finish(self) -> Scene {
-        let accel = Accel::build(&self.shapes);
+        let mesh_accels = self.meshes.iter().map(|m| Accel::build(&m.shapes)).collect();
+        let placed: Vec<crate::accel::Instance> = self
+            .instances
+            .iter()
+            .map(|i| crate::accel::Instance { mesh: i.mesh, to_world: i.to_world })
+            .collect();
+        let accel = Accel::build_with_instances(&self.shapes, mesh_accels, &placed);
         Scene {
             image: self.image,
             camera: self.camera,
@@ -390,6 +479,8 @@ impl SceneBuilder {
             normals: self.normals,
             uvs: self.uvs,
             accel,
+            meshes: self.meshes,
+            instances: self.instances,
             textures: self.textures,
             meshes_read: self.meshes_read,
             warnings: self.warnings,
@@ -397,9 +488,43 @@ impl SceneBuilder {
     }
 }
 
+/// The surface of a triangle at barycentrics `(b1, b2)`, with its optional vertex normals and
+/// texture coordinates looked up in `normals` and `uvs`.
+fn triangle_surface(
+    t: &Triangle,
+    info: PrimInfo,
+    normals: &[[Vec3A; 3]],
+    uvs: &[[[f32; 2]; 3]],
+    b1: f32,
+    b2: f32,
+) -> Surface {
+    let p = t.point_at(b1, b2);
+    let ng = t.cross().normalize();
+    let b0 = 1.0 - b1 - b2;
+    let ns = match normals.get(info.normals as usize) {
+        None => ng,
+        Some(n) => {
+            let ns = (b0 * n[0] + b1 * n[1] + b2 * n[2]).normalize_or(ng);
+            if ns.dot(ng) < 0.0 {
+                -ns
+            } else {
+                ns
+            }
+        }
+    };
+    let uv = match uvs.get(info.uvs as usize) {
+        None => [b1, b2],
+        Some(w) => [b0 * w[0][0] + b1 * w[1][0] + b2 * w[2][0], b0 * w[0][1] + b1 * w[1][1] + b2 * w[2][1]],
+    };
+    Surface { p, ng, ns, uv, material: info.material }
+}
+
 impl Scene {
     /// The surface geometry at a hit of `ray`.
     pub fn surface(&self, hit: &Hit, ray: &Ray) -> Surface {
+        if hit.sub != crate::accel::NO_SUB {
+            return self.instance_surface(hit);
+        }
         let info = self.prims[hit.prim as usize];
         match self.shapes[hit.prim as usize] {
             Shape::Sphere(s) => {
@@ -408,32 +533,7 @@ impl Scene {
                 let p = s.center + s.radius * dir;
                 Surface { p, ng: dir, ns: dir, uv: s.uv_at(p), material: info.material }
             }
-            Shape::Triangle(t) => {
-                let p = t.point_at(hit.b1, hit.b2);
-                let ng = t.cross().normalize();
-                let b0 = 1.0 - hit.b1 - hit.b2;
-                let ns = if info.normals == NONE {
-                    ng
-                } else {
-                    let n = self.normals[info.normals as usize];
-                    let ns = (b0 * n[0] + hit.b1 * n[1] + hit.b2 * n[2]).normalize_or(ng);
-                    if ns.dot(ng) < 0.0 {
-                        -ns
-                    } else {
-                        ns
-                    }
-                };
-                let uv = if info.uvs == NONE {
-                    [hit.b1, hit.b2]
-                } else {
-                    let w = self.uvs[info.uvs as usize];
-                    [
-                        b0 * w[0][0] + hit.b1 * w[1][0] + hit.b2 * w[2][0],
-                        b0 * w[0][1] + hit.b1 * w[1][1] + hit.b2 * w[2][1],
-                    ]
-                };
-                Surface { p, ng, ns, uv, material: info.material }
-            }
+            Shape::Triangle(t) => triangle_surface(&t, info, &self.normals, &self.uvs, hit.b1, hit.b2),
             Shape::Cone(c) => {
                 let (p, n) = c.surface_at(ray.at(hit.t));
                 Surface { p, ng: n, ns: n, uv: c.uv_at(p), material: info.material }
@@ -441,9 +541,50 @@ impl Scene {
         }
     }
 
-    /// Primitives by kind: (spheres, triangles, cones and cylinders).
+    /// A hit inside an instance: the mesh triangle's surface, taken to the world. Normals go by the
+    /// inverse transpose, which keeps them outward under mirroring too.
+    fn instance_surface(&self, hit: &Hit) -> Surface {
+        let inst = &self.instances[hit.prim as usize - self.shapes.len()];
+        let mesh = &self.meshes[inst.mesh as usize];
+        let info = mesh.prims[hit.sub as usize];
+        let Shape::Triangle(t) = mesh.shapes[hit.sub as usize] else {
+            // Meshes hold triangles only.
+            return Surface {
+                p: Vec3A::ZERO,
+                ng: Vec3A::Y,
+                ns: Vec3A::Y,
+                uv: [0.0; 2],
+                material: info.material,
+            };
+        };
+        let s = triangle_surface(&t, info, &mesh.normals, &mesh.uvs, hit.b1, hit.b2);
+        let ng = (inst.normal_to_world * s.ng).normalize_or(Vec3A::Y);
+        let ns = (inst.normal_to_world * s.ns).normalize_or(ng);
+        Surface {
+            p: inst.to_world.transform_point3a(s.p),
+            ng,
+            ns: if ns.dot(ng) < 0.0 { -ns } else { ns },
+            uv: s.uv,
+            material: inst.material.unwrap_or(s.material),
+        }
+    }
+
+    /// The material of primitive `prim` (and, inside an instance, its triangle `sub`).
+    pub fn material_of(&self, prim: u32, sub: u32) -> u32 {
+        if sub == crate::accel::NO_SUB {
+            return self.prims[prim as usize].material;
+        }
+        let inst = &self.instances[prim as usize - self.shapes.len()];
+        inst.material.unwrap_or(self.meshes[inst.mesh as usize].prims[sub as usize].material)
+    }
+
+    /// Primitives by kind: (spheres, triangles, cones and cylinders); an instanced mesh's triangles
+    /// count once per instance.
     pub fn primitive_counts(&self) -> (usize, usize, usize) {
         let mut n = (0, 0, 0);
+        for i in &self.instances {
+            n.1 += self.meshes[i.mesh as usize].shapes.len();
+        }
         for s in &self.shapes {
             match s {
                 Shape::Sphere(_) => n.0 += 1,
