@@ -34,11 +34,20 @@ pub struct Instance {
     pub to_world: Affine3A,
 }
 
-/// What the top-level BVH holds: a shape, or an instance of a mesh.
+/// What the top-level BVH holds: a shape, or (the index of) an instance of a mesh. Kept to the
+/// size of a shape, the instance's transform aside: with the transform inline the items grew by a
+/// quarter and renders without any instance measured 7-8% slower.
 #[derive(Clone, Copy, Debug)]
 enum Item {
     Shape(Shape),
-    Instance { mesh: u32, to_object: Affine3A },
+    Instance(u32),
+}
+
+/// An instance as traversal needs it.
+#[derive(Clone, Copy, Debug)]
+struct Placed {
+    mesh: u32,
+    to_object: Affine3A,
 }
 
 /// What an `occluded_by` visitor says of one blocker it is shown.
@@ -81,11 +90,14 @@ impl Boundable for BoundedShape {
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses.
     bvh: Option<Bvh2>,
+    /// The shapes in BVH order, when there is no instance (else empty, and `items` holds all).
+    shapes: Vec<Shape>,
     items: Vec<Item>,
     /// `ids[bvh_order_index]` is the caller's index of that item.
     ids: Vec<u32>,
-    /// The meshes that instances place, each with its own BVH.
+    /// The meshes that instances place, each with its own BVH, and the instances.
     meshes: Vec<Accel>,
+    placed: Vec<Placed>,
 }
 
 /// The world bounds of a box seen through a transform: the box of its eight corners.
@@ -120,29 +132,46 @@ impl Accel {
     /// Builds the BVH over `shapes` and `instances` of `meshes` (each mesh's own BVH built by the
     /// caller with `build`). Instance `k` has the index `shapes.len() + k`.
     pub fn build_with_instances(shapes: &[Shape], meshes: Vec<Accel>, instances: &[Instance]) -> Accel {
-        let mut items: Vec<(Item, (Vec3A, Vec3A))> =
-            shapes.iter().map(|s| (Item::Shape(*s), s.bounds())).collect();
-        for inst in instances {
-            let Some(mesh) = meshes.get(inst.mesh as usize) else { continue };
-            let Some(b) = mesh.bounds() else { continue };
-            let item = Item::Instance { mesh: inst.mesh, to_object: inst.to_world.inverse() };
-            items.push((item, transformed_bounds(b, &inst.to_world)));
+        // (item, its world bounds, the caller's index of it)
+        let mut items: Vec<(Item, (Vec3A, Vec3A), u32)> =
+            shapes.iter().enumerate().map(|(i, s)| (Item::Shape(*s), s.bounds(), i as u32)).collect();
+        let mut placed = Vec::with_capacity(instances.len());
+        for (k, inst) in instances.iter().enumerate() {
+            placed.push(Placed { mesh: inst.mesh, to_object: inst.to_world.inverse() });
+            // An instance of an empty or unknown mesh keeps its index and is never hit.
+            if let Some(b) = meshes.get(inst.mesh as usize).and_then(Accel::bounds) {
+                let caller = (shapes.len() + k) as u32;
+                items.push((Item::Instance(k as u32), transformed_bounds(b, &inst.to_world), caller));
+            }
         }
         if items.is_empty() {
-            return Accel { bvh: None, items: Vec::new(), ids: Vec::new(), meshes };
+            return Accel {
+                bvh: None,
+                shapes: Vec::new(),
+                items: Vec::new(),
+                ids: Vec::new(),
+                meshes,
+                placed,
+            };
         }
         let magnitude =
-            items.iter().map(|(_, (lo, hi))| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
+            items.iter().map(|(_, (lo, hi), _)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
         let bounded: Vec<BoundedShape> =
-            items.iter().map(|(_, b)| BoundedShape::new(*b, magnitude)).collect();
+            items.iter().map(|(_, b, _)| BoundedShape::new(*b, magnitude)).collect();
         let bvh = obvhs::bvh2::builder::build_bvh2(
             &bounded,
             BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
-        let ids = bvh.primitive_indices.clone();
-        let ordered = ids.iter().map(|&i| items[i as usize].0).collect();
-        Accel { bvh: Some(bvh), items: ordered, ids, meshes }
+        let ids = bvh.primitive_indices.iter().map(|&i| items[i as usize].2).collect();
+        let ordered: Vec<Item> = bvh.primitive_indices.iter().map(|&i| items[i as usize].0).collect();
+        let shapes = if placed.is_empty() {
+            ordered.iter().filter_map(|it| if let Item::Shape(s) = it { Some(*s) } else { None }).collect()
+        } else {
+            Vec::new()
+        };
+        let items = if placed.is_empty() { Vec::new() } else { ordered };
+        Accel { bvh: Some(bvh), shapes, items, ids, meshes, placed }
     }
 
     /// The bounds of everything in the BVH.
@@ -184,42 +213,48 @@ impl Accel {
 
     /// The nearest primitive along the ray within `(tmin, tmax)`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        // Two instantiations of one traversal: over shapes alone when there is no instance (the
+        // common case, kept free of the instance branch: with it, renders without instances
+        // measured 4-5% slower), and over shapes and instances otherwise.
+        if self.placed.is_empty() {
+            self.closest_with(ray, |local, w, id| self.shapes[id].intersect(local, w).map(|h| (h, NO_SUB)))
+        } else {
+            self.closest_with(ray, |local, w, id| match &self.items[id] {
+                Item::Shape(s) => s.intersect(local, w).map(|h| (h, NO_SUB)),
+                Item::Instance(k) => {
+                    let p = &self.placed[*k as usize];
+                    let inner = Self::to_object(ray, &p.to_object, local.tmax);
+                    self.meshes[p.mesh as usize]
+                        .closest_hit(&inner)
+                        .map(|h| (ShapeHit { t: h.t, b1: h.b1, b2: h.b2 }, h.prim))
+                }
+            })
+        }
+    }
+
+    #[inline(always)]
+    fn closest_with(
+        &self,
+        ray: &Ray,
+        intersect: impl Fn(&Ray, &WatertightRay, usize) -> Option<(ShapeHit, u32)>,
+    ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let w = WatertightRay::new(ray.dir);
-        let mut best = ShapeHit { t: f32::INFINITY, b1: 0.0, b2: 0.0 };
-        let mut best_sub = NO_SUB;
+        let mut best = (ShapeHit { t: f32::INFINITY, b1: 0.0, b2: 0.0 }, NO_SUB);
         let mut hit = RayHit::none();
         let found = bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
             // obvhs shrinks `r.tmax` to the best distance so far and accepts `t < r.tmax`.
             let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: r.tmax };
-            match &self.items[id] {
-                Item::Shape(s) => match s.intersect(&local, &w) {
-                    Some(h) => {
-                        best = h;
-                        best_sub = NO_SUB;
-                        h.t
-                    }
-                    None => f32::INFINITY,
-                },
-                Item::Instance { mesh, to_object } => {
-                    match self.meshes[*mesh as usize].closest_hit(&Self::to_object(ray, to_object, r.tmax)) {
-                        Some(h) => {
-                            best = ShapeHit { t: h.t, b1: h.b1, b2: h.b2 };
-                            best_sub = h.prim;
-                            h.t
-                        }
-                        None => f32::INFINITY,
-                    }
+            match intersect(&local, &w, id) {
+                Some(h) => {
+                    best = h;
+                    h.0.t
                 }
+                None => f32::INFINITY,
             }
         });
-        found.then(|| Hit {
-            prim: self.ids[hit.primitive_id as usize],
-            sub: best_sub,
-            t: best.t,
-            b1: best.b1,
-            b2: best.b2,
-        })
+        let (h, sub) = best;
+        found.then(|| Hit { prim: self.ids[hit.primitive_id as usize], sub, t: h.t, b1: h.b1, b2: h.b2 })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -232,24 +267,42 @@ impl Accel {
     /// and, inside an instance, the triangle's index in its mesh (`NO_SUB` otherwise). For
     /// transparent shadows: the visitor multiplies up the transmission and stops at an opaque blocker.
     pub fn occluded_by(&self, ray: &Ray, mut visit: impl FnMut(u32, u32) -> Visit) -> bool {
-        self.occluded_by_dyn(ray, &mut visit)
+        if self.placed.is_empty() {
+            self.occluded_shapes(ray, &mut visit)
+        } else {
+            self.occluded_items(ray, &mut visit)
+        }
     }
 
-    fn occluded_by_dyn(&self, ray: &Ray, visit: &mut dyn FnMut(u32, u32) -> Visit) -> bool {
+    /// Over shapes alone: generic in the visitor, so that a plain occlusion test stays inlined.
+    #[inline(always)]
+    fn occluded_shapes(&self, ray: &Ray, visit: &mut impl FnMut(u32, u32) -> Visit) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
         // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
         // hit only when the visitor wants to stop, else keep going.
+        let miss =
+            bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match self.shapes[id].intersect(ray, &w) {
+                Some(h) if visit(self.ids[id], NO_SUB) == Visit::Stop => h.t,
+                _ => f32::INFINITY,
+            });
+        !miss
+    }
+
+    /// Over shapes and instances; each instance asks its mesh (which holds shapes alone).
+    fn occluded_items(&self, ray: &Ray, visit: &mut dyn FnMut(u32, u32) -> Visit) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else { return false };
+        let w = WatertightRay::new(ray.dir);
         let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match &self.items[id] {
             Item::Shape(s) => match s.intersect(ray, &w) {
                 Some(h) if visit(self.ids[id], NO_SUB) == Visit::Stop => h.t,
                 _ => f32::INFINITY,
             },
-            Item::Instance { mesh, to_object } => {
+            Item::Instance(k) => {
                 let top = self.ids[id];
-                let inner = Self::to_object(ray, to_object, ray.tmax);
-                let stopped =
-                    self.meshes[*mesh as usize].occluded_by_dyn(&inner, &mut |sub, _| visit(top, sub));
+                let p = &self.placed[*k as usize];
+                let inner = Self::to_object(ray, &p.to_object, ray.tmax);
+                let stopped = self.meshes[p.mesh as usize].occluded_by(&inner, |sub, _| visit(top, sub));
                 // Any t below tmax stops the traversal; the blocker's distance is not needed.
                 if stopped {
                     ray.tmin.max(0.0)
