@@ -323,10 +323,8 @@ pub struct SceneBuilder {
     pub ambient: Rgb,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
-    shapes: Vec<Shape>,
-    prims: Vec<PrimInfo>,
-    normals: Vec<[Vec3A; 3]>,
-    uvs: Vec<[[f32; 2]; 3]>,
+    /// The scene's own primitives (a mesh used once is flattened in here).
+    top: MeshGeom,
     pub warnings: Vec<String>,
     default_material: Option<u32>,
     textures: Vec<crate::texture::Texture>,
@@ -349,10 +347,7 @@ impl SceneBuilder {
             ambient: Rgb::ZERO,
             materials: Vec::new(),
             lights: Vec::new(),
-            shapes: Vec::new(),
-            prims: Vec::new(),
-            normals: Vec::new(),
-            uvs: Vec::new(),
+            top: MeshGeom::default(),
             warnings: Vec::new(),
             default_material: None,
             textures: Vec::new(),
@@ -395,13 +390,13 @@ impl SceneBuilder {
     }
 
     pub fn add_sphere(&mut self, center: Vec3A, radius: f32, inside_only: bool, material: u32) {
-        self.shapes.push(Shape::Sphere(Sphere { center, radius, inside_only }));
-        self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+        self.top.shapes.push(Shape::Sphere(Sphere { center, radius, inside_only }));
+        self.top.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
     }
 
     pub fn add_cone(&mut self, cone: Cone, material: u32) {
-        self.shapes.push(Shape::Cone(cone));
-        self.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+        self.top.shapes.push(Shape::Cone(cone));
+        self.top.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
     }
 
     /// Places a copy of mesh `mesh` with `to_world`, optionally all in `material`.
@@ -418,20 +413,7 @@ impl SceneBuilder {
         uvs: Option<[[f32; 2]; 3]>,
         material: u32,
     ) -> bool {
-        if tri.is_degenerate() {
-            return false;
-        }
-        let normals = normals.map_or(NONE, |n| {
-            self.normals.push(n);
-            (self.normals.len() - 1) as u32
-        });
-        let uvs = uvs.map_or(NONE, |uv| {
-            self.uvs.push(uv);
-            (self.uvs.len() - 1) as u32
-        });
-        self.shapes.push(Shape::Triangle(tri));
-        self.prims.push(PrimInfo { material, normals, uvs });
-        true
+        self.top.add_triangle(tri, normals, uvs, material)
     }
 
     /// Adds a planar polygon (concave allowed), triangulated by ear clipping with each triangle in
@@ -456,7 +438,7 @@ impl SceneBuilder {
     }
 
     pub fn primitive_count(&self) -> usize {
-        self.shapes.len()
+        self.top.shapes.len()
     }
 
     /// Builds the BVH and hands over the finished scene.
@@ -467,17 +449,17 @@ impl SceneBuilder {
             .iter()
             .map(|i| crate::accel::Instance { mesh: i.mesh, to_world: i.to_world })
             .collect();
-        let accel = Accel::build_with_instances(&self.shapes, mesh_accels, &placed);
+        let accel = Accel::build_with_instances(&self.top.shapes, mesh_accels, &placed);
         Scene {
             image: self.image,
             camera: self.camera,
             ambient: self.ambient,
             materials: self.materials,
             lights: self.lights,
-            shapes: self.shapes,
-            prims: self.prims,
-            normals: self.normals,
-            uvs: self.uvs,
+            shapes: self.top.shapes,
+            prims: self.top.prims,
+            normals: self.top.normals,
+            uvs: self.top.uvs,
             accel,
             meshes: self.meshes,
             instances: self.instances,
@@ -658,7 +640,7 @@ pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTime
     if stats.dropped > 0 {
         b.warnings.push(format!("{label}: dropped {} degenerate triangle(s)", stats.dropped));
     }
-    let (lo, hi) = crate::accel::bounds(&b.shapes)
+    let (lo, hi) = crate::accel::bounds(&b.top.shapes)
         .ok_or_else(|| SceneError::whole(&label, "the mesh has no triangles to render"))?;
     let center = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE);
