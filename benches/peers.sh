@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# glint against the peers that are installed (POV-Ray 3.7, Tachyon), side by side on the SPD
+# standard scenes at 512 x 512 in one run: whole-process wall time, median of RUNS, and the ratio
+# of the faster peer to glint. Usage: benches/peers.sh [SPD_DIR] [THREADS] [RUNS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+spd=$(realpath "${1:-../shared/scenes/spd}")
+threads=${2:-$(nproc)}
+runs=${3:-3}
+[ -d "$spd" ] || { echo "no SPD scenes at $spd: skipped" >&2; exit 0; }
+cargo build --release --quiet
+glint=$(realpath target/release/glint)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# Median wall seconds of running "$@" $runs times.
+median() {
+  for _ in $(seq "$runs"); do
+    local t0 t1
+    t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f\n", b - a}'
+  done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'
+}
+have() { command -v "$1" >/dev/null 2>&1; }
+echo "| scene | glint s | POV-Ray s | Tachyon s | faster peer / glint |"
+echo "|---|---|---|---|---|"
+for s in balls gears mount rings teapot tetra tree; do
+  nff="$spd/${s}_std.nff"; pov="$spd/pov/${s}_std.pov"
+  [ "$s" = teapot ] && nff="$spd/teapot_12.nff" && pov="$spd/pov/teapot_12.pov"
+  g=$(median "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet)
+  p=-; t=-
+  if have povray && [ -f "$pov" ]; then
+    p=$(median povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc")
+  fi
+  if have tachyon; then
+    t=$(median tachyon "$nff" -o "$tmp/t.tga" -res 512 512 -numthreads "$threads")
+  fi
+  best=$(printf '%s\n%s\n' "$p" "$t" | grep -v '^-$' | sort -g | head -1)
+  ratio=-
+  [ -n "$best" ] && ratio=$(awk -v a="$best" -v b="$g" 'BEGIN {printf "%.2f", a / b}')
+  printf '| %s | %s | %s | %s | %s |\n' "$s" "$g" "$p" "$t" "$ratio"
+done
