@@ -26,11 +26,13 @@ pub struct LoadedObj {
     pub materials: Vec<u32>,
     /// For faces with no `usemtl`: the given MTL's first material, else none.
     pub first: Option<u32>,
+    /// An MTL was named (given, or by the file's `mtllib`), whether or not it could be read.
+    pub mtl_named: bool,
 }
 
 impl LoadedObj {
     /// Whether some faces have no material of their own (and take the default).
-    fn needs_default(&self) -> bool {
+    pub(crate) fn needs_default(&self) -> bool {
         self.first.is_none()
             && self.models.iter().any(|m| m.mesh.material_id.and_then(|i| self.materials.get(i)).is_none())
     }
@@ -91,8 +93,9 @@ pub fn read_obj(
         tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader)
     }
     .map_err(|e| format!("{e}"))?;
-    let mut out = LoadedObj { models, materials: Vec::new(), first: None };
-    match parsed.into_inner() {
+    let parsed = parsed.into_inner();
+    let mut out = LoadedObj { models, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
+    match parsed {
         Some((p, Ok(m))) => {
             let lib = mtl::add(&m, p.parent().unwrap_or(Path::new(".")), b);
             out.materials =
@@ -172,7 +175,7 @@ pub fn load_obj_mesh(
 }
 
 /// The triangles of a read OBJ into `sink`, transformed.
-fn add_triangles(
+pub(crate) fn add_triangles(
     obj: &LoadedObj,
     transform: &Affine3A,
     material: Option<u32>,

@@ -437,10 +437,6 @@ impl SceneBuilder {
         }
     }
 
-    pub fn primitive_count(&self) -> usize {
-        self.top.shapes.len()
-    }
-
     /// Builds the BVH and hands over the finished scene.
     pub fn finish(mut self) -> Scene {
         // The OBJ files as tobj read them are not needed any more: free them before the BVH build
@@ -601,16 +597,26 @@ impl Format {
     }
 }
 
+fn read_scene_text(path: &Path) -> Result<String, SceneError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| SceneError::whole(&path.display().to_string(), format!("cannot read scene file: {e}")))
+}
+
 /// Reads and builds a scene file (TOML or NFF, by extension), timing the two phases.
 pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    if Format::of(path) == Format::Obj {
+        return load_obj_file(path, None);
+    }
+    let text = read_scene_text(path)?;
+    load_text(path, &text)
+}
+
+/// Builds a TOML or NFF scene from the text of `path`.
+fn load_text(path: &Path, text: &str) -> Result<(Scene, LoadTimes), SceneError> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
-    let base = path.parent().unwrap_or(Path::new("."));
     match Format::of(path) {
-        Format::Toml => load_toml_str(&text, &label, base),
-        Format::Nff => load_nff_str(&text, &label),
-        Format::Obj => load_obj_file(path, None),
+        Format::Nff => load_nff_str(text, &label),
+        _ => load_toml_str(text, &label, path.parent().unwrap_or(Path::new("."))),
     }
 }
 
@@ -624,11 +630,10 @@ pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTime
     let placeholder = Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 35.0)
         .ok_or_else(|| SceneError::whole(&label, "cannot set up a camera"))?;
     let mut b = SceneBuilder::new(placeholder);
-    let has_mtl = mtl.is_some()
-        || std::fs::read_to_string(path)
-            .map(|t| t.lines().any(|l| l.trim_start().starts_with("mtllib")))
-            .unwrap_or(false);
-    let material = (!has_mtl).then(|| {
+    let obj = mesh::cached_obj(path, true, mtl, &mut b)
+        .map_err(|e| SceneError::whole(&label, format!("cannot load mesh: {e}")))?;
+    // No MTL named at all: a neutral grey plastic for every face.
+    let material = (!obj.mtl_named).then(|| {
         b.add_material(Material {
             ka: Rgb::splat(0.6),
             kd: Rgb::splat(0.6),
@@ -638,8 +643,8 @@ pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTime
             ..Material::default()
         })
     });
-    let stats = mesh::load_obj(path, &glam::Affine3A::IDENTITY, material, mtl, &mut b)
-        .map_err(|e| SceneError::whole(&label, format!("cannot load mesh: {e}")))?;
+    let default = if material.is_none() && obj.needs_default() { b.default_material() } else { 0 };
+    let stats = mesh::add_triangles(&obj, &glam::Affine3A::IDENTITY, material, default, &mut b);
     if stats.dropped > 0 {
         b.warnings.push(format!("{label}: dropped {} degenerate triangle(s)", stats.dropped));
     }
@@ -671,18 +676,20 @@ pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTime
 
 /// Reads and builds a scene file with `--set PATH=VALUE` overrides applied (TOML scenes only).
 pub fn load_file_with(path: &Path, sets: &[String]) -> Result<(Scene, LoadTimes), SceneError> {
-    let loaded = load_file(path)?;
     if sets.is_empty() {
-        return Ok(loaded);
+        return load_file(path);
     }
+    if Format::of(path) == Format::Obj {
+        load_obj_file(path, None)?;
+        return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
+    }
+    let text = read_scene_text(path)?;
+    // The file alone first, so that its own errors point into it.
+    load_text(path, &text)?;
     if Format::of(path) != Format::Toml {
         return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
     }
-    let label = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    apply_overrides(&text, &label, base, sets)
+    apply_overrides(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new(".")), sets)
 }
 
 /// Applies overrides to a TOML scene text that already loads, checking after each one.
