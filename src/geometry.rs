@@ -328,12 +328,14 @@ impl Triangle {
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut wt = bx * ay - by * ax;
+        let mut on_edge = false;
         // On an edge in single precision: fall back to double, as the paper prescribes.
         if u == 0.0 || v == 0.0 || wt == 0.0 {
             let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
             u = (cx * by - cy * bx) as f32;
             v = (ax * cy - ay * cx) as f32;
             wt = (bx * ay - by * ax) as f32;
+            on_edge = u == 0.0 || v == 0.0 || wt == 0.0;
         }
         if (u < 0.0 || v < 0.0 || wt < 0.0) && (u > 0.0 || v > 0.0 || wt > 0.0) {
             return None;
@@ -341,6 +343,23 @@ impl Triangle {
         let det = u + v + wt;
         if det == 0.0 {
             return None;
+        }
+        // Exactly on an edge (or a vertex) the paper's test accepts every triangle that shares
+        // it; a tie rule gives the hit to exactly one, so that a transparent shadow ray through a
+        // shared edge counts the surface once. The rule is the rasterisers' top-left rule in the
+        // ray's sheared plane: a zero edge function belongs to the triangle when the edge, walked
+        // with that triangle's interior on its left, points up (or exactly left). The neighbour
+        // across the edge walks it the other way, so exactly one of the two owns it, whatever the
+        // windings. U, V and W are the edge functions of C→B, A→C and B→A.
+        if on_edge {
+            let owns = |(px, py): (f32, f32), (qx, qy): (f32, f32)| {
+                let (dx, dy) = if det > 0.0 { (qx - px, qy - py) } else { (px - qx, py - qy) };
+                dy > 0.0 || (dy == 0.0 && dx < 0.0)
+            };
+            let (pa, pb, pc) = ((ax, ay), (bx, by), (cx, cy));
+            if (u == 0.0 && !owns(pc, pb)) || (v == 0.0 && !owns(pa, pc)) || (wt == 0.0 && !owns(pb, pa)) {
+                return None;
+            }
         }
         let az = w.sz * a[kz];
         let bz = w.sz * b[kz];
