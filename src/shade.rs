@@ -118,6 +118,11 @@ pub fn local(
 /// `((μ-1)/(μ+1))²`. Total internal reflection (`sin θ > 1`) gives 1.
 /// (Hecht, *Optics*, §4.6; Cook and Torrance 1982 give the same formula.)
 pub fn fresnel(cos_phi: f32, mu: f32) -> f32 {
+    // Matched indices: no boundary, nothing reflected, even at grazing incidence, where the
+    // formula is 0/0 (and the branch below would call it total internal reflection).
+    if mu == 1.0 {
+        return 0.0;
+    }
     let cos_phi = cos_phi.clamp(0.0, 1.0);
     let sin2_theta = (1.0 - cos_phi * cos_phi) / (mu * mu);
     if sin2_theta >= 1.0 {
