@@ -144,6 +144,10 @@ impl Accel {
                 items.push((Item::Instance(k as u32), transformed_bounds(b, &inst.to_world), caller));
             }
         }
+        // A primitive whose bounds are not finite (only a program can make one: the readers
+        // refuse NaN and infinite numbers) is left out, never hit: NaN bounds would corrupt the
+        // build for every other primitive (measured: a NaN sphere hid a valid one).
+        items.retain(|(_, (lo, hi), _)| lo.is_finite() && hi.is_finite());
         if items.is_empty() {
             return Accel {
                 bvh: None,
