@@ -21,6 +21,9 @@
 //! }
 //! ```
 
+// Input must never panic the renderer: no unwrap/expect outside tests (issue 7).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod accel;
 pub mod aov;
 pub mod camera;
@@ -28,6 +31,7 @@ pub mod color;
 pub mod film;
 pub mod geometry;
 pub mod light;
+pub mod limits;
 pub mod material;
 pub mod output;
 pub mod polygon;

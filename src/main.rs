@@ -1,5 +1,8 @@
 //! The `glint` command: arguments to library calls, errors to stderr, exit codes. Nothing else.
 
+// Input must never panic the renderer: no unwrap/expect outside tests (issue 7).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use clap::{Args, Parser, Subcommand};
 use glint::{output, render, scene};
 use std::path::{Path, PathBuf};
@@ -37,13 +40,16 @@ struct MergeArgs {
 
 #[derive(Args)]
 struct CheckArgs {
-    /// A .toml or .nff scene (without SCENE: the built-in default scene).
+    /// A .toml, .nff or .obj scene (without SCENE: the built-in default scene).
     scene: Option<PathBuf>,
+    /// Refuse files the scene references outside its own folder (absolute paths, `..`, links).
+    #[arg(long)]
+    restrict_paths: bool,
 }
 
 #[derive(Args)]
 struct RenderArgs {
-    /// A .toml glint scene.
+    /// A .toml glint scene, an .nff file or a bare .obj mesh.
     scene: Option<PathBuf>,
     /// Output file, .exr (linear HDR) or .png (sRGB); may repeat. Default: <scene stem>.png here.
     #[arg(short = 'o', long = "output", value_name = "OUT")]
@@ -96,6 +102,10 @@ struct RenderArgs {
     /// For a bare .obj scene: the MTL to use instead of the file's own mtllib.
     #[arg(long, value_name = "FILE")]
     mtl: Option<PathBuf>,
+    /// Refuse files the scene references outside its own folder (absolute paths, `..` escapes,
+    /// symbolic links): for render services that take scenes from others.
+    #[arg(long)]
+    restrict_paths: bool,
     /// Skip the render when every output file exists already (for restarted batch jobs).
     #[arg(long)]
     no_overwrite: bool,
@@ -120,13 +130,25 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(path: &Option<PathBuf>, sets: &[String]) -> Result<(scene::Scene, scene::LoadTimes), String> {
+fn load(
+    path: &Option<PathBuf>,
+    opts: &scene::LoadOptions,
+) -> Result<(scene::Scene, scene::LoadTimes), String> {
     match path {
-        Some(p) => scene::load_file_with(p, sets),
-        None if sets.is_empty() => {
+        Some(p) => scene::load(p, opts),
+        None if opts.mtl.is_some() => {
+            Err(scene::SceneError::whole("--mtl", "applies to a bare .obj scene only"))
+        }
+        None if opts.sets.is_empty() => {
             scene::load_toml_str(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new("."))
         }
-        None => scene::apply_overrides(scene::DEFAULT_SCENE, scene::DEFAULT_SCENE_NAME, Path::new("."), sets),
+        None => scene::apply_overrides(
+            scene::DEFAULT_SCENE,
+            scene::DEFAULT_SCENE_NAME,
+            Path::new("."),
+            &opts.sets,
+            &scene::Files::default(),
+        ),
     }
     .map_err(|e| e.to_string())
 }
@@ -153,7 +175,8 @@ fn run_merge(args: MergeArgs) -> Result<(), String> {
 }
 
 fn run_check(args: CheckArgs) -> Result<(), String> {
-    let (scene, times) = load(&args.scene, &[])?;
+    let opts = scene::LoadOptions { restrict_paths: args.restrict_paths, ..Default::default() };
+    let (scene, times) = load(&args.scene, &opts)?;
     let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
     let (spheres, triangles, cones) = scene.primitive_counts();
     let img = &scene.image;
@@ -241,13 +264,12 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         }
         return Ok(());
     }
-    let (mut scene, times) = match (&args.scene, &args.mtl) {
-        (Some(p), Some(mtl)) if scene::Format::of(p) == scene::Format::Obj => {
-            scene::load_obj_file(p, Some(mtl)).map_err(|e| e.to_string())?
-        }
-        (_, Some(_)) => return Err("glint: --mtl applies to a bare .obj scene".into()),
-        _ => load(&args.scene, &args.sets)?,
+    let opts = scene::LoadOptions {
+        sets: args.sets.clone(),
+        mtl: args.mtl.clone(),
+        restrict_paths: args.restrict_paths,
     };
+    let (mut scene, times) = load(&args.scene, &opts)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -261,6 +283,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         img.sampling = scene::Sampling::for_samples(n);
     }
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
+    if let Some(w) = img.cap_depth() {
+        eprintln!("warning: {w}");
+    }
     img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
     if let Some(c) = &args.crop {
         img.crop =

@@ -102,6 +102,9 @@ pub fn write(film: &Film, path: &Path, format: Format) -> Result<(), String> {
 /// file beside it first; only when every one has been written are they renamed into place, so a
 /// failure (a full disk, a missing folder) leaves every existing file as it was.
 pub fn write_all(film: &Film, outputs: &[(PathBuf, Format)], png: &PngOptions) -> Result<(), String> {
+    for (path, _) in outputs {
+        clean_stale_temps(path);
+    }
     let mut written: Vec<(PathBuf, &Path)> = Vec::new();
     let mut result = Ok(());
     for (i, (path, format)) in outputs.iter().enumerate() {
@@ -149,9 +152,40 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
 }
 
 /// A hidden temporary name beside `path`, unique to this process and output index.
+/// Removes the temporary files that earlier glint processes, killed while writing `path` (by
+/// SIGKILL, or the machine going down), left beside it. A file belongs to a dead writer when no
+/// process has its pid (Linux: /proc/<pid>); without /proc, when it is a day old.
+pub fn clean_stale_temps(path: &Path) {
+    let (Some(name), Some(dir)) = (path.file_name(), Some(temp_dir_of(path))) else { return };
+    let prefix = format!(".{}.glint-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(dir) else { return };
+    let proc_fs = Path::new("/proc/self").exists();
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = file.strip_prefix(&prefix).and_then(|r| r.strip_suffix(".tmp")) else { continue };
+        let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<u32>().ok()) else { continue };
+        let dead = if proc_fs {
+            pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
+        } else {
+            e.metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age.as_secs() > 86_400)
+        };
+        if dead {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
+
+fn temp_dir_of(path: &Path) -> &Path {
+    path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
 fn temp_path(path: &Path, index: usize) -> Result<PathBuf, String> {
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = temp_dir_of(path);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".glint-{}-{index}.tmp", std::process::id()));

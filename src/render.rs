@@ -106,7 +106,7 @@ pub struct Worker<'a> {
 impl<'a> Worker<'a> {
     pub fn new(scene: &'a Scene, layout: &'a [LayerSpec]) -> Self {
         Worker {
-            tracer: Tracer::new(scene, scene.image.max_depth),
+            tracer: Tracer::new(scene, scene.image.max_depth.min(crate::scene::MAX_DEPTH)),
             layout,
             terms: Terms::default(),
             samples: Vec::new(),
@@ -193,6 +193,14 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     let progress = &opts.progress;
     let win = img.crop.unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });
     win.check(img.width, img.height)?;
+    // The film's memory is known before a ray is cast: refuse what cannot fit.
+    let floats = 4 + aov::width(&layout) as u64;
+    let pixels = (win.x1 - win.x0) as u64 * (win.y1 - win.y0) as u64;
+    let bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
+    crate::limits::check_memory(
+        &format!("a film of {} x {} pixels with {floats} values each", win.x1 - win.x0, win.y1 - win.y0),
+        bytes,
+    )?;
     let (mut film, counts) = pool.install(|| match img.sampling {
         Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
         Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress, win),

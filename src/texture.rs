@@ -26,15 +26,30 @@ pub fn srgb_decode(c: f32) -> f32 {
 }
 
 impl Texture {
-    /// Reads a PNG, JPEG or TGA file; its 8-bit sRGB values are decoded to linear.
-    pub fn load(path: &Path) -> Result<Texture, String> {
-        let reader = image::ImageReader::open(path).map_err(|e| e.to_string())?;
-        let reader = reader.with_guessed_format().map_err(|e| e.to_string())?;
+    /// Reads a PNG, JPEG or TGA file (through `files`, which may serve it from memory); its
+    /// 8-bit sRGB values are decoded to linear. The size is read first, so that an absurd texture
+    /// is refused before its texels are decoded.
+    pub fn load(path: &Path, files: &crate::scene::Files) -> Result<Texture, String> {
+        if files.on_disk(path) {
+            Self::decode(|| image::ImageReader::open(path))
+        } else {
+            let bytes = files.read(path)?;
+            Self::decode(|| Ok(image::ImageReader::new(std::io::Cursor::new(bytes.as_slice()))))
+        }
+    }
+
+    fn decode<R: std::io::BufRead + std::io::Seek>(
+        open: impl Fn() -> std::io::Result<image::ImageReader<R>>,
+    ) -> Result<Texture, String> {
+        let reader = open().map_err(|e| e.to_string())?.with_guessed_format().map_err(|e| e.to_string())?;
         let (w, h) = reader.into_dimensions().map_err(|e| e.to_string())?;
         if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE {
             return Err(format!("{w}x{h} texels: textures must be between 1 and {MAX_SIDE} on a side"));
         }
-        let img = image::ImageReader::open(path)
+        // Linear texels (12 bytes) plus the decoded image (up to 8 bytes a texel) at once.
+        let texels = w as u64 * h as u64;
+        crate::limits::check_memory(&format!("a texture of {w}x{h} texels"), texels * 20)?;
+        let img = open()
             .map_err(|e| e.to_string())?
             .with_guessed_format()
             .map_err(|e| e.to_string())?

@@ -131,6 +131,10 @@ impl<'a> Tracer<'a> {
     }
 
     fn trace(&mut self, ray: Ray, mut terms: Option<&mut Terms>) -> Sample {
+        // A non-finite eye ray (only degenerate input makes one) is never traced: it sees nothing.
+        if !ray.is_valid() {
+            return Sample { color: Rgb::ZERO, hit: false };
+        }
         let mut color = Rgb::ZERO;
         let mut primary_hit = false;
         let mut branches = [Rgb::ZERO; 2];
@@ -296,14 +300,17 @@ impl<'a> Tracer<'a> {
     /// `S`: the product of `kt` over every surface between `p` and the light (`distance` away along
     /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray.
     fn transmission(&mut self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
-        self.counts.shadow += 1;
         let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
         let origin = offset_ray_origin(p, side);
         let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
         let ray = Ray::segment(origin, l, tmax);
         if !ray.is_valid() {
-            return Rgb::ONE;
+            // Never traced. A finite ray is invalid only when the light sits closer than the
+            // offset (nothing can lie between); a non-finite one carries no light at all.
+            let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
+            return if finite { Rgb::ONE } else { Rgb::ZERO };
         }
+        self.counts.shadow += 1;
         let scene = self.scene;
         let mut s = Rgb::ONE;
         let blocked = scene.accel.occluded_by(&ray, |prim, sub| {

@@ -151,7 +151,7 @@ fn a_mesh_used_twice_is_read_once() {
     let src = glint::scene::Source { file: "t.toml", text: &toml };
     let def = glint::scene::build::parse(&src).unwrap();
     // Count reads through the builder the build uses: load twice, expect one read and both copies.
-    let s = glint::scene::build::build(def, &src, dir.path()).unwrap();
+    let s = glint::scene::build::build(def, &src, dir.path(), &glint::scene::Files::default()).unwrap();
     // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
     assert_eq!(s.meshes_read, 1);
     assert_eq!((s.meshes.len(), s.instances.len(), s.shapes.len()), (1, 2, 0));

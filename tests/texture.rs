@@ -26,7 +26,7 @@ fn texels_decode_from_srgb_and_filter_bilinearly() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.png");
     write_png(&path, 2, 1, &[[0, 128, 255], [255, 64, 10]]);
-    let t = glint::texture::Texture::load(&path).unwrap();
+    let t = glint::texture::Texture::load(&path, &glint::scene::Files::default()).unwrap();
     for (k, code) in [0u8, 128, 255].into_iter().enumerate() {
         assert!((t.texels[0][k] as f64 - linear(code)).abs() < 1e-6);
     }

@@ -3,7 +3,7 @@
 
 use super::error::{SceneError, Source};
 use super::file::{self, Num3, SceneFile, Vec3Def};
-use super::{mesh, ImageField, PolygonOutcome, Sampling, Scene, SceneBuilder};
+use super::{mesh, Files, ImageField, PolygonOutcome, Sampling, Scene, SceneBuilder};
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::{Cone, Triangle};
@@ -183,7 +183,8 @@ fn material(
     let mut texture =
         |t: &Option<Spanned<String>>, key: &str| -> Result<Option<crate::texture::TextureRef>, SceneError> {
             let Some(t) = t else { return Ok(None) };
-            let id = b.texture(&base.join(t.get_ref())).map_err(|e| {
+            let path = b.files.resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
+            let id = b.texture(&path).map_err(|e| {
                 check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), t.get_ref()))
             })?;
             Ok(Some(crate::texture::TextureRef { id, scale, offset: [0.0, 0.0] }))
@@ -301,7 +302,8 @@ fn keep(errors: &mut Vec<SceneError>, r: Result<(), SceneError>) {
 
 /// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
 /// Every item is checked even after one fails, and all the errors come back together.
-pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneError> {
+/// Referenced files are read through `files`.
+pub fn build(def: SceneFile, src: &Source, base: &Path, files: &Files) -> Result<Scene, SceneError> {
     let check = Check { src };
     let mut errors = Vec::new();
     let camera = camera(&def, &check).unwrap_or_else(|e| {
@@ -317,6 +319,7 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         }
     });
     let mut b = SceneBuilder::new(camera);
+    b.files = files.clone();
 
     let img = &def.image;
     let r = (|| -> Result<(), SceneError> {
@@ -347,6 +350,10 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
         };
         if let Some(d) = &img.max_depth {
             b.image.max_depth = *d.get_ref();
+            if let Some(w) = b.image.cap_depth() {
+                let (line, col) = src.line_col(d.span().start);
+                b.warnings.push(format!("{}:{line}:{col}: {w}", src.file));
+            }
         }
         if let Some(list) = &img.aov {
             for name in list.get_ref() {
@@ -629,8 +636,11 @@ pub fn build(def: SceneFile, src: &Source, base: &Path) -> Result<Scene, SceneEr
                 None => None,
             };
             let transform = mesh_transform(md, &check)?;
-            let path = base.join(md.file.get_ref());
-            let mtl = md.mtl.as_ref().map(|p| base.join(p.get_ref()));
+            let path = b.files.resolve(base, md.file.get_ref()).map_err(|e| check.err(md.file.span(), e))?;
+            let mtl = match &md.mtl {
+                Some(p) => Some(b.files.resolve(base, p.get_ref()).map_err(|e| check.err(p.span(), e))?),
+                None => None,
+            };
             let key = mesh_key(base, md);
             let stats = if uses.get(&key).copied().unwrap_or(0) > 1 {
                 // Several entries use this file: one mesh, shared, and an instance per entry.

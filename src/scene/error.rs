@@ -75,11 +75,22 @@ impl SceneError {
             let num = line.to_string();
             let pad = " ".repeat(num.len());
             let text = text.trim_end_matches(['\r', '\n']);
+            // A long line (a minified file, 20000 brackets) is shown as a window around the column.
+            const WIDTH: usize = 100;
+            let chars: Vec<char> = text.chars().collect();
+            let at = col.saturating_sub(1);
+            let start =
+                if chars.len() > WIDTH { at.saturating_sub(WIDTH / 2).min(chars.len() - WIDTH) } else { 0 };
+            let end = (start + WIDTH).min(chars.len());
+            let lead = if start > 0 { "…" } else { "" };
+            let tail = if end < chars.len() { "…" } else { "" };
+            let shown: String = chars[start..end].iter().collect();
+            let caret = (*len).min(end.saturating_sub(at)).max(1);
             write!(
                 f,
-                "\n {pad} |\n {num} | {text}\n {pad} | {}{}",
-                " ".repeat(col.saturating_sub(1)),
-                "^".repeat(*len)
+                "\n {pad} |\n {num} | {lead}{shown}{tail}\n {pad} | {}{}",
+                " ".repeat(at - start + lead.chars().count()),
+                "^".repeat(caret)
             )?;
         }
         Ok(())

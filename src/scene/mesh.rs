@@ -47,7 +47,14 @@ pub fn read_obj(
     mtl: Option<&Path>,
     b: &mut SceneBuilder,
 ) -> Result<LoadedObj, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    // Reading and building a mesh takes a measured multiple of its text: refuse what cannot fit
+    // before reading a byte.
+    let len = b.files.len(path)?;
+    crate::limits::check_memory(
+        &format!("a mesh of {}", crate::limits::human(len)),
+        len.saturating_mul(crate::limits::OBJ_BYTES_PER_TEXT_BYTE),
+    )?;
+    let text = b.files.read_text(path)?;
     let label = path.display().to_string();
     let dir = path.parent().unwrap_or(Path::new("."));
     // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
@@ -63,12 +70,25 @@ pub fn read_obj(
     // on some valid files), and the parse is kept to add its materials afterwards.
     let parsed: RefCell<Option<(PathBuf, Result<mtl::Parsed, String>)>> = RefCell::new(None);
     let explicit = mtl.map(Path::to_path_buf);
+    let files = b.files.clone();
+    let denied: RefCell<Vec<String>> = RefCell::new(Vec::new());
     let loader = |name: &Path| -> tobj::MTLLoadResult {
         if !with_mtl {
             return Err(tobj::LoadError::OpenFileFailed);
         }
-        let p = explicit.clone().unwrap_or_else(|| dir.join(name));
-        let r = mtl::parse(&p);
+        let p = match &explicit {
+            Some(p) => p.clone(),
+            None => match files.resolve(dir, &name.to_string_lossy()) {
+                Ok(p) => p,
+                Err(e) => {
+                    let line =
+                        text.lines().position(|l| l.trim_start().starts_with("mtllib")).map_or(0, |i| i + 1);
+                    denied.borrow_mut().push(format!("{label}:{line}: mtllib: {e}"));
+                    return Err(tobj::LoadError::OpenFileFailed);
+                }
+            },
+        };
+        let r = mtl::parse(&p, &files);
         let out = match &r {
             // tobj resolves `usemtl` names through this map.
             Ok(m) => Ok((
@@ -88,16 +108,36 @@ pub fn read_obj(
             withlib.push_str(if line.trim_start().starts_with("mtllib") { "" } else { line });
             withlib.push('\n');
         }
-        tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader)
+        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader))?
     } else {
-        tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader)
+        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader))?
     }
-    .map_err(|e| format!("{e}"))?;
+    .map_err(|e| match locate_bad_index(&text) {
+        Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
+        None => format!("{e}"),
+    })?;
+    let (points, lines) = text.lines().fold((0, 0), |(p, l), line| match line.split_whitespace().next() {
+        Some("p") => (p + 1, l),
+        Some("l") => (p, l + 1),
+        _ => (p, l),
+    });
+    if points + lines > 0 {
+        b.warnings.push(format!(
+            "{label}: dropped {points} point and {lines} line element(s): glint renders faces only"
+        ));
+    }
+    let denied = denied.into_inner();
+    if !denied.is_empty() {
+        return Err(denied.join("; "));
+    }
     let parsed = parsed.into_inner();
     let mut out = LoadedObj { models, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
     match parsed {
         Some((p, Ok(m))) => {
             let lib = mtl::add(&m, p.parent().unwrap_or(Path::new(".")), b);
+            if !b.denied.is_empty() {
+                return Err(std::mem::take(&mut b.denied).join("; "));
+            }
             out.materials =
                 m.materials.iter().map(|mm| lib.ids.get(&mm.name).copied().unwrap_or(0)).collect();
             if explicit.is_some() {
@@ -123,6 +163,55 @@ pub fn read_obj(
         None => {}
     }
     Ok(out)
+}
+
+/// The line and column of the first face index that names no vertex (tobj reports such an
+/// index without a place): 0, beyond the file's count, or relative (negative) beyond the count so
+/// far.
+fn locate_bad_index(text: &str) -> Option<(usize, usize)> {
+    let total = |key: &str| text.lines().filter(|l| l.split_whitespace().next() == Some(key)).count() as i64;
+    let totals = [total("v"), total("vt"), total("vn")];
+    let mut seen = [0i64; 3];
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen[0] += 1,
+            Some("vt") => seen[1] += 1,
+            Some("vn") => seen[2] += 1,
+            Some("f") => {
+                for w in words {
+                    for (k, part) in w.split('/').enumerate().take(3) {
+                        let Ok(idx) = part.parse::<i64>() else { continue };
+                        let bad = idx == 0 || idx > totals[k] || (idx < 0 && -idx > seen[k]);
+                        if bad {
+                            let col = w.as_ptr() as usize - line.as_ptr() as usize + 1;
+                            return Some((i + 1, col));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Runs a tobj reader, turning a panic inside it into an error. glint's own checks run first
+/// (one-component colours, sizes), so that known panics never happen; this is the net for the
+/// ones not known yet. The panic message is kept off stderr: the error says it instead.
+pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(hook);
+    r.map_err(|e| {
+        let msg = e
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| e.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        format!("the {what} reader (tobj) failed on this file: {msg}")
+    })
 }
 
 /// The OBJ at `path` as read once per scene (per choice of MTL).

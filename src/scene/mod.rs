@@ -7,12 +7,14 @@
 pub mod build;
 pub mod error;
 pub mod file;
+pub mod files;
 pub mod mesh;
 pub mod mtl;
 pub mod nff;
 pub mod overrides;
 
 pub use error::{SceneError, Source};
+pub use files::Files;
 
 use crate::accel::{Accel, Hit};
 use crate::camera::Camera;
@@ -21,7 +23,7 @@ use crate::geometry::{Cone, Ray, Shape, Sphere, Triangle};
 use crate::light::Light;
 use crate::material::Material;
 use glam::Vec3A;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Largest image side accepted, and largest pixel count: a film of 2^27 pixels already takes 2 GiB.
@@ -29,6 +31,11 @@ pub const MAX_IMAGE_SIDE: u32 = 65536;
 pub const MAX_PIXELS: u64 = 1 << 27;
 /// Largest number of samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
+/// The deepest ray tree traced; a larger `max_depth` is capped, with a warning. POV-Ray caps its
+/// `max_trace_level` at the same 256. Deeper trees change nothing visible (each level's weight is
+/// a product of `kr`, `kt` ≤ 1), but between two perfect mirrors they cost one ray per level per
+/// pixel: 10^6 levels would be 10^6 rays a pixel.
+pub const MAX_DEPTH: u32 = 256;
 
 /// Where eye rays go through the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -141,6 +148,15 @@ pub enum ImageField {
 }
 
 impl ImageSettings {
+    /// Caps `max_depth` at [`MAX_DEPTH`]; the warning says so.
+    pub fn cap_depth(&mut self) -> Option<String> {
+        (self.max_depth > MAX_DEPTH).then(|| {
+            let w = format!("max_depth {} is more than glint traces: capped at {MAX_DEPTH}", self.max_depth);
+            self.max_depth = MAX_DEPTH;
+            w
+        })
+    }
+
     /// Checks the limits; the message says which value is wrong and why.
     pub fn validate(&self) -> Result<(), (ImageField, String)> {
         for (field, name, v) in
@@ -335,6 +351,10 @@ pub struct SceneBuilder {
     pub meshes_read: usize,
     pub meshes: Vec<MeshGeom>,
     pub instances: Vec<InstanceInfo>,
+    /// The gate every referenced file is read through.
+    pub(crate) files: Files,
+    /// Referenced files the gate refused, with their locations: these fail the load.
+    pub(crate) denied: Vec<String>,
 }
 
 pub(crate) type MeshKey = (std::path::PathBuf, bool, Option<std::path::PathBuf>);
@@ -356,6 +376,8 @@ impl SceneBuilder {
             meshes_read: 0,
             meshes: Vec::new(),
             instances: Vec::new(),
+            files: Files::default(),
+            denied: Vec::new(),
         }
     }
 
@@ -365,7 +387,7 @@ impl SceneBuilder {
         if let Some(&id) = self.texture_ids.get(&key) {
             return Ok(id);
         }
-        let t = crate::texture::Texture::load(path)?;
+        let t = crate::texture::Texture::load(path, &self.files)?;
         self.textures.push(t);
         let id = (self.textures.len() - 1) as u32;
         self.texture_ids.insert(key, id);
@@ -597,27 +619,63 @@ impl Format {
     }
 }
 
+/// The scene file's text (a leading byte-order mark dropped).
 fn read_scene_text(path: &Path) -> Result<String, SceneError> {
-    std::fs::read_to_string(path)
+    Files::default()
+        .read_text(path)
         .map_err(|e| SceneError::whole(&path.display().to_string(), format!("cannot read scene file: {e}")))
 }
 
-/// Reads and builds a scene file (TOML or NFF, by extension), timing the two phases.
-pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
-    if Format::of(path) == Format::Obj {
-        return load_obj_file(path, None);
-    }
-    let text = read_scene_text(path)?;
-    load_text(path, &text)
+/// How a scene file is loaded, beyond its path.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `--set PATH=VALUE` overrides (TOML scenes only).
+    pub sets: Vec<String>,
+    /// For a bare OBJ: the MTL to use instead of the file's own `mtllib`.
+    pub mtl: Option<PathBuf>,
+    /// `--restrict-paths`: every file the scene references must lie inside the scene's folder.
+    pub restrict_paths: bool,
 }
 
-/// Builds a TOML or NFF scene from the text of `path`.
-fn load_text(path: &Path, text: &str) -> Result<(Scene, LoadTimes), SceneError> {
+/// Reads and builds a scene file (TOML, NFF or a bare OBJ, by extension), timing the two phases.
+pub fn load(path: &Path, opts: &LoadOptions) -> Result<(Scene, LoadTimes), SceneError> {
     let label = path.display().to_string();
-    match Format::of(path) {
-        Format::Nff => load_nff_str(text, &label),
-        _ => load_toml_str(text, &label, path.parent().unwrap_or(Path::new("."))),
+    let folder = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
+    let folder = folder.unwrap_or(Path::new("."));
+    let files = if opts.restrict_paths {
+        Files::restricted(folder).map_err(|e| SceneError::whole(&label, e))?
+    } else {
+        Files::default()
+    };
+    let format = Format::of(path);
+    if opts.mtl.is_some() && format != Format::Obj {
+        return Err(SceneError::whole("--mtl", "applies to a bare .obj scene only"));
     }
+    if format == Format::Obj {
+        if !opts.sets.is_empty() {
+            return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
+        }
+        return load_obj_with(path, opts.mtl.as_deref(), &files);
+    }
+    let text = read_scene_text(path)?;
+    if format == Format::Nff {
+        if !opts.sets.is_empty() {
+            return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
+        }
+        return load_nff_str(&text, &label);
+    }
+    if opts.sets.is_empty() {
+        load_toml_with(&text, &label, folder, &files)
+    } else {
+        // The file alone first, so that its own errors point into it.
+        load_toml_with(&text, &label, folder, &files)?;
+        apply_overrides(&text, &label, folder, &opts.sets, &files)
+    }
+}
+
+/// Reads and builds a scene file with the default options.
+pub fn load_file(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    load(path, &LoadOptions::default())
 }
 
 /// A bare OBJ as a scene: its MTL materials (`mtl` instead of the file's own mtllib if given), or
@@ -625,11 +683,21 @@ fn load_text(path: &Path, text: &str) -> Result<(Scene, LoadTimes), SceneError> 
 /// (front right, above), a key and a fill light at infinity, some ambient light, a neutral grey
 /// background.
 pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTimes), SceneError> {
+    load_obj_with(path, mtl, &Files::default())
+}
+
+/// [`load_obj_file`], reading the OBJ and what it references through `files`.
+pub fn load_obj_with(
+    path: &Path,
+    mtl: Option<&Path>,
+    files: &Files,
+) -> Result<(Scene, LoadTimes), SceneError> {
     let label = path.display().to_string();
     let t0 = Instant::now();
     let placeholder = Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 35.0)
         .ok_or_else(|| SceneError::whole(&label, "cannot set up a camera"))?;
     let mut b = SceneBuilder::new(placeholder);
+    b.files = files.clone();
     let obj = mesh::cached_obj(path, true, mtl, &mut b)
         .map_err(|e| SceneError::whole(&label, format!("cannot load mesh: {e}")))?;
     // No MTL named at all: a neutral grey plastic for every face.
@@ -674,30 +742,13 @@ pub fn load_obj_file(path: &Path, mtl: Option<&Path>) -> Result<(Scene, LoadTime
     Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
 }
 
-/// Reads and builds a scene file with `--set PATH=VALUE` overrides applied (TOML scenes only).
-pub fn load_file_with(path: &Path, sets: &[String]) -> Result<(Scene, LoadTimes), SceneError> {
-    if sets.is_empty() {
-        return load_file(path);
-    }
-    if Format::of(path) == Format::Obj {
-        load_obj_file(path, None)?;
-        return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
-    }
-    let text = read_scene_text(path)?;
-    // The file alone first, so that its own errors point into it.
-    load_text(path, &text)?;
-    if Format::of(path) != Format::Toml {
-        return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
-    }
-    apply_overrides(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new(".")), sets)
-}
-
 /// Applies overrides to a TOML scene text that already loads, checking after each one.
 pub fn apply_overrides(
     text: &str,
     label: &str,
     base: &Path,
     sets: &[String],
+    files: &Files,
 ) -> Result<(Scene, LoadTimes), SceneError> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
@@ -706,7 +757,7 @@ pub fn apply_overrides(
     for o in &parsed {
         overrides::apply(&mut doc, o)?;
         let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
-        let loaded = load_toml_str(&modified, label, base).map_err(|e| {
+        let loaded = load_toml_with(&modified, label, base, files).map_err(|e| {
             let len = o.text.chars().count().saturating_sub(o.value_col - 1);
             SceneError::at("--set", 1, o.value_col, format!("{} (in {})", e.message, o.text), &o.text, len)
         })?;
@@ -729,12 +780,22 @@ pub fn load_nff_str(text: &str, label: &str) -> Result<(Scene, LoadTimes), Scene
 /// Reads and builds a TOML scene from text; `label` names it in errors, `base` is where relative
 /// mesh paths start.
 pub fn load_toml_str(text: &str, label: &str, base: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    load_toml_with(text, label, base, &Files::default())
+}
+
+/// [`load_toml_str`], reading referenced files through `files`.
+pub fn load_toml_with(
+    text: &str,
+    label: &str,
+    base: &Path,
+    files: &Files,
+) -> Result<(Scene, LoadTimes), SceneError> {
     let src = Source { file: label, text };
     let t0 = Instant::now();
     let def = build::parse(&src)?;
     let parse = t0.elapsed();
     let t1 = Instant::now();
-    let scene = build::build(def, &src, base)?;
+    let scene = build::build(def, &src, base, files)?;
     Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
 }
 

@@ -44,16 +44,19 @@ pub struct Parsed {
     pub warnings: Vec<String>,
     /// The line of each material's `illum`, for warnings about it.
     illum_lines: HashMap<String, usize>,
+    /// The line of each (material, map statement), for errors about its file.
+    map_lines: HashMap<(String, String), usize>,
     label: String,
 }
 
 /// Reads `path`: one-component colours expanded, unused statements noted, then tobj parses it.
-pub fn parse(path: &Path) -> Result<Parsed, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
+    let text = files.read_text(path)?;
     let label = path.display().to_string();
     let mut fixed = String::with_capacity(text.len());
     let mut warnings = Vec::new();
     let mut illum_lines = HashMap::new();
+    let mut map_lines = HashMap::new();
     let mut current = String::new();
     for (i, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
@@ -69,6 +72,9 @@ pub fn parse(path: &Path) -> Result<Parsed, String> {
         if key == "illum" {
             illum_lines.insert(current.clone(), i + 1);
         }
+        if key.starts_with("map_") {
+            map_lines.insert((current.clone(), key.to_string()), i + 1);
+        }
         if !USED.contains(&key) {
             warnings.push(format!("{label}:{}: `{key}` is not used by glint (ignored)", i + 1));
             fixed.push('\n');
@@ -83,8 +89,9 @@ pub fn parse(path: &Path) -> Result<Parsed, String> {
         }
     }
     let (materials, _) =
-        tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())).map_err(|e| e.to_string())?;
-    Ok(Parsed { materials, warnings, illum_lines, label })
+        super::mesh::guarded("MTL", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
+            .map_err(|e| e.to_string())?;
+    Ok(Parsed { materials, warnings, illum_lines, map_lines, label })
 }
 
 /// Adds the parsed materials to the builder; textures are relative to `dir` (the MTL's folder).
@@ -93,7 +100,7 @@ pub fn add(p: &Parsed, dir: &Path, b: &mut SceneBuilder) -> Library {
     let mut lib = Library { ids: HashMap::new(), first: None };
     for m in &p.materials {
         let line = p.illum_lines.get(&m.name).copied().unwrap_or(0);
-        let mat = map(m, dir, b, &p.label, line);
+        let mat = map(m, dir, b, &p.label, line, &p.map_lines);
         let id = b.add_material(mat);
         lib.first.get_or_insert(id);
         lib.ids.insert(m.name.clone(), id);
@@ -106,7 +113,14 @@ fn rgb(v: Option<[f32; 3]>) -> Option<Rgb> {
 }
 
 /// One MTL material as glint's, by the table above.
-fn map(m: &tobj::Material, dir: &Path, b: &mut SceneBuilder, label: &str, illum_line: usize) -> Material {
+fn map(
+    m: &tobj::Material,
+    dir: &Path,
+    b: &mut SceneBuilder,
+    label: &str,
+    illum_line: usize,
+    map_lines: &HashMap<(String, String), usize>,
+) -> Material {
     let mut out = Material::default();
     out.kd = rgb(m.diffuse).unwrap_or(out.kd);
     out.ka = rgb(m.ambient).unwrap_or(out.kd);
@@ -163,11 +177,21 @@ fn map(m: &tobj::Material, dir: &Path, b: &mut SceneBuilder, label: &str, illum_
             b.warnings.push(format!("{label}: material \"{}\": {key} names no file", m.name));
             return None;
         };
-        match b.texture(&dir.join(file)) {
+        let line = map_lines.get(&(m.name.clone(), key.to_string())).copied().unwrap_or(0);
+        let path = match b.files.resolve(dir, file) {
+            Ok(p) => p,
+            Err(e) => {
+                b.denied.push(format!("{label}:{line}: {key}: {e}"));
+                return None;
+            }
+        };
+        match b.texture(&path) {
             Ok(id) => Some(TextureRef { id, scale, offset }),
             Err(e) => {
-                b.warnings
-                    .push(format!("{label}: material \"{}\": cannot read {key} \"{file}\": {e}", m.name));
+                b.warnings.push(format!(
+                    "{label}:{line}: material \"{}\": cannot read {key} \"{file}\": {e}",
+                    m.name
+                ));
                 None
             }
         }

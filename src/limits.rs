@@ -1,0 +1,121 @@
+//! Resources checked before they are spent: a request that cannot fit is refused at once with a
+//! clear error, instead of ending in an out-of-memory kill half way through.
+//!
+//! The memory a job may use is the smallest of: the memory the kernel reports available
+//! (`MemAvailable` in /proc/meminfo), the room left under the cgroup's limit (v2 `memory.max`,
+//! v1 `memory.limit_in_bytes`, as containers and Slurm set them), and `GLINT_MAX_MEMORY` (bytes,
+//! or with a K, M, G suffix: a cap for shared render services). Where none can be read nothing is
+//! refused.
+
+/// The share of the available memory one estimate may claim: the rest is headroom for what the
+/// estimate leaves out (the allocator, the program, other processes starting meanwhile).
+const SHARE: f64 = 0.9;
+
+/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, measured on a
+/// 1,002,528-triangle, 38 MB OBJ: 446 MiB peak, 12.3 bytes per byte of text (see README).
+pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
+
+/// Bytes the film needs per pixel per float of its layers, over the whole job: the tiles as
+/// rendered, the film assembled from them, and the copy an output writer makes.
+pub const FILM_COPIES: u64 = 3;
+
+/// The bytes this process may still allocate, if anything says.
+pub fn available_memory() -> Option<u64> {
+    let mut best: Option<u64> = None;
+    let mut take = |v: Option<u64>| {
+        if let Some(v) = v {
+            best = Some(best.map_or(v, |b| b.min(v)));
+        }
+    };
+    take(std::env::var("GLINT_MAX_MEMORY").ok().and_then(|s| parse_bytes(&s)));
+    take(meminfo_available());
+    take(cgroup_room());
+    best
+}
+
+/// Refuses `bytes` for `what` when they exceed the share of the available memory.
+pub fn check_memory(what: &str, bytes: u64) -> Result<(), String> {
+    let Some(avail) = available_memory() else { return Ok(()) };
+    if bytes as f64 > SHARE * avail as f64 {
+        return Err(format!(
+            "{what} needs about {}, more than the {} of memory available (limits: README, \"Limits\")",
+            human(bytes),
+            human(avail)
+        ));
+    }
+    Ok(())
+}
+
+/// `12345678` → "11.8 MiB".
+pub fn human(bytes: u64) -> String {
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut v = bytes as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} bytes")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
+
+/// "4096", "512M", "2G", "100k" → bytes.
+pub fn parse_bytes(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, mult) = match s.char_indices().last()? {
+        (i, 'k' | 'K') => (&s[..i], 1u64 << 10),
+        (i, 'm' | 'M') => (&s[..i], 1 << 20),
+        (i, 'g' | 'G') => (&s[..i], 1 << 30),
+        (i, 't' | 'T') => (&s[..i], 1 << 40),
+        _ => (s, 1),
+    };
+    num.trim().parse::<u64>().ok()?.checked_mul(mult)
+}
+
+fn meminfo_available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// The room under this process's cgroup memory limit, if it has one.
+fn cgroup_room() -> Option<u64> {
+    let read = |p: &str| std::fs::read_to_string(p).ok().and_then(|s| s.trim().parse::<u64>().ok());
+    // cgroup v2: /proc/self/cgroup says "0::/path".
+    let cg = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    if let Some(path) = cg.lines().find_map(|l| l.strip_prefix("0::")) {
+        let dir = format!("/sys/fs/cgroup{}", path.trim_end_matches('/'));
+        if let Some(max) = read(&format!("{dir}/memory.max")) {
+            let used = read(&format!("{dir}/memory.current")).unwrap_or(0);
+            return Some(max.saturating_sub(used));
+        }
+    }
+    // cgroup v1 (an unlimited group reports a huge number, which never binds).
+    let max = read("/sys/fs/cgroup/memory/memory.limit_in_bytes")?;
+    let used = read("/sys/fs/cgroup/memory/memory.usage_in_bytes").unwrap_or(0);
+    Some(max.saturating_sub(used))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_parse_with_suffixes() {
+        assert_eq!(parse_bytes("4096"), Some(4096));
+        assert_eq!(parse_bytes("512M"), Some(512 << 20));
+        assert_eq!(parse_bytes("2g"), Some(2 << 30));
+        assert_eq!(parse_bytes("x"), None);
+        assert_eq!(parse_bytes("99999999999999999999G"), None);
+    }
+
+    #[test]
+    fn human_sizes() {
+        assert_eq!(human(100), "100 bytes");
+        assert_eq!(human(3 << 20), "3.0 MiB");
+    }
+}
