@@ -1,71 +1,148 @@
-//! Criterion benches: BVH build, closest-hit and occlusion traversal, whole renders.
-//! Run with `cargo bench`; throughput is reported in rays (or primitives) per second.
+//! The benchmark suite (criterion): BVH build, traversal alone, whole renders and thread scaling,
+//! each with its throughput (primitives or rays per second).
+//!
+//! Scenes: the default scene and the bunny (in the repository); the SPD standard scenes and the
+//! largest mesh of `../shared/models` (skipped without `../shared`); a generated mesh of
+//! 1,048,576 triangles. `cargo bench` runs everything; `cargo bench -- traversal/` one group.
+//! Besides criterion's figures each scene prints its build time, bytes per primitive and the time
+//! per phase of its render once, on stderr.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use glint::geometry::Ray;
 use glint::render::{render, RenderOptions};
 use glint::scene::{load_file, load_toml_str, Scene};
 use std::path::Path;
+use std::time::Duration;
 
-fn scenes_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes"))
+#[path = "common/mod.rs"]
+mod common;
+use common::{largest_shared_mesh, million, primary_rays, repo, shadow_rays};
+
+/// The SPD standard scenes, where `../shared` is present.
+const SPD: [&str; 7] = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"];
+
+struct Case {
+    name: String,
+    scene: Scene,
+    /// How long reading and building took.
+    times: glint::scene::LoadTimes,
+    /// Whether the SPD procedure applies (512 × 512 corner rays, depth 5).
+    spd: bool,
 }
 
-/// The primary rays of a `w × h` pinhole view of the scene, through the pixel centres.
-fn primary_rays(scene: &Scene, w: u32, h: u32) -> Vec<Ray> {
-    let raster = scene.camera.raster(w, h, false);
-    let mut rays = Vec::with_capacity((w * h) as usize);
-    for y in 0..h {
-        for x in 0..w {
-            rays.push(scene.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5));
+fn cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    let (scene, times) = load_toml_str(glint::scene::DEFAULT_SCENE, "whitted.toml", Path::new(".")).unwrap();
+    out.push(Case { name: "whitted".into(), scene, times, spd: false });
+    let (scene, times) = load_file(&repo("scenes/bunny.toml")).unwrap();
+    out.push(Case { name: "bunny".into(), scene, times, spd: false });
+    for s in SPD.iter().map(|s| format!("{s}_std")).chain(["teapot_12".to_string()]) {
+        let p = repo(&format!("../shared/scenes/spd/{s}.nff"));
+        match load_file(&p) {
+            Ok((scene, times)) => out.push(Case { name: s, scene, times, spd: true }),
+            Err(_) => eprintln!("skipped {s}: {} not found", p.display()),
         }
     }
-    rays
+    if let Some(p) = largest_shared_mesh() {
+        if let Ok((scene, times)) = glint::scene::load_obj_file(&p, None) {
+            let name = p.file_stem().map_or("mesh".into(), |s| s.to_string_lossy().into_owned());
+            out.push(Case { name, scene, times, spd: false });
+        }
+    }
+    let t = std::time::Instant::now();
+    let scene = million();
+    let times = glint::scene::LoadTimes { parse: Duration::ZERO, build: t.elapsed() };
+    out.push(Case { name: "grid_1m".into(), scene, times, spd: false });
+    // Renders of the scenes that are not SPD files: 640 × 480, the scene's own sampling.
+    for c in out.iter_mut().filter(|c| !c.spd) {
+        c.scene.image.width = 640;
+        c.scene.image.height = 480;
+    }
+    out
 }
 
-fn bvh(c: &mut Criterion) {
-    let (bunny, _) = load_file(&scenes_dir().join("bunny.toml")).expect("scenes/bunny.toml");
+fn quick(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(2));
+}
+
+fn suite(c: &mut Criterion) {
+    let cases = cases();
+
     let mut g = c.benchmark_group("bvh_build");
-    g.sample_size(10);
-    g.throughput(Throughput::Elements(bunny.shapes.len() as u64));
-    g.bench_function("bunny", |b| b.iter(|| glint::accel::Accel::build(&bunny.shapes)));
+    quick(&mut g);
+    for case in &cases {
+        let shapes = &case.scene.shapes;
+        let prims = case.scene.primitive_counts();
+        let n = prims.0 + prims.1 + prims.2;
+        eprintln!(
+            "{}: {n} primitives, {} bytes per primitive (geometry, shading data, BVH: {} bytes)",
+            case.name,
+            case.scene.memory_bytes() / n.max(1),
+            case.scene.memory_bytes()
+        );
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(&case.name, |b| b.iter(|| glint::accel::Accel::build(shapes)));
+    }
     g.finish();
 
-    let rays = primary_rays(&bunny, 512, 512);
     let mut g = c.benchmark_group("traversal");
-    g.sample_size(10);
-    g.throughput(Throughput::Elements(rays.len() as u64));
-    g.bench_function(BenchmarkId::new("closest_hit", "bunny_512"), |b| {
-        b.iter(|| rays.iter().filter(|r| bunny.accel.closest_hit(r).is_some()).count())
-    });
-    g.bench_function(BenchmarkId::new("occluded", "bunny_512"), |b| {
-        b.iter(|| rays.iter().filter(|r| bunny.accel.occluded(r)).count())
-    });
-    g.finish();
-}
-
-fn renders(c: &mut Criterion) {
-    let mut g = c.benchmark_group("render");
-    g.sample_size(10);
-    let (mut whitted, _) =
-        load_toml_str(glint::scene::DEFAULT_SCENE, "whitted.toml", Path::new(".")).expect("default scene");
-    whitted.image.width = 640;
-    whitted.image.height = 480;
-    let (_, counts) = render(&whitted, &RenderOptions::default()).unwrap();
-    g.throughput(Throughput::Elements(counts.total()));
-    for threads in [1usize, 2] {
-        g.bench_function(BenchmarkId::new("whitted_640x480_threads", threads), |b| {
-            b.iter(|| {
-                render(&whitted, &RenderOptions { threads: Some(threads), ..Default::default() }).unwrap()
-            })
+    quick(&mut g);
+    for case in &cases {
+        let s = &case.scene;
+        let primary = primary_rays(s, 1024, 1024);
+        let shadow = shadow_rays(s, &primary);
+        g.throughput(Throughput::Elements(primary.len() as u64));
+        g.bench_function(BenchmarkId::new("primary_closest", &case.name), |b| {
+            b.iter(|| primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count())
+        });
+        g.bench_function(BenchmarkId::new("primary_occluded", &case.name), |b| {
+            b.iter(|| primary.iter().filter(|r| s.accel.occluded(r)).count())
+        });
+        if shadow.is_empty() {
+            continue;
+        }
+        g.throughput(Throughput::Elements(shadow.len() as u64));
+        g.bench_function(BenchmarkId::new("shadow_closest", &case.name), |b| {
+            b.iter(|| shadow.iter().filter(|r| s.accel.closest_hit(r).is_some()).count())
+        });
+        g.bench_function(BenchmarkId::new("shadow_occluded", &case.name), |b| {
+            b.iter(|| shadow.iter().filter(|r| s.accel.occluded(r)).count())
         });
     }
-    let (bunny, _) = load_file(&scenes_dir().join("bunny.toml")).unwrap();
-    let (_, counts) = render(&bunny, &RenderOptions::default()).unwrap();
-    g.throughput(Throughput::Elements(counts.total()));
-    g.bench_function("bunny_640x480", |b| b.iter(|| render(&bunny, &RenderOptions::default()).unwrap()));
+    g.finish();
+
+    let mut g = c.benchmark_group("render");
+    quick(&mut g);
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    for case in &cases {
+        let s = &case.scene;
+        let t = std::time::Instant::now();
+        let (_, counts) = render(s, &RenderOptions::default()).unwrap();
+        eprintln!(
+            "{}: load {:.3} s + build {:.3} s; render {}x{} ({:?}): {} rays in {:.3} s on {all} threads",
+            case.name,
+            case.times.parse.as_secs_f64(),
+            case.times.build.as_secs_f64(),
+            s.image.width,
+            s.image.height,
+            s.image.sampling,
+            counts.total(),
+            t.elapsed().as_secs_f64()
+        );
+        g.throughput(Throughput::Elements(counts.total()));
+        let mut threads = vec![1usize];
+        if all > 1 {
+            threads.push(all);
+        }
+        for n in threads {
+            g.bench_function(BenchmarkId::new(format!("{}_threads", case.name), n), |b| {
+                b.iter(|| render(s, &RenderOptions { threads: Some(n), ..Default::default() }).unwrap())
+            });
+        }
+    }
     g.finish();
 }
 
-criterion_group!(benches, bvh, renders);
+criterion_group!(benches, suite);
 criterion_main!(benches);

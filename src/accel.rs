@@ -188,6 +188,21 @@ impl Accel {
         self.bvh.as_ref().map_or(0, |b| b.nodes.len())
     }
 
+    /// Bytes held: nodes, index arrays, the shapes in BVH order, and the meshes instances place.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let bvh = self.bvh.as_ref().map_or(0, |b| {
+            b.nodes.capacity() * size_of::<obvhs::bvh2::node::Bvh2Node>()
+                + b.primitive_indices.capacity() * size_of::<u32>()
+                + b.parents.capacity() * size_of::<u32>()
+        });
+        bvh + self.shapes.capacity() * size_of::<Shape>()
+            + self.items.capacity() * size_of::<Item>()
+            + self.ids.capacity() * size_of::<u32>()
+            + self.placed.capacity() * size_of::<Placed>()
+            + self.meshes.iter().map(Accel::memory_bytes).sum::<usize>()
+    }
+
     /// The obvhs ray, with its own reciprocal direction: obvhs's `safe_inverse` turns a component
     /// below f32::EPSILON (an axis-aligned ray's exact 0 among them) into ±1/EPSILON, which shrinks
     /// the slab interval of a box the ray runs inside of to `(bound - origin)·8.4e6`, so that an

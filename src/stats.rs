@@ -12,6 +12,8 @@ pub struct Stats {
     pub primitives: Primitives,
     pub lights: usize,
     pub bvh_nodes: usize,
+    /// Bytes the render model holds (geometry, shading data, BVH, textures): `Scene::memory_bytes`.
+    pub scene_bytes: usize,
     pub threads: usize,
     pub image: Image,
     /// Pixels that came out NaN or infinite and were written black.
@@ -95,6 +97,7 @@ impl Stats {
             primitives: Primitives { spheres, triangles, cones },
             lights: scene.lights.len(),
             bvh_nodes: scene.accel.node_count(),
+            scene_bytes: scene.memory_bytes(),
             threads,
             image: Image {
                 width: img.width,

@@ -65,6 +65,11 @@ impl Texture {
         Ok(Texture { width: w, height: h, texels })
     }
 
+    /// Number of texels held.
+    pub fn texel_count(&self) -> usize {
+        self.texels.len()
+    }
+
     fn texel(&self, x: i64, y: i64) -> Rgb {
         let x = x.rem_euclid(self.width as i64) as usize;
         let y = y.rem_euclid(self.height as i64) as usize;

@@ -581,6 +581,28 @@ impl Scene {
         inst.material.unwrap_or(self.meshes[inst.mesh as usize].prims[sub as usize].material)
     }
 
+    /// Bytes the render model holds: geometry (in caller order and, inside the BVH, in BVH order),
+    /// per-primitive shading data, vertex normals and texture coordinates, the BVH, meshes and
+    /// textures. Capacities, not lengths: what was allocated.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let geom = |shapes: &Vec<Shape>,
+                    prims: &Vec<PrimInfo>,
+                    normals: &Vec<[Vec3A; 3]>,
+                    uvs: &Vec<[[f32; 2]; 3]>| {
+            shapes.capacity() * size_of::<Shape>()
+                + prims.capacity() * size_of::<PrimInfo>()
+                + normals.capacity() * size_of::<[Vec3A; 3]>()
+                + uvs.capacity() * size_of::<[[f32; 2]; 3]>()
+        };
+        geom(&self.shapes, &self.prims, &self.normals, &self.uvs)
+            + self.meshes.iter().map(|m| geom(&m.shapes, &m.prims, &m.normals, &m.uvs)).sum::<usize>()
+            + self.accel.memory_bytes()
+            + self.textures.iter().map(|t| t.texel_count() * size_of::<Rgb>()).sum::<usize>()
+            + self.materials.capacity() * size_of::<Material>()
+            + self.instances.capacity() * size_of::<InstanceInfo>()
+    }
+
     /// Primitives by kind: (spheres, triangles, cones and cylinders); an instanced mesh's triangles
     /// count once per instance.
     pub fn primitive_counts(&self) -> (usize, usize, usize) {
