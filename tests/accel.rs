@@ -6,30 +6,9 @@ use glint::accel::{brute_force_closest, Accel};
 use glint::geometry::{offset_ray_origin, Ray, Shape, Sphere, Triangle};
 use glint::scene::SceneBuilder;
 
-/// xorshift64*: a small deterministic generator so that failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 40) as f32) / (1u64 << 24) as f32
-    }
-    fn range(&mut self, a: f32, b: f32) -> f32 {
-        a + (b - a) * self.next()
-    }
-    fn point(&mut self, s: f32) -> Vec3A {
-        vec3a(self.range(-s, s), self.range(-s, s), self.range(-s, s))
-    }
-    fn dir(&mut self) -> Vec3A {
-        loop {
-            let v = self.point(1.0);
-            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
     (0..n)

@@ -11,6 +11,10 @@ use glint::geometry::{offset_ray_origin, Cone, Ray, Shape, Sphere, Triangle, Wat
 use glint::scene::SceneBuilder;
 use proptest::prelude::*;
 
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
+
 /// Cases per property. CI runs a fixed seed (reproducible); `GLINT_PROPTEST_RANDOM=1` explores
 /// with fresh seeds, `PROPTEST_CASES` changes the count.
 const CASES: u32 = 4000;
@@ -308,21 +312,6 @@ fn fresnel_is_continuous() {
 
 // --- Watertightness -------------------------------------------------------------------------------
 
-/// xorshift64*: a fixed stream, so that a leak found is a leak replayed.
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 40) as f32) / (1u64 << 24) as f32
-    }
-    fn unit(&mut self) -> Vec3A {
-        let (u, w) = (self.f(), self.f());
-        unit(u, w)
-    }
-}
-
 /// An icosphere: an icosahedron subdivided `level` times, vertices pushed to the unit sphere and
 /// shared exactly between neighbouring triangles.
 fn icosphere(level: u32) -> Vec<[Vec3A; 3]> {
@@ -430,9 +419,9 @@ fn no_ray_escapes_a_closed_mesh() {
                     leaks += 1;
                 }
             };
-            for _ in 0..100_000 {
-                let o = offset + rng.unit() * (inner * scale * rng.f().cbrt());
-                shoot(o, rng.unit());
+            for _ in 0..150_000 {
+                let o = offset + rng.dir() * (inner * scale * rng.next().cbrt());
+                shoot(o, rng.dir());
             }
             // From the centre straight at every vertex, and at points along every edge.
             for t in &placed {
@@ -447,7 +436,7 @@ fn no_ray_escapes_a_closed_mesh() {
             let _ = name;
         }
     }
-    assert!(total >= 600_000, "{total} rays");
+    assert!(total >= 1_000_000, "{total} rays");
     assert_eq!(leaks, 0, "{leaks} of {total} rays escaped");
 }
 
@@ -473,8 +462,8 @@ fn no_ray_leaks_through_the_bunny() {
     let (mut misses, mut leaks) = (0, 0);
     let n = 200_000;
     for _ in 0..n {
-        let o = center + extent * Vec3A::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5);
-        let dir = rng.unit();
+        let o = center + extent * Vec3A::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5);
+        let dir = rng.dir();
         if accel.closest_hit(&Ray::new(o, dir)).is_some() {
             continue;
         }
