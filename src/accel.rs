@@ -123,7 +123,7 @@ impl Accel {
     /// BVH2 rather than CWBVH: on this kind of machine its single-ray traversal measured faster
     /// (NOTES-obvhs.md: 10.5 vs 8.4 Mrays/s primary at 10k triangles), it honours `ray.tmin` (CWBVH
     /// clamps node entry at 1e-4), and its stack grows instead of clamping at 32 levels.
-    /// `medium_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit
+    /// `fast_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit
     /// visitor of `occluded_by` sees each blocker once.
     pub fn build(shapes: &[Shape]) -> Accel {
         Self::build_with_instances(shapes, Vec::new(), &[])
@@ -132,23 +132,37 @@ impl Accel {
     /// Builds the BVH over `shapes` and `instances` of `meshes` (each mesh's own BVH built by the
     /// caller with `build`). Instance `k` has the index `shapes.len() + k`.
     pub fn build_with_instances(shapes: &[Shape], meshes: Vec<Accel>, instances: &[Instance]) -> Accel {
-        // (item, its world bounds, the caller's index of it)
-        let mut items: Vec<(Item, (Vec3A, Vec3A), u32)> =
-            shapes.iter().enumerate().map(|(i, s)| (Item::Shape(*s), s.bounds(), i as u32)).collect();
         let mut placed = Vec::with_capacity(instances.len());
+        // The instances that can be hit: (instance, its world bounds).
+        let mut inst_bounds = Vec::new();
         for (k, inst) in instances.iter().enumerate() {
             placed.push(Placed { mesh: inst.mesh, to_object: inst.to_world.inverse() });
             // An instance of an empty or unknown mesh keeps its index and is never hit.
             if let Some(b) = meshes.get(inst.mesh as usize).and_then(Accel::bounds) {
-                let caller = (shapes.len() + k) as u32;
-                items.push((Item::Instance(k as u32), transformed_bounds(b, &inst.to_world), caller));
+                inst_bounds.push((k as u32, transformed_bounds(b, &inst.to_world)));
             }
         }
-        // A primitive whose bounds are not finite (only a program can make one: the readers
-        // refuse NaN and infinite numbers) is left out, never hit: NaN bounds would corrupt the
-        // build for every other primitive (measured: a NaN sphere hid a valid one).
-        items.retain(|(_, (lo, hi), _)| lo.is_finite() && hi.is_finite());
-        if items.is_empty() {
+        // The caller's index of each item, with its bounds: the shapes, then the instances. A
+        // primitive whose bounds are not finite (only a program can make one: the readers refuse
+        // NaN and infinite numbers) is left out, never hit: NaN bounds would corrupt the build for
+        // every other primitive (measured: a NaN sphere hid a valid one).
+        let finite = |b: &(Vec3A, Vec3A)| b.0.is_finite() && b.1.is_finite();
+        let mut callers: Vec<u32> = Vec::with_capacity(shapes.len() + inst_bounds.len());
+        let mut bounds: Vec<(Vec3A, Vec3A)> = Vec::with_capacity(shapes.len() + inst_bounds.len());
+        for (i, s) in shapes.iter().enumerate() {
+            let b = s.bounds();
+            if finite(&b) {
+                callers.push(i as u32);
+                bounds.push(b);
+            }
+        }
+        for &(k, b) in &inst_bounds {
+            if finite(&b) {
+                callers.push((shapes.len() + k as usize) as u32);
+                bounds.push(b);
+            }
+        }
+        if bounds.is_empty() {
             return Accel {
                 bvh: None,
                 shapes: Vec::new(),
@@ -159,22 +173,28 @@ impl Accel {
             };
         }
         let magnitude =
-            items.iter().map(|(_, (lo, hi), _)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
+            bounds.iter().map(|(lo, hi)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
         let bounded: Vec<BoundedShape> =
-            items.iter().map(|(_, b, _)| BoundedShape::new(*b, magnitude)).collect();
+            bounds.into_iter().map(|b| BoundedShape::new(b, magnitude)).collect();
+        // `fast_build` rather than `medium_build`: measured on this machine (1 thread, median of
+        // 3), the SPD renders took the same time with either (tetra 0.046 vs 0.048 s, balls 0.389
+        // vs 0.397 s, gears 0.757 vs 0.754 s, teapot 0.188 vs 0.186 s), as did 1024² primary rays
+        // on the bunny and a 1M-triangle grid, while a 1M-triangle build took 0.57 s instead of
+        // 0.73 s.
         let bvh = obvhs::bvh2::builder::build_bvh2(
             &bounded,
-            BvhBuildParams::medium_build(),
+            BvhBuildParams::fast_build(),
             &mut Duration::default(),
         );
-        let ids = bvh.primitive_indices.iter().map(|&i| items[i as usize].2).collect();
-        let ordered: Vec<Item> = bvh.primitive_indices.iter().map(|&i| items[i as usize].0).collect();
-        let shapes = if placed.is_empty() {
-            ordered.iter().filter_map(|it| if let Item::Shape(s) = it { Some(*s) } else { None }).collect()
+        drop(bounded);
+        let ids: Vec<u32> = bvh.primitive_indices.iter().map(|&i| callers[i as usize]).collect();
+        let n = shapes.len() as u32;
+        let (shapes, items) = if placed.is_empty() {
+            (ids.iter().map(|&c| shapes[c as usize]).collect(), Vec::new())
         } else {
-            Vec::new()
+            let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
+            (Vec::new(), ids.iter().map(|&c| item(c)).collect())
         };
-        let items = if placed.is_empty() { Vec::new() } else { ordered };
         Accel { bvh: Some(bvh), shapes, items, ids, meshes, placed }
     }
 
