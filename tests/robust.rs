@@ -370,3 +370,43 @@ fn restrict_paths() {
         }
     }
 }
+
+/// Malformed OBJ statements are errors at their line and column; malformed MTL statements cost
+/// only their own line (a located warning), where tobj would refuse the whole file or panic.
+#[test]
+fn malformed_obj_and_mtl_statements_are_located() {
+    let obj = |text: &str| {
+        let files = Files::memory_only().with_file("/m/x.obj", text);
+        scene::load_obj_with(Path::new("/m/x.obj"), None, &files)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    assert!(obj("v 0 0 0\nv 1 0\nf 1 1 1\n").contains("/m/x.obj:2:6: position parse error"));
+    assert!(obj("v 0 0 0\nv 1 0 x\n").contains("/m/x.obj:2:7: position parse error"));
+    assert!(obj("v 0 0 0 0\n").contains("/m/x.obj:1:9:"));
+    assert!(obj("vt\n").contains("/m/x.obj:1:3: texcoord parse error"));
+    assert!(obj("vn 1\n").contains("/m/x.obj:1:5: normal parse error"));
+    assert!(obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2/x 3\n").contains("/m/x.obj:4:5: face parse error"));
+    assert!(obj("v 0 0 0\nf 1/1/1/1 1 1\n").contains("/m/x.obj:2:3: face parse error"));
+
+    let mtl_warnings = |mtl: &str| {
+        let o = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+        let files = Files::memory_only().with_file("/m/x.obj", o).with_file("/m/m.mtl", mtl);
+        let (s, _) = scene::load_obj_with(Path::new("/m/x.obj"), None, &files).unwrap();
+        (s.warnings.join("\n"), s.materials.iter().map(|m| m.kd.to_array()).collect::<Vec<_>>())
+    };
+    let (w, kd) = mtl_warnings("newmtl a\nKd 1 2\nKs 0.5\nNi\nillum 300\nKd 0.25 0.5 0.75\n");
+    assert!(
+        w.contains("/m/m.mtl:2: `Kd` takes one number (a grey) or three (RGB): the line is ignored"),
+        "{w}"
+    );
+    assert!(
+        w.contains("/m/m.mtl:4: `Ni` takes a number")
+            && w.contains("/m/m.mtl:5: `illum` takes a whole number"),
+        "{w}"
+    );
+    assert!(kd.contains(&[0.25, 0.5, 0.75]), "the rest of the material is read: {kd:?}");
+    let (w, _) = mtl_warnings("newmtl\nKd 1 1 1\nnewmtl a\nKd 0 1 0\n\u{a0}\u{a0}\u{a0}newmtl b\n");
+    assert!(w.contains("/m/m.mtl:1: `newmtl` without a name"), "{w}");
+}

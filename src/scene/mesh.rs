@@ -112,7 +112,7 @@ pub fn read_obj(
     } else {
         guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader))?
     }
-    .map_err(|e| match locate_bad_index(&text) {
+    .map_err(|e| match locate(&text, &e) {
         Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
         None => format!("{e}"),
     })?;
@@ -169,6 +169,60 @@ pub fn read_obj(
     Ok(out)
 }
 
+/// Where in the OBJ text tobj's error is (tobj names no place): the first statement that breaks
+/// the rule behind that error, as line and column.
+fn locate(text: &str, err: &tobj::LoadError) -> Option<(usize, usize)> {
+    use tobj::LoadError as E;
+    let num = |w: &str| w.parse::<f32>().is_ok();
+    // Is this statement (key, its words) the kind the error is about, and broken?
+    let broken = |key: &str, words: &[&str]| -> Option<usize> {
+        let first_bad = |n: usize| {
+            words.iter().take(n).position(|w| !num(w)).or((words.len() < n).then_some(words.len()))
+        };
+        match (err, key) {
+            (E::PositionParseError | E::ScalingByZeroError | E::ColorParseError, "v") => {
+                let extra = &words[words.len().min(3)..];
+                first_bad(3).or(match extra.len() {
+                    0 | 3 => None,
+                    1 => (!extra[0].parse::<f32>().is_ok_and(|w| w != 0.0)).then_some(3),
+                    _ => Some(3),
+                })
+            }
+            (E::TexcoordParseError, "vt") => first_bad(2),
+            (E::NormalParseError, "vn") => first_bad(3),
+            (E::FaceParseError, "f" | "l") => words.iter().position(|w| {
+                let parts: Vec<&str> = w.split('/').collect();
+                parts.len() > 3 || parts.iter().any(|p| !p.is_empty() && p.parse::<isize>().is_err())
+            }),
+            (E::InvalidPolygon, "f") => words.is_empty().then_some(0),
+            _ => None,
+        }
+    };
+    if matches!(err, E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds) {
+        return locate_bad_index(text);
+    }
+    for (i, line) in text.lines().enumerate() {
+        let mut it = line.split_whitespace();
+        let Some(key) = it.next() else { continue };
+        let words: Vec<&str> = it.collect();
+        if let Some(k) = broken(key, &words) {
+            // The column of the offending word, or just after the last one when one is missing.
+            let col = match words.get(k) {
+                Some(w) => col_of(line, w),
+                None => line.trim_end().chars().count() + 1,
+            };
+            return Some((i + 1, col));
+        }
+    }
+    None
+}
+
+/// The 1-based column, in characters, of `word`, a slice of `line`.
+fn col_of(line: &str, word: &str) -> usize {
+    let byte = (word.as_ptr() as usize).saturating_sub(line.as_ptr() as usize).min(line.len());
+    line.get(..byte).map_or(1, |p| p.chars().count() + 1)
+}
+
 /// The line and column of the first face index that names no vertex (tobj reports such an
 /// index without a place): 0, beyond the file's count, or relative (negative) beyond the count so
 /// far.
@@ -188,8 +242,7 @@ fn locate_bad_index(text: &str) -> Option<(usize, usize)> {
                         let Ok(idx) = part.parse::<i64>() else { continue };
                         let bad = idx == 0 || idx > totals[k] || (idx < 0 && -idx > seen[k]);
                         if bad {
-                            let col = w.as_ptr() as usize - line.as_ptr() as usize + 1;
-                            return Some((i + 1, col));
+                            return Some((i + 1, col_of(line, w)));
                         }
                     }
                 }

@@ -68,6 +68,14 @@ pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
         }
         if key == "newmtl" {
             current = rest.join(" ");
+            if current.is_empty() {
+                // tobj refuses the whole file; a placeholder keeps this material's statements
+                // from landing on the previous one.
+                current = format!("(unnamed, line {})", i + 1);
+                warnings.push(format!("{label}:{}: `newmtl` without a name: no usemtl can name it", i + 1));
+                fixed.push_str(&format!("newmtl {current}\n"));
+                continue;
+            }
         }
         if key == "illum" {
             illum_lines.insert(current.clone(), i + 1);
@@ -80,11 +88,19 @@ pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
             fixed.push('\n');
             continue;
         }
+        // What tobj would refuse the whole file for (or panic on: a colour of two numbers) is
+        // dropped here with a located warning, so that one bad line costs only itself.
+        if let Some(need) = malformed(key, &rest) {
+            warnings.push(format!("{label}:{}: `{key}` {need}: the line is ignored", i + 1));
+            fixed.push('\n');
+            continue;
+        }
         // One number where three are expected means a grey: tobj would panic on it.
         if ["Ka", "Kd", "Ks", "Tf"].contains(&key) && rest.len() == 1 {
             fixed.push_str(&format!("{key} {0} {0} {0}\n", rest[0]));
         } else {
-            fixed.push_str(line);
+            // Without leading white space: tobj slices some lines by byte offsets.
+            fixed.push_str(line.trim_start());
             fixed.push('\n');
         }
     }
@@ -92,6 +108,24 @@ pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
         super::mesh::guarded("MTL", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
             .map_err(|e| e.to_string())?;
     Ok(Parsed { materials, warnings, illum_lines, map_lines, label })
+}
+
+/// What a statement glint reads lacks, if anything: the rule tobj applies, said in words.
+fn malformed(key: &str, rest: &[&str]) -> Option<&'static str> {
+    let num = |w: &&str| w.parse::<f32>().is_ok();
+    match key {
+        "Ka" | "Kd" | "Ks" | "Tf" => {
+            let ok = (rest.len() == 1 || rest.len() >= 3) && rest.iter().take(3).all(num);
+            (!ok).then_some("takes one number (a grey) or three (RGB)")
+        }
+        "Ns" | "Ni" | "d" | "Tr" => rest.first().is_none_or(|w| !num(w)).then_some("takes a number"),
+        "illum" => rest
+            .first()
+            .is_none_or(|w| w.parse::<u8>().is_err())
+            .then_some("takes a whole number (the illumination model)"),
+        "map_Ka" | "map_Kd" | "map_Ks" => rest.is_empty().then_some("names no file"),
+        _ => None,
+    }
 }
 
 /// Adds the parsed materials to the builder; textures are relative to `dir` (the MTL's folder).
