@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # glint against the peers that are installed (POV-Ray 3.7, Tachyon), side by side on the SPD
 # standard scenes at 512 x 512 in one run: whole-process wall time, median of RUNS, and the ratio
-# of the faster peer to glint. Usage: benches/peers.sh [SPD_DIR] [THREADS] [RUNS]
+# of the faster peer to glint; then the render phase alone, all rays (shadow rays included) per
+# second, glint against POV-Ray's own "Trace Time" and ray counts. Usage:
+# benches/peers.sh [SPD_DIR] [THREADS] [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 spd=$(realpath "${1:-../shared/scenes/spd}")
@@ -23,6 +25,7 @@ median() {
 have() { command -v "$1" >/dev/null 2>&1; }
 echo "| scene | glint s | POV-Ray s | Tachyon s | faster peer / glint |"
 echo "|---|---|---|---|---|"
+: > "$tmp/phase"
 for s in balls gears mount rings teapot tetra tree; do
   nff="$spd/${s}_std.nff"; pov="$spd/pov/${s}_std.pov"
   [ "$s" = teapot ] && nff="$spd/teapot_12.nff" && pov="$spd/pov/teapot_12.pov"
@@ -38,4 +41,25 @@ for s in balls gears mount rings teapot tetra tree; do
   ratio=-
   [ -n "$best" ] && ratio=$(awk -v a="$best" -v b="$g" 'BEGIN {printf "%.2f", a / b}')
   printf '| %s | %s | %s | %s | %s |\n' "$s" "$g" "$p" "$t" "$ratio"
+  # The render phase: glint's own statistics, and POV-Ray's (rays, shadow ray tests, trace time).
+  "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet --stats-json "$tmp/g.json"
+  grays=$(grep -A7 '"rays"' "$tmp/g.json" | awk -F'[:,]' '/"total"/ {print $2}')
+  gsec=$(awk -F'[:,]' '/"render"/ {print $2}' "$tmp/g.json")
+  prays=-; psec=-
+  if have povray && [ -f "$pov" ]; then
+    povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc" 2>"$tmp/p.log" >/dev/null || true
+    prays=$(tr '\r' '\n' < "$tmp/p.log" | awk '/^Rays:/ {r=$2} /^Shadow Ray Tests:/ {s=$4} END {print r + s}')
+    psec=$(tr '\r' '\n' < "$tmp/p.log" | sed -n 's/.*Trace Time:.*(\([0-9.]*\) seconds).*/\1/p' | tail -1)
+  fi
+  echo "$s $grays $gsec $prays $psec" >> "$tmp/phase"
 done
+echo
+echo "| scene | glint rays | glint render s | glint Mrays/s | POV-Ray rays | POV-Ray trace s | POV-Ray Mrays/s | glint / POV-Ray |"
+echo "|---|---|---|---|---|---|---|---|"
+while read -r s gr gs pr ps; do
+  awk -v s="$s" -v gr="$gr" -v gs="$gs" -v pr="$pr" -v ps="$ps" 'BEGIN {
+    gm = gr / gs / 1e6
+    if (pr == "-" || ps == "-" || ps == 0) { printf "| %s | %d | %.3f | %.2f | - | - | - | - |\n", s, gr, gs, gm; exit }
+    pm = pr / ps / 1e6
+    printf "| %s | %d | %.3f | %.2f | %d | %.3f | %.2f | %.2f |\n", s, gr, gs, gm, pr, ps, pm, gm / pm }'
+done < "$tmp/phase"

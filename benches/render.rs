@@ -112,6 +112,34 @@ fn suite(c: &mut Criterion) {
     }
     g.finish();
 
+    // Framework cost: a render with one light and no secondary rays against the bare traversal
+    // of the same rays (each eye ray's closest hit, one shadow ray per hit), on one thread.
+    let mut g = c.benchmark_group("framework");
+    quick(&mut g);
+    for case in cases.iter().filter(|c| c.scene.lights.len() == 1 || c.name == "bunny") {
+        let mut s = load_direct(case);
+        s.image.max_depth = 0;
+        s.lights.truncate(1);
+        let (w, h) = (s.image.width, s.image.height);
+        let raster = s.camera.raster(w, h, false);
+        let primary: Vec<_> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| s.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5))
+            .collect();
+        let shadow = shadow_rays(&s, &primary);
+        let rays = (primary.len() + shadow.len()) as u64;
+        g.throughput(Throughput::Elements(rays));
+        let one = RenderOptions { threads: Some(1), ..Default::default() };
+        g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| b.iter(|| render(&s, &one).unwrap()));
+        g.bench_function(BenchmarkId::new("traversal_same_rays", &case.name), |b| {
+            b.iter(|| {
+                let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();
+                hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()
+            })
+        });
+    }
+    g.finish();
+
     let mut g = c.benchmark_group("render");
     quick(&mut g);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -142,6 +170,20 @@ fn suite(c: &mut Criterion) {
         }
     }
     g.finish();
+}
+
+/// A case's scene with centre sampling (one eye ray per pixel centre), for the framework bench.
+fn load_direct(case: &Case) -> Scene {
+    let mut s = match case.name.as_str() {
+        "bunny" => load_file(&repo("scenes/bunny.toml")).unwrap().0,
+        "grid_1m" => million(),
+        n => load_file(&repo(&format!("../shared/scenes/spd/{n}.nff"))).unwrap().0,
+    };
+    s.image.sampling = glint::scene::Sampling::Centre;
+    s.image.samples = 1;
+    s.image.width = 512;
+    s.image.height = 512;
+    s
 }
 
 criterion_group!(benches, suite);

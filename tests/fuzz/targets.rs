@@ -1,0 +1,70 @@
+//! The bodies of the fuzz targets, shared by the fuzzer (`fuzz_targets/*.rs`) and by the corpus
+//! replay in `tests/fuzz_replay.rs`. Each must return normally for any input: a scene error is a
+//! correct outcome, a panic or a hang is a finding. Files a scene references are served from
+//! memory only, so that a fuzzed path never touches the disk.
+
+#![allow(dead_code)]
+
+use glint::scene::{self, Files};
+use std::path::Path;
+
+/// The names every target needs: one folder that exists nowhere on disk.
+const DIR: &str = "/glint-fuzz";
+
+/// A TOML scene through the reader and the builder.
+pub fn toml_scene(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let _ = scene::load_toml_with(text, "fuzz.toml", Path::new(DIR), &Files::memory_only());
+}
+
+/// An NFF scene through the reader and the builder.
+pub fn nff_scene(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let _ = scene::load_nff_str(text, "fuzz.nff");
+}
+
+/// An OBJ and its MTL (the bytes before and after the first NUL) through the mesh loader, with
+/// the MTL in memory: as `m.mtl` for the OBJ's own `mtllib`, and given explicitly when the first
+/// byte is odd.
+pub fn obj_mtl(data: &[u8]) {
+    let (obj, mtl) = match data.iter().position(|&b| b == 0) {
+        Some(i) => (&data[..i], &data[i + 1..]),
+        None => (data, &[][..]),
+    };
+    let files =
+        Files::memory_only().with_file(format!("{DIR}/m.obj"), obj).with_file(format!("{DIR}/m.mtl"), mtl);
+    let obj_path = format!("{DIR}/m.obj");
+    let mtl_path = format!("{DIR}/m.mtl");
+    let explicit = data.first().is_some_and(|b| b % 2 == 1);
+    let _ = scene::load_obj_with(Path::new(&obj_path), explicit.then_some(Path::new(&mtl_path)), &files);
+}
+
+/// A tiny render (at most 8 x 8 pixels, 4 samples, depth 3) of any TOML (first byte even) or NFF
+/// (odd) scene that builds. Every pixel of every layer must come out finite.
+pub fn tiny_render(data: &[u8]) {
+    let Some((&first, rest)) = data.split_first() else { return };
+    let Ok(text) = std::str::from_utf8(rest) else { return };
+    let loaded = if first % 2 == 0 {
+        scene::load_toml_with(text, "fuzz.toml", Path::new(DIR), &Files::memory_only())
+    } else {
+        scene::load_nff_str(text, "fuzz.nff")
+    };
+    let Ok((mut s, _)) = loaded else { return };
+    let img = &mut s.image;
+    img.width = img.width.clamp(1, 8);
+    img.height = img.height.clamp(1, 8);
+    if img.samples > 4 {
+        img.samples = 4;
+        img.sampling = scene::Sampling::for_samples(4);
+    }
+    img.max_depth = img.max_depth.min(3);
+    img.crop = None;
+    let opts = glint::render::RenderOptions { threads: Some(1), progress: None };
+    let Ok((film, _)) = glint::render::render(&s, &opts) else { return };
+    for name in film.channel_names() {
+        let values = film.channel(&name).unwrap_or_default();
+        // Depth is +inf where the primary ray missed, by convention; nothing else may be.
+        let ok = |v: &f32| v.is_finite() || (name.starts_with("Z") && *v == f32::INFINITY);
+        assert!(values.iter().all(ok), "channel {name} has a non-finite value");
+    }
+}
