@@ -22,9 +22,9 @@ fn write_scene(path: &std::path::Path, s: &Scene, primary: &[Ray], shadow: &[Ray
     out.extend_from_slice(b"GLNTRAYS");
     let put = |v: &[f32], out: &mut Vec<u8>| v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes()));
     let tris: Vec<_> =
-        s.shapes.iter().filter_map(|p| if let Shape::Triangle(t) = p { Some(t.p) } else { None }).collect();
+        s.shapes().iter().filter_map(|p| if let Shape::Triangle(t) = p { Some(t.p) } else { None }).collect();
     let spheres: Vec<_> =
-        s.shapes.iter().filter_map(|p| if let Shape::Sphere(t) = p { Some(*t) } else { None }).collect();
+        s.shapes().iter().filter_map(|p| if let Shape::Sphere(t) = p { Some(*t) } else { None }).collect();
     out.extend_from_slice(&(tris.len() as u32).to_le_bytes());
     for t in &tris {
         for p in t {
@@ -80,7 +80,7 @@ fn main() {
     scenes.push(("grid_1m".into(), common::million()));
     println!("scene primary_closest_Mrays shadow_occluded_Mrays primary_rays shadow_rays (glint, 1 thread)");
     for (name, s) in &scenes {
-        if s.shapes.iter().any(|p| matches!(p, Shape::Cone(_))) {
+        if s.shapes().iter().any(|p| matches!(p, Shape::Cone(_))) {
             continue;
         }
         let primary = common::primary_rays(s, 1024, 1024);

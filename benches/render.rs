@@ -72,7 +72,7 @@ fn suite(c: &mut Criterion) {
     let mut g = c.benchmark_group("bvh_build");
     quick(&mut g);
     for case in &cases {
-        let shapes = &case.scene.shapes;
+        let shapes = case.scene.shapes();
         let prims = case.scene.primitive_counts();
         let n = prims.0 + prims.1 + prims.2;
         eprintln!(
@@ -82,7 +82,7 @@ fn suite(c: &mut Criterion) {
             case.scene.memory_bytes()
         );
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_function(&case.name, |b| b.iter(|| glint::accel::Accel::build(shapes)));
+        g.bench_function(&case.name, |b| b.iter(|| glint::accel::Accel::build(&shapes)));
     }
     g.finish();
 
@@ -130,7 +130,9 @@ fn suite(c: &mut Criterion) {
         let rays = (primary.len() + shadow.len()) as u64;
         g.throughput(Throughput::Elements(rays));
         let one = RenderOptions { threads: Some(1), ..Default::default() };
-        g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| b.iter(|| render(&s, &one).unwrap()));
+        g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| {
+            b.iter(|| render(&s, &one).unwrap())
+        });
         g.bench_function(BenchmarkId::new("traversal_same_rays", &case.name), |b| {
             b.iter(|| {
                 let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();

@@ -20,6 +20,9 @@ pub struct Hit {
     pub t: f32,
     pub b1: f32,
     pub b2: f32,
+    /// Where the hit item sits inside the BVH, for [`Accel::shape_at`]; `u32::MAX` for a hit not
+    /// found through a BVH.
+    pub(crate) slot: u32,
 }
 
 /// `Hit::sub` of a hit that is not inside an instance.
@@ -208,6 +211,43 @@ impl Accel {
         self.bvh.as_ref().map_or(0, |b| b.nodes.len())
     }
 
+    /// The shape a hit of this BVH is on (`None` for an instance, or a hit not from this BVH).
+    /// The scene keeps no copy of its shapes: this one, in BVH order, is the only one.
+    #[inline]
+    pub fn shape_at(&self, hit: &Hit) -> Option<&Shape> {
+        let slot = hit.slot as usize;
+        if self.placed.is_empty() {
+            self.shapes.get(slot)
+        } else {
+            match self.items.get(slot) {
+                Some(Item::Shape(s)) => Some(s),
+                _ => None,
+            }
+        }
+    }
+
+    /// Every shape in the BVH, in BVH order.
+    pub fn shape_iter(&self) -> impl Iterator<Item = &Shape> {
+        let items = self.items.iter().filter_map(|it| if let Item::Shape(s) = it { Some(s) } else { None });
+        self.shapes.iter().chain(items)
+    }
+
+    /// Every shape in the BVH with the caller's index of it, in the caller's order. Shapes left
+    /// out of the BVH (non-finite bounds) are missing.
+    pub fn shapes(&self) -> Vec<(u32, Shape)> {
+        let mut out: Vec<(u32, Shape)> = if self.placed.is_empty() {
+            self.ids.iter().copied().zip(self.shapes.iter().copied()).collect()
+        } else {
+            self.ids
+                .iter()
+                .zip(&self.items)
+                .filter_map(|(&id, it)| if let Item::Shape(s) = it { Some((id, *s)) } else { None })
+                .collect()
+        };
+        out.sort_by_key(|&(id, _)| id);
+        out
+    }
+
     /// Bytes held: nodes, index arrays, the shapes in BVH order, and the meshes instances place.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
@@ -293,7 +333,8 @@ impl Accel {
             }
         });
         let (h, sub) = best;
-        found.then(|| Hit { prim: self.ids[hit.primitive_id as usize], sub, t: h.t, b1: h.b1, b2: h.b2 })
+        let slot = hit.primitive_id;
+        found.then(|| Hit { prim: self.ids[slot as usize], sub, t: h.t, b1: h.b1, b2: h.b2, slot })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -362,7 +403,7 @@ pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
     for (i, s) in shapes.iter().enumerate() {
         if let Some(h) = s.intersect(&r, &w) {
             r.tmax = h.t;
-            best = Some(Hit { prim: i as u32, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2 });
+            best = Some(Hit { prim: i as u32, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot: u32::MAX });
         }
     }
     best

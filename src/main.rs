@@ -195,7 +195,7 @@ fn run_check(args: CheckArgs) -> Result<(), String> {
         kinds(|l| matches!(l, glint::light::Light::Spot { .. }))
     );
     println!("  materials: {}", scene.materials.len());
-    match glint::accel::bounds(&scene.shapes) {
+    match glint::accel::bounds(&scene.shapes()) {
         Some((lo, hi)) => {
             println!("  bounds: [{}, {}, {}] to [{}, {}, {}]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z)
         }

@@ -12,7 +12,7 @@ fn load(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> glint::Scene {
 }
 
 fn tri(s: &glint::Scene, i: usize) -> [Vec3A; 3] {
-    match s.shapes[i] {
+    match s.shapes()[i] {
         Shape::Triangle(t) => t.p,
         _ => panic!("not a triangle"),
     }
@@ -50,7 +50,7 @@ fn mirroring_keeps_the_outward_normal() {
     let plain = load(dir.path(), obj, "");
     let mirrored = load(dir.path(), obj, "scale = [-1.0, 1.0, 1.0]");
     for s in [plain, mirrored] {
-        let Shape::Triangle(t) = s.shapes[0] else { panic!() };
+        let Shape::Triangle(t) = s.shapes()[0] else { panic!() };
         assert!(t.cross().z > 0.0, "normal {:?}", t.cross());
     }
 }
@@ -82,7 +82,7 @@ fn degenerate_and_non_finite_triangles_are_dropped_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv nan 0 0\nf 1 2 3\nf 1 2 4\nf 1 5 3\n";
     let s = load(dir.path(), obj, "");
-    assert_eq!(s.shapes.len(), 1);
+    assert_eq!(s.shapes().len(), 1);
     assert_eq!(s.warnings.len(), 1);
     assert!(s.warnings[0].contains("dropped 2 degenerate"), "{}", s.warnings[0]);
 }

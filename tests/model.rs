@@ -368,7 +368,7 @@ material = "glass"
 fn the_contract_example_scene_matches_reference() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/example.toml");
     let (mut scene, _) = glint::scene::load_file(&path).unwrap();
-    assert_eq!(scene.shapes.len(), 1 + 1 + 69_451);
+    assert_eq!(scene.shapes().len(), 1 + 1 + 69_451);
     let (w, h) = (64, 48);
     scene.image.width = w;
     scene.image.height = h;

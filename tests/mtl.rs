@@ -154,7 +154,7 @@ fn a_mesh_used_twice_is_read_once() {
     let s = glint::scene::build::build(def, &src, dir.path(), &glint::scene::Files::default()).unwrap();
     // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
     assert_eq!(s.meshes_read, 1);
-    assert_eq!((s.meshes.len(), s.instances.len(), s.shapes.len()), (1, 2, 0));
+    assert_eq!((s.meshes.len(), s.instances.len(), s.shapes().len()), (1, 2, 0));
     assert_eq!(s.meshes[0].shapes.len(), 12);
     assert_eq!(s.primitive_counts().1, 24);
     // Materials were added once, not per entry: 11 from the MTL plus the default.

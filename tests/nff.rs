@@ -119,15 +119,15 @@ fn fill_maps_onto_the_model() {
 fn cone_layouts_are_alike_and_negative_radii_mean_inside() {
     let three = nff("c\n0 0 0 1\n0 2 0 0.5\n");
     let one = nff("c 0 0 0 1 0 2 0 0.5\n");
-    assert_eq!(three.shapes, one.shapes);
-    let Shape::Cone(c) = one.shapes[0] else { panic!() };
+    assert_eq!(three.shapes(), one.shapes());
+    let Shape::Cone(c) = one.shapes()[0] else { panic!() };
     assert_eq!((c.base_radius, c.apex_radius, c.height, c.inside_only), (1.0, 0.5, 2.0, false));
     assert_eq!(c.axis, Vec3A::Y);
     let inside = nff("c 0 0 0 -1 0 2 0 -0.5\n");
-    let Shape::Cone(c) = inside.shapes[0] else { panic!() };
+    let Shape::Cone(c) = inside.shapes()[0] else { panic!() };
     assert!(c.inside_only && c.base_radius == 1.0);
     let s = nff("s 1 2 3 -4\n");
-    let Shape::Sphere(sp) = s.shapes[0] else { panic!() };
+    let Shape::Sphere(sp) = s.shapes()[0] else { panic!() };
     assert!(sp.inside_only && sp.radius == 4.0);
 }
 
@@ -135,9 +135,9 @@ fn cone_layouts_are_alike_and_negative_radii_mean_inside() {
 fn polygons_and_patches() {
     // A concave L-shaped hexagon: 4 triangles covering area 3.
     let s = nff("p 6\n0 0 0\n2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n");
-    assert_eq!(s.shapes.len(), 4);
+    assert_eq!(s.shapes().len(), 4);
     let area: f32 = s
-        .shapes
+        .shapes()
         .iter()
         .map(|sh| match sh {
             Shape::Triangle(t) => 0.5 * t.cross().length(),
@@ -146,10 +146,10 @@ fn polygons_and_patches() {
         .sum();
     assert!((area - 3.0).abs() < 1e-6);
     // Every triangle keeps the polygon's counter-clockwise winding (normal +z).
-    assert!(s.shapes.iter().all(|sh| matches!(sh, Shape::Triangle(t) if t.cross().z > 0.0)));
+    assert!(s.shapes().iter().all(|sh| matches!(sh, Shape::Triangle(t) if t.cross().z > 0.0)));
     // A patch: vertex normals kept (normalised) for smooth shading.
     let s = nff("pp 3\n0 0 0 0 0 2\n1 0 0 1 0 1\n0 1 0 0 1 1\n");
-    assert_eq!(s.shapes.len(), 1);
+    assert_eq!(s.shapes().len(), 1);
     assert_eq!(s.normals.len(), 1);
     assert_eq!(s.normals[0][0], Vec3A::Z);
     assert!((s.normals[0][1] - vec3a(1.0, 0.0, 1.0).normalize()).length() < 1e-6);
@@ -159,7 +159,7 @@ fn polygons_and_patches() {
 fn comments_and_layout_do_not_matter() {
     let a = nff("f 1 0 0 1 0 0 0 1\ns 0 0 0 1\np 3 0 0 0 1 0 0 0 1 0\n");
     let b = nff("# a comment\nf 1 0 0   # red\n 1 0 0 0 1\ns 0 0 0 1#no space needed\n\np 3\n0 0 0\n1 0 0\r\n0 1 0\r\n");
-    assert_eq!(a.shapes, b.shapes);
+    assert_eq!(a.shapes(), b.shapes());
     assert_eq!(a.materials, b.materials);
 }
 

@@ -447,7 +447,7 @@ fn no_ray_leaks_through_the_bunny() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/bunny.obj");
     let (scene, _) = glint::scene::load_obj_file(&path, None).unwrap();
     let tris: Vec<[Vec3A; 3]> = scene
-        .shapes
+        .shapes()
         .iter()
         .filter_map(|s| if let Shape::Triangle(t) = s { Some(t.p) } else { None })
         .collect();

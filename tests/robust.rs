@@ -243,7 +243,7 @@ fn degenerate_obj_geometry() {
                f 1 2 3\nf 1 2 4\nf 1 2 5\np 1\nl 1 2\nl 2 3\n";
     let files = Files::memory_only().with_file("/d/m.obj", obj);
     let (s, _) = scene::load_obj_with(Path::new("/d/m.obj"), None, &files).unwrap();
-    assert_eq!(s.shapes.len(), 1, "the collinear and the NaN triangle are dropped");
+    assert_eq!(s.shapes().len(), 1, "the collinear and the NaN triangle are dropped");
     let w = s.warnings.join("\n");
     assert!(w.contains("dropped 2 degenerate triangle(s)"), "{w}");
     assert!(w.contains("dropped 1 point and 2 line element(s)"), "{w}");

@@ -43,5 +43,5 @@ fn the_bunny_mesh_is_all_there() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bunny.toml");
     let (scene, _) = glint::scene::load_file(&path).unwrap();
     // 69,451 faces in the OBJ, plus one sphere and the two triangles of the floor quad.
-    assert_eq!(scene.shapes.len(), 69_451 + 1 + 2);
+    assert_eq!(scene.shapes().len(), 69_451 + 1 + 2);
 }

@@ -298,7 +298,11 @@ pub struct Scene {
     pub ambient: Rgb,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
-    pub shapes: Vec<Shape>,
+    /// How many shapes the scene has (its own, not those of instanced meshes): primitive ids
+    /// below this are shapes, from it on instances. The shapes themselves live in the BVH only
+    /// ([`Accel::shape_at`], [`Scene::shapes`]), in its order, so that a 1M-triangle mesh is held
+    /// once, not twice.
+    pub shape_count: usize,
     pub prims: Vec<PrimInfo>,
     pub normals: Vec<[Vec3A; 3]>,
     pub uvs: Vec<[[f32; 2]; 3]>,
@@ -477,7 +481,7 @@ impl SceneBuilder {
             ambient: self.ambient,
             materials: self.materials,
             lights: self.lights,
-            shapes: self.top.shapes,
+            shape_count: self.top.shapes.len(),
             prims: self.top.prims,
             normals: self.top.normals,
             uvs: self.top.uvs,
@@ -529,7 +533,17 @@ impl Scene {
             return self.instance_surface(hit);
         }
         let info = self.prims[hit.prim as usize];
-        match self.shapes[hit.prim as usize] {
+        let Some(&shape) = self.accel.shape_at(hit) else {
+            // Not a hit of this scene's BVH (a caller's own query): nothing sensible to shade.
+            return Surface {
+                p: ray.at(hit.t),
+                ng: -ray.dir,
+                ns: -ray.dir,
+                uv: [0.0; 2],
+                material: info.material,
+            };
+        };
+        match shape {
             Shape::Sphere(s) => {
                 // Project back onto the sphere: o + t·d is off it by the rounding of t.
                 let dir = (ray.at(hit.t) - s.center).normalize_or(Vec3A::Y);
@@ -547,7 +561,7 @@ impl Scene {
     /// A hit inside an instance: the mesh triangle's surface, taken to the world. Normals go by the
     /// inverse transpose, which keeps them outward under mirroring too.
     fn instance_surface(&self, hit: &Hit) -> Surface {
-        let inst = &self.instances[hit.prim as usize - self.shapes.len()];
+        let inst = &self.instances[hit.prim as usize - self.shape_count];
         let mesh = &self.meshes[inst.mesh as usize];
         let info = mesh.prims[hit.sub as usize];
         let Shape::Triangle(t) = mesh.shapes[hit.sub as usize] else {
@@ -577,11 +591,17 @@ impl Scene {
         if sub == crate::accel::NO_SUB {
             return self.prims[prim as usize].material;
         }
-        let inst = &self.instances[prim as usize - self.shapes.len()];
+        let inst = &self.instances[prim as usize - self.shape_count];
         inst.material.unwrap_or(self.meshes[inst.mesh as usize].prims[sub as usize].material)
     }
 
-    /// Bytes the render model holds: geometry (in caller order and, inside the BVH, in BVH order),
+    /// The scene's own shapes in the caller's order (a copy, from the BVH; shapes with
+    /// non-finite bounds, which the BVH leaves out, are missing).
+    pub fn shapes(&self) -> Vec<Shape> {
+        self.accel.shapes().into_iter().map(|(_, s)| s).collect()
+    }
+
+    /// Bytes the render model holds: geometry (inside the BVH, in its order),
     /// per-primitive shading data, vertex normals and texture coordinates, the BVH, meshes and
     /// textures. Capacities, not lengths: what was allocated.
     pub fn memory_bytes(&self) -> usize {
@@ -595,7 +615,7 @@ impl Scene {
                 + normals.capacity() * size_of::<[Vec3A; 3]>()
                 + uvs.capacity() * size_of::<[[f32; 2]; 3]>()
         };
-        geom(&self.shapes, &self.prims, &self.normals, &self.uvs)
+        geom(&Vec::new(), &self.prims, &self.normals, &self.uvs)
             + self.meshes.iter().map(|m| geom(&m.shapes, &m.prims, &m.normals, &m.uvs)).sum::<usize>()
             + self.accel.memory_bytes()
             + self.textures.iter().map(|t| t.texel_count() * size_of::<Rgb>()).sum::<usize>()
@@ -610,7 +630,7 @@ impl Scene {
         for i in &self.instances {
             n.1 += self.meshes[i.mesh as usize].shapes.len();
         }
-        for s in &self.shapes {
+        for s in self.accel.shape_iter() {
             match s {
                 Shape::Sphere(_) => n.0 += 1,
                 Shape::Triangle(_) => n.1 += 1,
