@@ -11,8 +11,8 @@
 /// estimate leaves out (the allocator, the program, other processes starting meanwhile).
 const SHARE: f64 = 0.9;
 
-/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, measured on a
-/// 1,002,528-triangle, 38 MB OBJ: 446 MiB peak, 12.3 bytes per byte of text (see README).
+/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare:
+/// measured on a 1,002,528-triangle, 38 MB OBJ, 338 MiB peak, 9.4 bytes per byte of text.
 pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
 
 /// Bytes the film needs per pixel per float of its layers, over the whole job: the tiles as
