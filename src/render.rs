@@ -227,8 +227,10 @@ fn render_tiles(
         p.total.store((tx * ty) as u64, Ordering::Relaxed);
     }
     type TileOut = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
+    // One tile per task, for the same reason as the rows of `render_corners`.
     let tiles: Vec<TileOut> = (0..tx * ty)
         .into_par_iter()
+        .with_max_len(1)
         .map_init(
             || Worker::new(scene, layout),
             |worker, t| {
@@ -283,8 +285,12 @@ fn render_corners(
         p.total.store(h as u64 + 1, Ordering::Relaxed);
     }
     type RowOut = (Vec<Sample>, Vec<f32>, RayCounts);
-    let rows: Vec<RowOut> = (0..=h)
+    // One row per task: rayon's adaptive splitting of a range gave long runs of rows to each
+    // thread, and the rows of a scene differ in cost (sky above, mountains below): mount_std
+    // measured 1.68x on 2 threads with it, 1.9-2.0x with single-row tasks.
+    let rows: Vec<RowOut> = (0..h + 1)
         .into_par_iter()
+        .with_max_len(1)
         .map_init(
             || Worker::new(scene, layout),
             |worker, y| {
@@ -312,26 +318,43 @@ fn render_corners(
     for (_, _, c) in &rows {
         counts.add(c);
     }
-    let mut film = Film::new(w, h);
-    film.layer_data = vec![0.0; w as usize * h as usize * lw];
-    let mut corner_values = vec![0.0f32; 4 * lw];
-    for y in 0..h as usize {
-        for x in 0..w as usize {
-            let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
-            let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
-            let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
-            let hits = corners.iter().filter(|s| s.hit).count() as u32;
-            film.pixels[y * w as usize + x] = finish_pixel(sum, hits, 4, &mut counts);
-            if lw > 0 {
-                for (k, &(cy, cx)) in at.iter().enumerate() {
-                    corner_values[k * lw..(k + 1) * lw].copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
+    // Each pixel row from the two rows of corners around it, rows in parallel (done serially,
+    // this took a tenth of a small scene's render), then copied into place in order.
+    type PixelRow = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
+    let pixel_rows: Vec<PixelRow> = (0..h as usize)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|y| {
+            let mut c = RayCounts::default();
+            let mut pixels = Vec::with_capacity(w as usize);
+            let mut layers = vec![0.0f32; w as usize * lw];
+            let mut corner_values = vec![0.0f32; 4 * lw];
+            for x in 0..w as usize {
+                let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
+                let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
+                let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
+                let hits = corners.iter().filter(|s| s.hit).count() as u32;
+                pixels.push(finish_pixel(sum, hits, 4, &mut c));
+                if lw > 0 {
+                    for (k, &(cy, cx)) in at.iter().enumerate() {
+                        corner_values[k * lw..(k + 1) * lw]
+                            .copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
+                    }
+                    let out = &mut layers[x * lw..(x + 1) * lw];
+                    aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
+                    out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
                 }
-                let p = y * w as usize + x;
-                let out = &mut film.layer_data[p * lw..(p + 1) * lw];
-                aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
-                out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
             }
-        }
+            (pixels, layers, c)
+        })
+        .collect();
+    let mut film = Film::new(w, h);
+    film.pixels.clear();
+    film.layer_data = Vec::with_capacity(w as usize * h as usize * lw);
+    for (pixels, layers, c) in pixel_rows {
+        film.pixels.extend_from_slice(&pixels);
+        film.layer_data.extend_from_slice(&layers);
+        counts.add(&c);
     }
     (film, counts)
 }
