@@ -120,12 +120,7 @@ fn suite(c: &mut Criterion) {
         let mut s = load_direct(case);
         s.image.max_depth = 0;
         s.lights.truncate(1);
-        let (w, h) = (s.image.width, s.image.height);
-        let raster = s.camera.raster(w, h, false);
-        let primary: Vec<_> = (0..h)
-            .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .map(|(x, y)| s.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5))
-            .collect();
+        let primary = primary_rays(&s, s.image.width, s.image.height);
         let shadow = shadow_rays(&s, &primary);
         let rays = (primary.len() + shadow.len()) as u64;
         g.throughput(Throughput::Elements(rays));
