@@ -196,9 +196,18 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     // The film's memory is known before a ray is cast: refuse what cannot fit.
     let floats = 4 + aov::width(&layout) as u64;
     let pixels = (win.x1 - win.x0) as u64 * (win.y1 - win.y0) as u64;
-    let bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
+    let film_bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
+    // With layers, each worker holds one row of layer values per sample of the pixel in hand.
+    let per_worker = (img.samples as u64).saturating_mul(aov::width(&layout) as u64).saturating_mul(4);
+    let workers = pool.current_num_threads() as u64;
+    let bytes = film_bytes.saturating_add(per_worker.saturating_mul(workers));
     crate::limits::check_memory(
-        &format!("a film of {} x {} pixels with {floats} values each", win.x1 - win.x0, win.y1 - win.y0),
+        &format!(
+            "a film of {} x {} pixels with {floats} values each, {} sample(s) a pixel",
+            win.x1 - win.x0,
+            win.y1 - win.y0,
+            img.samples
+        ),
         bytes,
     )?;
     let (mut film, counts) = pool.install(|| match img.sampling {

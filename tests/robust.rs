@@ -410,3 +410,26 @@ fn malformed_obj_and_mtl_statements_are_located() {
     let (w, _) = mtl_warnings("newmtl\nKd 1 1 1\nnewmtl a\nKd 0 1 0\n\u{a0}\u{a0}\u{a0}newmtl b\n");
     assert!(w.contains("/m/m.mtl:1: `newmtl` without a name"), "{w}");
 }
+
+/// Samples cost memory too when layers are asked for: each worker holds a row of layer values per
+/// sample of its pixel. 4096 samples of 100 light layers are refused under a 4 MiB cap, before any
+/// ray is cast.
+#[test]
+fn samples_with_layers_beyond_available_memory_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n");
+    text.push_str("[image]\nwidth = 4\nheight = 4\nsamples = 4096\naov = [\"lights\"]\n");
+    for _ in 0..100 {
+        text.push_str("[[point_light]]\nposition = [0, 0, 5]\nintensity = [0.01, 0.01, 0.01]\n");
+    }
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let o = glint(&["render", "s.toml", "-o", "s.exr"], dir.path(), &[("GLINT_MAX_MEMORY", "4M")]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("4096 sample(s) a pixel needs about"), "{}", stderr(&o));
+    let o = glint(
+        &["render", "s.toml", "-o", "s.exr", "--samples", "16"],
+        dir.path(),
+        &[("GLINT_MAX_MEMORY", "4M")],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
