@@ -245,6 +245,26 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
     let mut cover: Vec<u8> = Vec::new();
     let mut report = MergeReport::default();
     for part in parts {
+        // The header first: a part claiming an absurd size is refused before its pixels are read.
+        let meta = exr::meta::MetaData::read_from_file(part, false)
+            .map_err(|e| format!("{}: cannot read: {e}", part.display()))?;
+        let Some(h) = meta.headers.first() else { return Err(format!("{}: no image in it", part.display())) };
+        let full = h.shared_attributes.display_window.size;
+        let full_pixels = full.0 as u64 * full.1 as u64;
+        if full_pixels > crate::scene::MAX_PIXELS {
+            return Err(format!(
+                "{}: a {}x{} image is larger than glint renders",
+                part.display(),
+                full.0,
+                full.1
+            ));
+        }
+        let channels = h.channels.list.len() as u64;
+        let part_bytes = (h.layer_size.0 as u64 * h.layer_size.1 as u64).saturating_mul(channels * 4);
+        crate::limits::check_memory(
+            &format!("merging {}", part.display()),
+            part_bytes.saturating_add(full_pixels.saturating_mul(channels * 4 + 1)),
+        )?;
         let img = read_first_flat_layer_from_file(part)
             .map_err(|e| format!("{}: cannot read: {e}", part.display()))?;
         let d = img.attributes.display_window;

@@ -433,3 +433,17 @@ fn samples_with_layers_beyond_available_memory_are_refused() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// `glint merge` reads each part's header first: a part claiming an absurd image is refused
+/// before its pixels are read or the merged image allocated.
+#[test]
+fn merge_refuses_a_part_of_an_absurd_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut film = glint::Film::new(2, 2);
+    film.display = (60_000, 60_000);
+    glint::output::write(&film, &dir.path().join("part.exr"), glint::output::Format::Exr).unwrap();
+    let o = glint(&["merge", "part.exr", "-o", "full.exr"], dir.path(), &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("a 60000x60000 image is larger than glint renders"), "{}", stderr(&o));
+    assert!(!dir.path().join("full.exr").exists());
+}
