@@ -53,6 +53,16 @@ struct Placed {
     to_object: Affine3A,
 }
 
+/// A blocker found by [`Accel::occluded_by_at`], kept to be tested again alone with
+/// [`Accel::blocks`] (its place in the BVH, which stays inside this module).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Occluder(u32);
+
+impl Occluder {
+    /// No blocker: `blocks` is always false.
+    pub const NONE: Occluder = Occluder(u32::MAX);
+}
+
 /// What an `occluded_by` visitor says of one blocker it is shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Visit {
@@ -347,23 +357,39 @@ impl Accel {
     /// and, inside an instance, the triangle's index in its mesh (`NO_SUB` otherwise). For
     /// transparent shadows: the visitor multiplies up the transmission and stops at an opaque blocker.
     pub fn occluded_by(&self, ray: &Ray, mut visit: impl FnMut(u32, u32) -> Visit) -> bool {
+        self.occluded_by_at(ray, |prim, sub, _| visit(prim, sub))
+    }
+
+    /// As [`Accel::occluded_by`], the visitor also given where the blocker sits in the BVH, which
+    /// [`Accel::blocks`] can test again alone ([`Occluder::NONE`] inside an instance).
+    pub fn occluded_by_at(&self, ray: &Ray, mut visit: impl FnMut(u32, u32, Occluder) -> Visit) -> bool {
         if self.placed.is_empty() {
             self.occluded_shapes(ray, &mut visit)
         } else {
-            self.occluded_items(ray, &mut visit)
+            self.occluded_items(ray, &mut |prim, sub| visit(prim, sub, Occluder::NONE))
+        }
+    }
+
+    /// Whether the one shape `occ` lies along the ray within `(tmin, tmax)`: the test of a shadow
+    /// ray against the blocker that stopped the last one, before any traversal.
+    #[inline]
+    pub fn blocks(&self, occ: Occluder, ray: &Ray) -> bool {
+        match self.shapes.get(occ.0 as usize) {
+            Some(s) if self.placed.is_empty() => s.intersect(ray, &WatertightRay::new(ray.dir)).is_some(),
+            _ => false,
         }
     }
 
     /// Over shapes alone: generic in the visitor, so that a plain occlusion test stays inlined.
     #[inline(always)]
-    fn occluded_shapes(&self, ray: &Ray, visit: &mut impl FnMut(u32, u32) -> Visit) -> bool {
+    fn occluded_shapes(&self, ray: &Ray, visit: &mut impl FnMut(u32, u32, Occluder) -> Visit) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
         // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
         // hit only when the visitor wants to stop, else keep going.
         let miss =
             bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match self.shapes[id].intersect(ray, &w) {
-                Some(h) if visit(self.ids[id], NO_SUB) == Visit::Stop => h.t,
+                Some(h) if visit(self.ids[id], NO_SUB, Occluder(id as u32)) == Visit::Stop => h.t,
                 _ => f32::INFINITY,
             });
         !miss

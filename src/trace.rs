@@ -6,7 +6,7 @@
 //! path: the call stack stays flat whatever `max_depth` is, and the pending list never holds more
 //! than `max_depth + 1` rays (depth first, at most one sibling waiting per level).
 
-use crate::accel::Visit;
+use crate::accel::{Occluder, Visit};
 use crate::color::{is_black, Rgb};
 use crate::geometry::{offset_ray_origin, Ray};
 use crate::scene::Scene;
@@ -71,6 +71,11 @@ pub struct Tracer<'a> {
     max_depth: u32,
     stack: Vec<Pending>,
     pub counts: RayCounts,
+    /// Per light, the opaque blocker that stopped this worker's last shadow ray towards it: the
+    /// next one is tested against it first (neighbouring shadow rays mostly share their blocker).
+    /// It only short-cuts to the answer the traversal would give (an opaque blocker: no light),
+    /// so images do not depend on which pixels a worker rendered before.
+    occluders: Vec<Occluder>,
 }
 
 /// What a primary ray brought back.
@@ -116,7 +121,13 @@ impl Terms {
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene, max_depth: u32) -> Self {
-        Tracer { scene, max_depth, stack: Vec::new(), counts: RayCounts::default() }
+        Tracer {
+            scene,
+            max_depth,
+            stack: Vec::new(),
+            counts: RayCounts::default(),
+            occluders: vec![Occluder::NONE; scene.lights.len()],
+        }
     }
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
@@ -220,7 +231,7 @@ impl<'a> Tracer<'a> {
             if n_dot_l <= 0.0 || is_black(inc.ip_over_d) {
                 continue; // no shadow ray where N·L ≤ 0 or no light arrives (outside a spot's cone)
             }
-            let sv = self.transmission(s.p, ng, inc.l, inc.distance);
+            let sv = self.transmission(i, s.p, ng, inc.l, inc.distance);
             if is_black(sv) {
                 continue;
             }
@@ -299,7 +310,7 @@ impl<'a> Tracer<'a> {
 
     /// `S`: the product of `kt` over every surface between `p` and the light (`distance` away along
     /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray.
-    fn transmission(&mut self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
+    fn transmission(&mut self, light: usize, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
         let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
         let origin = offset_ray_origin(p, side);
         let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
@@ -312,9 +323,17 @@ impl<'a> Tracer<'a> {
         }
         self.counts.shadow += 1;
         let scene = self.scene;
+        if scene.accel.blocks(self.occluders[light], &ray) {
+            return Rgb::ZERO;
+        }
         let mut s = Rgb::ONE;
-        let blocked = scene.accel.occluded_by(&ray, |prim, sub| {
-            s *= scene.materials[scene.material_of(prim, sub) as usize].kt;
+        let mut opaque = Occluder::NONE;
+        let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, at| {
+            let kt = scene.materials[scene.material_of(prim, sub) as usize].kt;
+            s *= kt;
+            if is_black(kt) {
+                opaque = at;
+            }
             if is_black(s) {
                 Visit::Stop
             } else {
@@ -322,6 +341,9 @@ impl<'a> Tracer<'a> {
             }
         });
         if blocked {
+            if opaque != Occluder::NONE {
+                self.occluders[light] = opaque;
+            }
             Rgb::ZERO
         } else {
             s
