@@ -67,7 +67,7 @@ fn quick(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>
 }
 
 fn suite(c: &mut Criterion) {
-    let cases = cases();
+    let mut cases = cases();
 
     let mut g = c.benchmark_group("bvh_build");
     quick(&mut g);
@@ -116,17 +116,24 @@ fn suite(c: &mut Criterion) {
     // of the same rays (each eye ray's closest hit, one shadow ray per hit), on one thread.
     let mut g = c.benchmark_group("framework");
     quick(&mut g);
-    for case in cases.iter().filter(|c| c.scene.lights.len() == 1 || c.name == "bunny") {
-        let mut s = load_direct(case);
+    for case in cases.iter_mut().filter(|c| c.scene.lights.len() == 1 || c.name == "bunny") {
+        // The case's own scene, one eye ray per pixel centre, one light, no secondary rays; its
+        // settings are put back for the render group below.
+        let saved = (case.scene.image, case.scene.lights.clone());
+        let s = &mut case.scene;
+        s.image.sampling = glint::scene::Sampling::Centre;
+        s.image.samples = 1;
+        (s.image.width, s.image.height) = (512, 512);
         s.image.max_depth = 0;
         s.lights.truncate(1);
-        let primary = primary_rays(&s, s.image.width, s.image.height);
-        let shadow = shadow_rays(&s, &primary);
+        let s = &case.scene;
+        let primary = primary_rays(s, s.image.width, s.image.height);
+        let shadow = shadow_rays(s, &primary);
         let rays = (primary.len() + shadow.len()) as u64;
         g.throughput(Throughput::Elements(rays));
         let one = RenderOptions { threads: Some(1), ..Default::default() };
         g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| {
-            b.iter(|| render(&s, &one).unwrap())
+            b.iter(|| render(s, &one).unwrap())
         });
         g.bench_function(BenchmarkId::new("traversal_same_rays", &case.name), |b| {
             b.iter(|| {
@@ -134,6 +141,7 @@ fn suite(c: &mut Criterion) {
                 hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()
             })
         });
+        (case.scene.image, case.scene.lights) = saved;
     }
     g.finish();
 
@@ -167,20 +175,6 @@ fn suite(c: &mut Criterion) {
         }
     }
     g.finish();
-}
-
-/// A case's scene with centre sampling (one eye ray per pixel centre), for the framework bench.
-fn load_direct(case: &Case) -> Scene {
-    let mut s = match case.name.as_str() {
-        "bunny" => load_file(&repo("scenes/bunny.toml")).unwrap().0,
-        "grid_1m" => million(),
-        n => load_file(&repo(&format!("../shared/scenes/spd/{n}.nff"))).unwrap().0,
-    };
-    s.image.sampling = glint::scene::Sampling::Centre;
-    s.image.samples = 1;
-    s.image.width = 512;
-    s.image.height = 512;
-    s
 }
 
 criterion_group!(benches, suite);

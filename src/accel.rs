@@ -374,10 +374,10 @@ impl Accel {
     /// ray against the blocker that stopped the last one, before any traversal.
     #[inline]
     pub fn blocks(&self, occ: Occluder, ray: &Ray) -> bool {
-        match self.shapes.get(occ.0 as usize) {
-            Some(s) if self.placed.is_empty() => s.intersect(ray, &WatertightRay::new(ray.dir)).is_some(),
-            _ => false,
-        }
+        // `shapes` is empty when there are instances: then nothing is cached and this is false.
+        self.shapes
+            .get(occ.0 as usize)
+            .is_some_and(|s| s.intersect(ray, &WatertightRay::new(ray.dir)).is_some())
     }
 
     /// Over shapes alone: generic in the visitor, so that a plain occlusion test stays inlined.

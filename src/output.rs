@@ -156,7 +156,8 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
 /// SIGKILL, or the machine going down), left beside it. A file belongs to a dead writer when no
 /// process has its pid (Linux: /proc/<pid>); without /proc, when it is a day old.
 pub fn clean_stale_temps(path: &Path) {
-    let (Some(name), Some(dir)) = (path.file_name(), Some(temp_dir_of(path))) else { return };
+    let Some(name) = path.file_name() else { return };
+    let dir = temp_dir_of(path);
     let prefix = format!(".{}.glint-", name.to_string_lossy());
     let Ok(entries) = fs::read_dir(dir) else { return };
     let proc_fs = Path::new("/proc/self").exists();

@@ -606,17 +606,18 @@ impl Scene {
     /// textures. Capacities, not lengths: what was allocated.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let geom = |shapes: &Vec<Shape>,
-                    prims: &Vec<PrimInfo>,
-                    normals: &Vec<[Vec3A; 3]>,
-                    uvs: &Vec<[[f32; 2]; 3]>| {
-            shapes.capacity() * size_of::<Shape>()
-                + prims.capacity() * size_of::<PrimInfo>()
+        // Shading data per primitive; the scene's own shapes are counted inside the BVH.
+        let shading = |prims: &Vec<PrimInfo>, normals: &Vec<[Vec3A; 3]>, uvs: &Vec<[[f32; 2]; 3]>| {
+            prims.capacity() * size_of::<PrimInfo>()
                 + normals.capacity() * size_of::<[Vec3A; 3]>()
                 + uvs.capacity() * size_of::<[[f32; 2]; 3]>()
         };
-        geom(&Vec::new(), &self.prims, &self.normals, &self.uvs)
-            + self.meshes.iter().map(|m| geom(&m.shapes, &m.prims, &m.normals, &m.uvs)).sum::<usize>()
+        shading(&self.prims, &self.normals, &self.uvs)
+            + self
+                .meshes
+                .iter()
+                .map(|m| m.shapes.capacity() * size_of::<Shape>() + shading(&m.prims, &m.normals, &m.uvs))
+                .sum::<usize>()
             + self.accel.memory_bytes()
             + self.textures.iter().map(|t| t.texel_count() * size_of::<Rgb>()).sum::<usize>()
             + self.materials.capacity() * size_of::<Material>()
@@ -682,8 +683,7 @@ pub struct LoadOptions {
 /// Reads and builds a scene file (TOML, NFF or a bare OBJ, by extension), timing the two phases.
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<(Scene, LoadTimes), SceneError> {
     let label = path.display().to_string();
-    let folder = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
-    let folder = folder.unwrap_or(Path::new("."));
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let files = if opts.restrict_paths {
         Files::restricted(folder).map_err(|e| SceneError::whole(&label, e))?
     } else {
