@@ -9,6 +9,7 @@
 use crate::geometry::{Ray, Shape, ShapeHit, WatertightRay};
 use glam::{Affine3A, Vec3A};
 use obvhs::{aabb::Aabb, bvh2::Bvh2, ray::RayHit, Boundable, BvhBuildParams};
+use rayon::prelude::*;
 use std::time::Duration;
 
 /// The closest hit of a ray: the caller's primitive index, distance and barycentrics. For an
@@ -162,8 +163,10 @@ impl Accel {
         let finite = |b: &(Vec3A, Vec3A)| b.0.is_finite() && b.1.is_finite();
         let mut callers: Vec<u32> = Vec::with_capacity(shapes.len() + inst_bounds.len());
         let mut bounds: Vec<(Vec3A, Vec3A)> = Vec::with_capacity(shapes.len() + inst_bounds.len());
-        for (i, s) in shapes.iter().enumerate() {
-            let b = s.bounds();
+        // The per-primitive passes run in parallel (order kept): for a 1M-triangle mesh they took
+        // 0.08 s on one thread, beside 0.4 s of BVH build.
+        let shape_bounds: Vec<(Vec3A, Vec3A)> = shapes.par_iter().map(Shape::bounds).collect();
+        for (i, b) in shape_bounds.into_iter().enumerate() {
             if finite(&b) {
                 callers.push(i as u32);
                 bounds.push(b);
@@ -185,10 +188,12 @@ impl Accel {
                 placed,
             };
         }
-        let magnitude =
-            bounds.iter().map(|(lo, hi)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
+        let magnitude = bounds
+            .par_iter()
+            .map(|(lo, hi)| lo.abs().max(hi.abs()).max_element())
+            .reduce(|| 0.0f32, f32::max);
         let bounded: Vec<BoundedShape> =
-            bounds.into_iter().map(|b| BoundedShape::new(b, magnitude)).collect();
+            bounds.into_par_iter().map(|b| BoundedShape::new(b, magnitude)).collect();
         // `fast_build` rather than `medium_build`: measured on this machine (1 thread, median of
         // 3), the SPD renders took the same time with either (tetra 0.046 vs 0.048 s, balls 0.389
         // vs 0.397 s, gears 0.757 vs 0.754 s, teapot 0.188 vs 0.186 s), as did 1024² primary rays
@@ -200,13 +205,13 @@ impl Accel {
             &mut Duration::default(),
         );
         drop(bounded);
-        let ids: Vec<u32> = bvh.primitive_indices.iter().map(|&i| callers[i as usize]).collect();
+        let ids: Vec<u32> = bvh.primitive_indices.par_iter().map(|&i| callers[i as usize]).collect();
         let n = shapes.len() as u32;
         let (shapes, items) = if placed.is_empty() {
-            (ids.iter().map(|&c| shapes[c as usize]).collect(), Vec::new())
+            (ids.par_iter().map(|&c| shapes[c as usize]).collect(), Vec::new())
         } else {
             let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
-            (Vec::new(), ids.iter().map(|&c| item(c)).collect())
+            (Vec::new(), ids.par_iter().map(|&c| item(c)).collect())
         };
         Accel { bvh: Some(bvh), shapes, items, ids, meshes, placed }
     }

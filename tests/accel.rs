@@ -335,3 +335,33 @@ fn instances_agree_with_their_flattened_copies() {
     // Rounding differs between moving rays and moving vertices: only grazing rays may disagree.
     assert!(disagree * 1000 <= hits, "{disagree} of {hits} disagree");
 }
+
+/// obvhs builds in parallel above 500k primitives (its `parallel` feature), with work split by
+/// the number of threads: the BVH must come out the same whatever that number. Every triangle is
+/// there twice, so that which copy a ray reports depends on the BVH's order.
+#[test]
+fn large_builds_are_the_same_whatever_the_thread_count() {
+    let mut rng = Rng(0xD1B54A32D192ED03);
+    let mut shapes = Vec::with_capacity(600_000);
+    for _ in 0..300_000 {
+        let c = rng.point(50.0);
+        let t = Shape::Triangle(Triangle::new(c, c + rng.point(0.5), c + rng.point(0.5)));
+        shapes.push(t);
+        shapes.push(t);
+    }
+    let build = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+        pool.install(|| Accel::build(&shapes))
+    };
+    let (one, three) = (build(1), build(3));
+    assert_eq!(one.node_count(), three.node_count());
+    let mut hits = 0;
+    for i in 0..20_000 {
+        let o = rng.point(60.0);
+        let ray = Ray::new(o, (rng.point(40.0) - o).normalize());
+        let (a, b) = (one.closest_hit(&ray), three.closest_hit(&ray));
+        assert_eq!(a, b, "ray {i}");
+        hits += a.is_some() as u32;
+    }
+    assert!(hits > 2000, "too few hits ({hits}) to mean anything");
+}

@@ -1,8 +1,10 @@
-//! Wavefront OBJ meshes through tobj: triangulated, one index per vertex, with their MTL
+//! Wavefront OBJ meshes: read by glint's parallel reader ([`super::obj`]), or by tobj
+//! (triangulated, one index per vertex) for what that reader leaves to it, with their MTL
 //! materials, transformed into the scene, degenerate triangles dropped and counted. A file used by
 //! several `[[mesh]]` entries is read once; each entry transforms it anew.
 
 use super::mtl;
+use super::obj::{self, ObjMesh};
 use super::SceneBuilder;
 use crate::geometry::Triangle;
 use glam::{Affine3A, Vec3A};
@@ -21,8 +23,8 @@ pub struct MeshStats {
 
 /// An OBJ file as read, kept for further entries that use it.
 pub struct LoadedObj {
-    pub models: Vec<tobj::Model>,
-    /// Material ids by tobj's material index, when the file's (or the given) MTL was read.
+    pub mesh: ObjMesh,
+    /// Material ids by the MTL's material index, when the file's (or the given) MTL was read.
     pub materials: Vec<u32>,
     /// For faces with no `usemtl`: the given MTL's first material, else none.
     pub first: Option<u32>,
@@ -34,7 +36,7 @@ impl LoadedObj {
     /// Whether some faces have no material of their own (and take the default).
     pub(crate) fn needs_default(&self) -> bool {
         self.first.is_none()
-            && self.models.iter().any(|m| m.mesh.material_id.and_then(|i| self.materials.get(i)).is_none())
+            && self.mesh.groups.iter().any(|g| g.material.and_then(|i| self.materials.get(i)).is_none())
     }
 }
 
@@ -100,31 +102,47 @@ pub fn read_obj(
         *parsed.borrow_mut() = Some((p, r));
         out
     };
-    let (models, _) = if let (true, Some(_)) = (with_mtl, &explicit) {
-        // An MTL given explicitly applies even when the OBJ names none: prepend a mtllib line.
-        // Its own mtllib lines are blanked (not removed, so line numbers stay).
-        let mut withlib = String::from("mtllib given.mtl\n");
-        for line in text.lines() {
-            withlib.push_str(if line.trim_start().starts_with("mtllib") { "" } else { line });
-            withlib.push('\n');
+    let (mesh, points, lines) = if let Some(fast) = obj::parse(&text) {
+        // The same MTL as tobj would ask for: the given one, else the file's own.
+        let lib = if explicit.is_some() {
+            Some(PathBuf::from("given.mtl"))
+        } else {
+            fast.mtllib.map(PathBuf::from)
+        };
+        let map = lib.and_then(|name| loader(&name).ok()).map(|(_, map)| map);
+        let mut mesh = fast.mesh;
+        for g in &mut mesh.groups {
+            g.material = g.usemtl.as_ref().and_then(|n| map.as_ref()?.get(n).copied());
         }
-        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader))?
+        (mesh, fast.points, 0)
     } else {
-        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader))?
-    }
-    .map_err(|e| match locate(&text, &e) {
-        Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
-        None => format!("{e}"),
-    })?;
-    // Counted only where such lines may exist: a full pass over a 38 MB file costs 26 ms.
-    let maybe = |k: char| text.starts_with(k) || text.contains(&format!("\n{k}"));
-    let scan = maybe('p') || maybe('l');
-    let count = |(p, l): (usize, usize), line: &str| match line.split_whitespace().next() {
-        Some("p") => (p + 1, l),
-        Some("l") => (p, l + 1),
-        _ => (p, l),
+        let (models, _) = if let (true, Some(_)) = (with_mtl, &explicit) {
+            // An MTL given explicitly applies even when the OBJ names none: prepend a mtllib line.
+            // Its own mtllib lines are blanked (not removed, so line numbers stay).
+            let mut withlib = String::from("mtllib given.mtl\n");
+            for line in text.lines() {
+                withlib.push_str(if line.trim_start().starts_with("mtllib") { "" } else { line });
+                withlib.push('\n');
+            }
+            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader))?
+        } else {
+            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader))?
+        }
+        .map_err(|e| match locate(&text, &e) {
+            Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
+            None => format!("{e}"),
+        })?;
+        // Counted only where such lines may exist: a full pass over a 38 MB file costs 26 ms.
+        let maybe = |k: char| text.starts_with(k) || text.contains(&format!("\n{k}"));
+        let scan = maybe('p') || maybe('l');
+        let count = |(p, l): (usize, usize), line: &str| match line.split_whitespace().next() {
+            Some("p") => (p + 1, l),
+            Some("l") => (p, l + 1),
+            _ => (p, l),
+        };
+        let (points, lines) = if scan { text.lines().fold((0, 0), count) } else { (0, 0) };
+        (ObjMesh::from_tobj(&models), points, lines)
     };
-    let (points, lines) = if scan { text.lines().fold((0, 0), count) } else { (0, 0) };
     if points + lines > 0 {
         b.warnings.push(format!(
             "{label}: dropped {points} point and {lines} line element(s): glint renders faces only"
@@ -135,7 +153,7 @@ pub fn read_obj(
         return Err(denied.join("; "));
     }
     let parsed = parsed.into_inner();
-    let mut out = LoadedObj { models, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
+    let mut out = LoadedObj { mesh, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
     match parsed {
         Some((p, Ok(m))) => {
             let lib = mtl::add(&m, p.parent().unwrap_or(Path::new(".")), b);
@@ -320,6 +338,11 @@ pub fn load_obj_mesh(
     Ok(((b.meshes.len() - 1) as u32, stats))
 }
 
+/// `f` of the three corners, in `order`, when it gives all three.
+fn all3<T>(order: [usize; 3], f: impl Fn(usize) -> Option<T>) -> Option<[T; 3]> {
+    Some([f(order[0])?, f(order[1])?, f(order[2])?])
+}
+
 /// The triangles of a read OBJ into `sink`, transformed.
 pub(crate) fn add_triangles(
     obj: &LoadedObj,
@@ -334,43 +357,32 @@ pub(crate) fn add_triangles(
     let normal_m = linear.inverse().transpose();
     let mirrored = linear.determinant() < 0.0;
     let mut stats = MeshStats::default();
-    for model in &obj.models {
-        let m = &model.mesh;
+    let mesh = &obj.mesh;
+    let vertex =
+        |i: u32| mesh.positions.get(i as usize).map(|&p| transform.transform_point3a(Vec3A::from(p)));
+    for g in &mesh.groups {
         let mat = material
-            .or_else(|| m.material_id.and_then(|i| obj.materials.get(i).copied()))
+            .or_else(|| g.material.and_then(|i| obj.materials.get(i).copied()))
             .or(obj.first)
             .unwrap_or(default);
-        let vertex = |i: u32| -> Option<Vec3A> {
-            let i = i as usize * 3;
-            m.positions.get(i..i + 3).map(|p| transform.transform_point3a(Vec3A::new(p[0], p[1], p[2])))
-        };
-        let has_normals = m.normals.len() == m.positions.len();
-        let has_uvs = m.texcoords.len() * 3 == m.positions.len() * 2;
-        for tri in m.indices.chunks_exact(3) {
+        for tri in &g.tris {
             stats.triangles += 1;
-            let mut idx = [tri[0], tri[1], tri[2]];
+            let mut order = [0, 1, 2];
             if mirrored {
-                idx.swap(1, 2);
+                order.swap(1, 2);
             }
-            let (Some(p0), Some(p1), Some(p2)) = (vertex(idx[0]), vertex(idx[1]), vertex(idx[2])) else {
+            let (Some(p0), Some(p1), Some(p2)) =
+                (vertex(tri.p[order[0]]), vertex(tri.p[order[1]]), vertex(tri.p[order[2]]))
+            else {
                 stats.dropped += 1;
                 continue;
             };
-            let normals = has_normals.then(|| {
-                idx.map(|i| {
-                    let i = i as usize * 3;
-                    let n = Vec3A::new(m.normals[i], m.normals[i + 1], m.normals[i + 2]);
-                    (normal_m * n).normalize_or_zero()
-                })
-            });
-            // A normal that is zero or non-finite after the transform makes the face flat instead.
-            let normals = normals.filter(|ns| ns.iter().all(|n| n.is_finite() && *n != Vec3A::ZERO));
-            let uvs = has_uvs.then(|| {
-                idx.map(|i| {
-                    let i = i as usize * 2;
-                    [m.texcoords[i], m.texcoords[i + 1]]
-                })
-            });
+            // Smooth shading where all three corners have a normal; a normal that is zero or
+            // non-finite after the transform makes the face flat instead.
+            let normals = all3(order, |k| mesh.normals.get(tri.n[k] as usize))
+                .map(|ns| ns.map(|&n| (normal_m * Vec3A::from(n)).normalize_or_zero()))
+                .filter(|ns| ns.iter().all(|n| n.is_finite() && *n != Vec3A::ZERO));
+            let uvs = all3(order, |k| mesh.texcoords.get(tri.t[k] as usize).copied());
             if !sink.add_triangle(Triangle::new(p0, p1, p2), normals, uvs, mat) {
                 stats.dropped += 1;
             }

@@ -11,6 +11,7 @@ pub mod files;
 pub mod mesh;
 pub mod mtl;
 pub mod nff;
+pub mod obj;
 pub mod overrides;
 
 pub use error::{SceneError, Source};
@@ -755,6 +756,8 @@ pub fn load_obj_with(
     });
     let default = if material.is_none() && obj.needs_default() { b.default_material() } else { 0 };
     let stats = mesh::add_triangles(&obj, &glam::Affine3A::IDENTITY, material, default, &mut b);
+    // The read file is not needed any more: `finish` frees the cache's copy before the BVH build.
+    drop(obj);
     if stats.dropped > 0 {
         b.warnings.push(format!("{label}: dropped {} degenerate triangle(s)", stats.dropped));
     }
