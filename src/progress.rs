@@ -41,13 +41,13 @@ impl Reporter {
                     bar.set_length(progress.total.load(Ordering::Relaxed));
                     bar.set_position(progress.done.load(Ordering::Relaxed));
                     bar.set_message(format!("{:.2} Mrays/s", rate(&progress)));
-                    std::thread::sleep(Duration::from_millis(100));
+                    std::thread::park_timeout(Duration::from_millis(100));
                 }
                 bar.finish_and_clear();
             } else {
                 let mut last = Instant::now();
                 while !stop2.load(Ordering::Relaxed) {
-                    std::thread::sleep(Duration::from_millis(100));
+                    std::thread::park_timeout(Duration::from_millis(100));
                     if last.elapsed() < PLAIN_EVERY {
                         continue;
                     }
@@ -68,10 +68,13 @@ impl Reporter {
         Reporter { stop, thread: Some(thread) }
     }
 
-    /// Stops the display (clearing the bar).
+    /// Stops the display (clearing the bar). The thread is woken, not waited for: a sleep of its
+    /// 100 ms period here added 50 ms on average to every render (measured: tetra 0.125 s whole
+    /// process against 0.07 s with `--quiet`).
     pub fn finish(mut self) {
         self.stop.store(true, Ordering::Relaxed);
         if let Some(t) = self.thread.take() {
+            t.thread().unpark();
             let _ = t.join();
         }
     }
