@@ -277,6 +277,15 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let img = &mut scene.image;
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
+    // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
+    let bare_obj = args.scene.as_deref().is_some_and(|p| scene::Format::of(p) == scene::Format::Obj);
+    if bare_obj && (args.width.is_some() || args.height.is_some()) {
+        let aspect = img.width as f32 / img.height as f32;
+        if let Some(c) = scene.accel.bounds().and_then(|(lo, hi)| scene::auto_camera(lo, hi, aspect)) {
+            scene.camera = c;
+        }
+    }
+    let img = &mut scene.image;
     img.aov = img.aov.union(aov);
     if let Some(n) = args.samples {
         img.samples = n;

@@ -259,3 +259,87 @@ fn the_cow_with_the_shipped_mtl_is_textured() {
     assert_eq!(s.textures.len(), 1);
     assert!(s.prims.iter().all(|p| s.materials[p.material as usize].kd_texture.is_some()));
 }
+
+/// A wavy 2 × 2 plate, flat compared with its width (the shape a bounding sphere frames worst).
+fn plate_obj() -> String {
+    let n = 24;
+    let mut s = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, z) = (2.0 * i as f32 / n as f32 - 1.0, 2.0 * j as f32 / n as f32 - 1.0);
+            s += &format!("v {x} {} {z}\n", 0.05 * (3.0 * x).sin() * (3.0 * z).cos());
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i + 1;
+            s += &format!("f {a} {} {}\nf {a} {} {}\n", a + n + 1, a + n + 2, a + n + 2, a + 1);
+        }
+    }
+    s
+}
+
+/// The automatic camera shows all eight corners of the model's box inside the frame with the
+/// 1/1.08 margin, and is no farther than that needs (the box touches the margin one way),
+/// whatever the image's shape. Checked by projecting the corners by hand.
+#[test]
+fn the_automatic_camera_fits_the_box_at_any_aspect() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plate.obj"), plate_obj()).unwrap();
+    let (s, _) = glint::scene::load_obj_file(&dir.path().join("plate.obj"), None).unwrap();
+    let (lo, hi) = s.accel.bounds().unwrap();
+    for aspect in [4.0 / 3.0, 16.0 / 9.0, 1.0, 0.5, 0.2] {
+        let c = glint::scene::auto_camera(lo, hi, aspect).unwrap();
+        let tan = (35.0f64.to_radians() / 2.0).tan();
+        let mut reach = 0.0f64;
+        for k in 0..8 {
+            let p = [
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            ];
+            let q: Vec<f64> = (0..3).map(|i| (p[i] - c.eye[i]) as f64).collect();
+            let along = |v: glam::Vec3A| q[0] * v.x as f64 + q[1] * v.y as f64 + q[2] * v.z as f64;
+            let depth = along(c.forward);
+            assert!(depth > 0.0, "a corner behind the eye");
+            // Image coordinates in [-1, 1] across the full width and height.
+            let x = along(c.right) / depth / (tan * aspect as f64);
+            let y = along(c.up) / depth / tan;
+            reach = reach.max(x.abs()).max(y.abs());
+        }
+        assert!((reach - 1.0 / 1.08).abs() < 1e-4, "aspect {aspect}: the box reaches {reach}");
+    }
+}
+
+/// `--width` and `--height` frame a bare OBJ anew: a wide plate in a tall image stays off every edge.
+#[test]
+fn a_bare_obj_is_framed_for_the_image_it_is_rendered_to() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plate.obj"), plate_obj()).unwrap();
+    for (w, h) in [("80", "60"), ("30", "90"), ("120", "40")] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
+            .args(["render", "plate.obj", "--width", w, "--height", h, "-o", "p.png", "--quiet"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let img = image::open(dir.path().join("p.png")).unwrap().to_rgb8();
+        let bg = img.get_pixel(0, 0);
+        let (iw, ih) = img.dimensions();
+        let edge =
+            (0..iw).flat_map(|x| [(x, 0), (x, ih - 1)]).chain((0..ih).flat_map(|y| [(0, y), (iw - 1, y)]));
+        for (x, y) in edge {
+            assert_eq!(img.get_pixel(x, y), bg, "{w}x{h}: the plate reaches the edge at ({x}, {y})");
+        }
+        // Framed closely: the plate spans half the width or the height at least (aimed at the
+        // box's centre, only the nearest corner reaches the margin).
+        let shown: Vec<(u32, u32)> =
+            img.enumerate_pixels().filter(|p| p.2 != bg).map(|p| (p.0, p.1)).collect();
+        let span = |f: fn(&(u32, u32)) -> u32, n: u32| {
+            let (lo, hi) = (shown.iter().map(f).min().unwrap_or(0), shown.iter().map(f).max().unwrap_or(0));
+            (hi - lo + 1) as f32 / n as f32
+        };
+        let (sx, sy) = (span(|p| p.0, iw), span(|p| p.1, ih));
+        assert!(sx.max(sy) > 0.5, "{w}x{h}: the plate spans {sx} of the width, {sy} of the height");
+    }
+}

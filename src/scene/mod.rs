@@ -763,13 +763,8 @@ pub fn load_obj_with(
     }
     let (lo, hi) = crate::accel::bounds(&b.top.shapes)
         .ok_or_else(|| SceneError::whole(&label, "the mesh has no triangles to render"))?;
-    let center = (lo + hi) * 0.5;
-    let radius = ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE);
-    let fov = 35.0f32;
-    // Far enough that the bounding sphere fits the vertical field of view, with a margin.
-    let distance = 1.1 * radius / (fov.to_radians() * 0.5).sin();
-    let view = Vec3A::new(0.8, 0.55, 1.2).normalize();
-    b.camera = Camera::look_at(center + distance * view, center, Vec3A::Y, fov)
+    let aspect = b.image.width as f32 / b.image.height as f32;
+    b.camera = auto_camera(lo, hi, aspect)
         .ok_or_else(|| SceneError::whole(&label, "the mesh's bounds are not finite"))?;
     b.ambient = Rgb::splat(0.12);
     b.image.background = Rgb::splat(0.18);
@@ -785,6 +780,47 @@ pub fn load_obj_with(
     let t1 = Instant::now();
     let scene = b.finish();
     Ok((scene, LoadTimes { parse, build: t1.elapsed() }))
+}
+
+/// The camera of a bare OBJ: from the front right and above (a three-quarter view), a 35°
+/// vertical field of view, as close as shows the whole box `lo..hi` in an image of `aspect`
+/// (width / height) with a margin. `None` if the box is not finite.
+pub fn auto_camera(lo: Vec3A, hi: Vec3A, aspect: f32) -> Option<Camera> {
+    let center = (lo + hi) * 0.5;
+    let fov = 35.0f32;
+    let view = Vec3A::new(0.8, 0.55, 1.2).normalize();
+    let d = framing_distance(lo, hi, view, fov, aspect);
+    Camera::look_at(center + d * view, center, Vec3A::Y, fov)
+}
+
+/// How far from the centre of the box `lo..hi`, along `view` (unit, from the centre towards the
+/// eye), a camera with vertical field of view `fov` degrees sees all eight corners within the
+/// middle 1/1.08 of an image of `aspect`, both ways. Fitting the corners rather than the
+/// bounding sphere frames flat models as well as round ones: a 1M-triangle height field filled
+/// 11% of a 640 × 480 frame inside its bounding sphere.
+fn framing_distance(lo: Vec3A, hi: Vec3A, view: Vec3A, fov: f32, aspect: f32) -> f32 {
+    let center = (lo + hi) * 0.5;
+    let forward = -view;
+    let right = forward.cross(Vec3A::Y).normalize();
+    let up = right.cross(forward);
+    let tan_v = (fov.to_radians() * 0.5).tan() / 1.08;
+    let tan_h = tan_v * if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+    let size = (hi - lo).max_element().max(f32::MIN_POSITIVE);
+    let mut d = 0.0f32;
+    for k in 0..8 {
+        let c = Vec3A::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let r = c - center;
+        // The corner's depth in front of the eye is `d - r·view`; it fits when its offsets
+        // across the view are at most `tan` times that depth.
+        let need = (r.dot(right).abs() / tan_h).max(r.dot(up).abs() / tan_v);
+        d = d.max(r.dot(view) + need);
+    }
+    // Never inside the box, whatever its shape.
+    d.max(size)
 }
 
 /// Applies overrides to a TOML scene text that already loads, checking after each one.
