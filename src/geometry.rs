@@ -3,7 +3,7 @@
 //! All directions passed here are unit vectors; the intersectors rely on it (`a = 1` in the sphere
 //! quadratic). Distances `t` are therefore distances in scene units.
 
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 
 /// A ray: origin, unit direction, and the open interval `(tmin, tmax)` of accepted distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,9 +46,10 @@ pub struct Sphere {
 /// `base_radius` to `apex_radius` (equal for a cylinder); open ended, no caps, as NFF defines it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cone {
-    pub base: Vec3A,
+    /// `Vec3` rather than `Vec3A` here, as in `Triangle`: a `Shape` stays at 48 bytes.
+    pub base: Vec3,
     /// Unit vector from `base` towards the apex.
-    pub axis: Vec3A,
+    pub axis: Vec3,
     /// Distance from `base` to the apex along the axis.
     pub height: f32,
     pub base_radius: f32,
@@ -60,7 +61,7 @@ pub struct Cone {
 /// A triangle by its three vertices; the outward (geometric) normal is `(p1 - p0) × (p2 - p0)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
-    pub p: [Vec3A; 3],
+    pub p: [Vec3; 3],
 }
 
 /// A shape of the scene. A closed set, so an enum with the data inline.
@@ -147,7 +148,8 @@ impl Cone {
         let height = d.length();
         let ok = height > 0.0 && height.is_finite() && base_radius >= 0.0 && apex_radius >= 0.0;
         let ok = ok && (base_radius > 0.0 || apex_radius > 0.0);
-        ok.then(|| Cone { base, axis: d / height, height, base_radius, apex_radius, inside_only })
+        let (base, axis) = (Vec3::from(base), Vec3::from(d / height));
+        ok.then_some(Cone { base, axis, height, base_radius, apex_radius, inside_only })
     }
 
     /// The slope `k = (apex_radius - base_radius) / height`: `r(s) = base_radius + k·s`.
@@ -168,7 +170,7 @@ impl Cone {
     /// second cancellation.
     pub fn intersect(&self, ray: &Ray) -> Option<ShapeHit> {
         let a = self.axis.as_dvec3();
-        let o = (ray.origin - self.base).as_dvec3();
+        let o = (ray.origin - Vec3A::from(self.base)).as_dvec3();
         let d = ray.dir.as_dvec3();
         let k = self.slope();
         let so = o.dot(a);
@@ -223,24 +225,26 @@ impl Cone {
     /// `|x⊥|² - r(s)²`, proportional to `x⊥ - k·r(s)·a`.
     pub fn surface_at(&self, p: Vec3A) -> (Vec3A, Vec3A) {
         let k = self.slope() as f32;
-        let rel = p - self.base;
-        let s = rel.dot(self.axis).clamp(0.0, self.height);
-        let w = rel - s * self.axis;
+        let (base, axis) = (Vec3A::from(self.base), Vec3A::from(self.axis));
+        let rel = p - base;
+        let s = rel.dot(axis).clamp(0.0, self.height);
+        let w = rel - s * axis;
         let r = self.base_radius + k * s;
-        let radial = w.try_normalize().unwrap_or_else(|| self.axis.any_orthonormal_vector());
-        let on = self.base + s * self.axis + r * radial;
-        let n = (radial - k * self.axis).normalize();
+        let radial = w.try_normalize().unwrap_or_else(|| axis.any_orthonormal_vector());
+        let on = base + s * axis + r * radial;
+        let n = (radial - k * axis).normalize();
         (on, n)
     }
 
     /// Texture coordinates: `u` the angle around the axis over 2π, `v` the axial position over the
     /// height (0 at the base).
     pub fn uv_at(&self, p: Vec3A) -> [f32; 2] {
-        let rel = p - self.base;
-        let s = rel.dot(self.axis);
-        let w = rel - s * self.axis;
-        let e1 = self.axis.any_orthonormal_vector();
-        let e2 = self.axis.cross(e1);
+        let (base, axis) = (Vec3A::from(self.base), Vec3A::from(self.axis));
+        let rel = p - base;
+        let s = rel.dot(axis);
+        let w = rel - s * axis;
+        let e1 = axis.any_orthonormal_vector();
+        let e2 = axis.cross(e1);
         let u = 0.5 + w.dot(e2).atan2(w.dot(e1)) / std::f32::consts::TAU;
         [u.rem_euclid(1.0), s / self.height]
     }
@@ -248,10 +252,11 @@ impl Cone {
     /// Bounds: the union of the boxes of the two end circles; a circle of radius `r` around an
     /// axis `a` extends `r·√(1 - a_i²)` along axis `i`.
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
-        let e = (Vec3A::ONE - self.axis * self.axis).max(Vec3A::ZERO).to_array().map(f32::sqrt);
+        let (base, axis) = (Vec3A::from(self.base), Vec3A::from(self.axis));
+        let e = (Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt);
         let e = Vec3A::from_array(e);
-        let apex = self.base + self.height * self.axis;
-        let (b0, b1) = (self.base - e * self.base_radius, self.base + e * self.base_radius);
+        let apex = base + self.height * axis;
+        let (b0, b1) = (base - e * self.base_radius, base + e * self.base_radius);
         let (a0, a1) = (apex - e * self.apex_radius, apex + e * self.apex_radius);
         (b0.min(a0), b1.max(a1))
     }
@@ -293,14 +298,24 @@ impl WatertightRay {
 }
 
 impl Triangle {
+    /// The vertices are kept as `Vec3` (12 bytes, not `Vec3A`'s 16): that keeps a `Shape` at 48
+    /// bytes instead of 64, a quarter less memory per triangle to hold and to stream through
+    /// traversal.
     pub fn new(p0: Vec3A, p1: Vec3A, p2: Vec3A) -> Self {
-        Triangle { p: [p0, p1, p2] }
+        Triangle { p: [p0.into(), p1.into(), p2.into()] }
+    }
+
+    /// The three vertices.
+    #[inline(always)]
+    pub fn vertices(&self) -> [Vec3A; 3] {
+        self.p.map(Vec3A::from)
     }
 
     /// The unnormalised geometric normal `(p1 - p0) × (p2 - p0)` (its length is twice the area).
     #[inline]
     pub fn cross(&self) -> Vec3A {
-        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0])
+        let [p0, p1, p2] = self.vertices();
+        (p1 - p0).cross(p2 - p0)
     }
 
     /// True when the triangle has no area or a non-finite vertex: such a triangle is never built.
@@ -315,9 +330,8 @@ impl Triangle {
     /// a ray through a shared edge or vertex can never slip between them. Two-sided.
     #[inline]
     pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
-        let a = self.p[0] - ray.origin;
-        let b = self.p[1] - ray.origin;
-        let c = self.p[2] - ray.origin;
+        let [p0, p1, p2] = self.vertices();
+        let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
         let (kx, ky, kz) = (w.kx, w.ky, w.kz);
         let ax = a[kx] - w.sx * a[kz];
         let ay = a[ky] - w.sy * a[kz];
@@ -383,7 +397,8 @@ impl Triangle {
     #[inline]
     pub fn point_at(&self, b1: f32, b2: f32) -> Vec3A {
         let b0 = 1.0 - b1 - b2;
-        b0 * self.p[0] + b1 * self.p[1] + b2 * self.p[2]
+        let [p0, p1, p2] = self.vertices();
+        b0 * p0 + b1 * p1 + b2 * p2
     }
 }
 
@@ -392,7 +407,10 @@ impl Shape {
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
         match self {
             Shape::Sphere(s) => (s.center - Vec3A::splat(s.radius), s.center + Vec3A::splat(s.radius)),
-            Shape::Triangle(t) => (t.p[0].min(t.p[1]).min(t.p[2]), t.p[0].max(t.p[1]).max(t.p[2])),
+            Shape::Triangle(t) => {
+                let [p0, p1, p2] = t.vertices();
+                (p0.min(p1).min(p2), p0.max(p1).max(p2))
+            }
             Shape::Cone(c) => c.bounds(),
         }
     }

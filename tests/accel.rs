@@ -264,7 +264,7 @@ fn rays_from_inside_a_closed_mesh_never_escape() {
     // Also straight through every vertex from the centre: the worst case for a non-watertight test.
     for s in &shapes {
         if let Shape::Triangle(t) = s {
-            for p in t.p {
+            for p in t.vertices() {
                 if accel.closest_hit(&Ray::new(Vec3A::ZERO, p.normalize())).is_none() {
                     leaks += 1;
                 }
@@ -305,9 +305,9 @@ fn instances_agree_with_their_flattened_copies() {
         for s in &mesh {
             let Shape::Triangle(tri) = s else { unreachable!() };
             flat.push(Shape::Triangle(Triangle::new(
-                t.transform_point3a(tri.p[0]),
-                t.transform_point3a(tri.p[1]),
-                t.transform_point3a(tri.p[2]),
+                t.transform_point3a(tri.vertices()[0]),
+                t.transform_point3a(tri.vertices()[1]),
+                t.transform_point3a(tri.vertices()[2]),
             )));
         }
     }

@@ -13,7 +13,7 @@ fn load(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> glint::Scene {
 
 fn tri(s: &glint::Scene, i: usize) -> [Vec3A; 3] {
     match s.shapes()[i] {
-        Shape::Triangle(t) => t.p,
+        Shape::Triangle(t) => t.vertices(),
         _ => panic!("not a triangle"),
     }
 }

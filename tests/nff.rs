@@ -122,7 +122,7 @@ fn cone_layouts_are_alike_and_negative_radii_mean_inside() {
     assert_eq!(three.shapes(), one.shapes());
     let Shape::Cone(c) = one.shapes()[0] else { panic!() };
     assert_eq!((c.base_radius, c.apex_radius, c.height, c.inside_only), (1.0, 0.5, 2.0, false));
-    assert_eq!(c.axis, Vec3A::Y);
+    assert_eq!(c.axis, glam::Vec3::Y);
     let inside = nff("c 0 0 0 -1 0 2 0 -0.5\n");
     let Shape::Cone(c) = inside.shapes()[0] else { panic!() };
     assert!(c.inside_only && c.base_radius == 1.0);

@@ -449,7 +449,7 @@ fn no_ray_leaks_through_the_bunny() {
     let tris: Vec<[Vec3A; 3]> = scene
         .shapes()
         .iter()
-        .filter_map(|s| if let Shape::Triangle(t) = s { Some(t.p) } else { None })
+        .filter_map(|s| if let Shape::Triangle(t) = s { Some(t.vertices()) } else { None })
         .collect();
     let (lo, hi) = tris
         .iter()
