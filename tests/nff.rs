@@ -151,8 +151,8 @@ fn polygons_and_patches() {
     let s = nff("pp 3\n0 0 0 0 0 2\n1 0 0 1 0 1\n0 1 0 0 1 1\n");
     assert_eq!(s.shapes().len(), 1);
     assert_eq!(s.normals.len(), 1);
-    assert_eq!(s.normals[0][0], Vec3A::Z);
-    assert!((s.normals[0][1] - vec3a(1.0, 0.0, 1.0).normalize()).length() < 1e-6);
+    assert_eq!(s.normals[0][0], glam::Vec3::Z);
+    assert!((glam::Vec3A::from(s.normals[0][1]) - vec3a(1.0, 0.0, 1.0).normalize()).length() < 1e-6);
 }
 
 #[test]

@@ -23,7 +23,7 @@ use crate::color::Rgb;
 use crate::geometry::{Cone, Ray, Shape, Sphere, Triangle};
 use crate::light::Light;
 use crate::material::Material;
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -227,7 +227,7 @@ pub struct Surface {
 pub struct MeshGeom {
     pub shapes: Vec<Shape>,
     pub prims: Vec<PrimInfo>,
-    pub normals: Vec<[Vec3A; 3]>,
+    pub normals: Vec<[Vec3; 3]>,
     pub uvs: Vec<[[f32; 2]; 3]>,
 }
 
@@ -266,7 +266,7 @@ impl TriangleSink for MeshGeom {
             return false;
         }
         let normals = normals.map_or(NONE, |n| {
-            self.normals.push(n);
+            self.normals.push(n.map(Vec3::from));
             (self.normals.len() - 1) as u32
         });
         let uvs = uvs.map_or(NONE, |uv| {
@@ -305,7 +305,7 @@ pub struct Scene {
     /// once, not twice.
     pub shape_count: usize,
     pub prims: Vec<PrimInfo>,
-    pub normals: Vec<[Vec3A; 3]>,
+    pub normals: Vec<[Vec3; 3]>,
     pub uvs: Vec<[[f32; 2]; 3]>,
     pub accel: Accel,
     /// Meshes placed by instances (a file used by several entries), and the instances; instance
@@ -501,7 +501,7 @@ impl SceneBuilder {
 fn triangle_surface(
     t: &Triangle,
     info: PrimInfo,
-    normals: &[[Vec3A; 3]],
+    normals: &[[Vec3; 3]],
     uvs: &[[[f32; 2]; 3]],
     b1: f32,
     b2: f32,
@@ -512,6 +512,7 @@ fn triangle_surface(
     let ns = match normals.get(info.normals as usize) {
         None => ng,
         Some(n) => {
+            let n = n.map(Vec3A::from);
             let ns = (b0 * n[0] + b1 * n[1] + b2 * n[2]).normalize_or(ng);
             if ns.dot(ng) < 0.0 {
                 -ns
@@ -608,9 +609,9 @@ impl Scene {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         // Shading data per primitive; the scene's own shapes are counted inside the BVH.
-        let shading = |prims: &Vec<PrimInfo>, normals: &Vec<[Vec3A; 3]>, uvs: &Vec<[[f32; 2]; 3]>| {
+        let shading = |prims: &Vec<PrimInfo>, normals: &Vec<[Vec3; 3]>, uvs: &Vec<[[f32; 2]; 3]>| {
             prims.capacity() * size_of::<PrimInfo>()
-                + normals.capacity() * size_of::<[Vec3A; 3]>()
+                + normals.capacity() * size_of::<[Vec3; 3]>()
                 + uvs.capacity() * size_of::<[[f32; 2]; 3]>()
         };
         shading(&self.prims, &self.normals, &self.uvs)
