@@ -71,6 +71,7 @@ fn suite(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("bvh_build");
     quick(&mut g);
+    let one_core = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
     for case in &cases {
         let shapes = case.scene.shapes();
         let prims = case.scene.primitive_counts();
@@ -82,7 +83,9 @@ fn suite(c: &mut Criterion) {
             case.scene.memory_bytes()
         );
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_function(&case.name, |b| b.iter(|| glint::accel::Accel::build(&shapes)));
+        // On one core, as the target asks (the build's per-primitive passes would use every core
+        // of the global pool); the whole timing loop runs on the one-thread pool.
+        g.bench_function(&case.name, |b| one_core.install(|| b.iter(|| glint::accel::Accel::build(&shapes))));
     }
     g.finish();
 

@@ -100,6 +100,20 @@ impl Boundable for BoundedShape {
     }
 }
 
+/// `f` of every item, in order: in parallel from [`PAR_MIN`] items on, else on this thread. A
+/// parallel pass called from outside the pool hands its work to the pool's threads and waits,
+/// some microseconds however small the pass (measured: a 4-primitive build took 21 µs with its
+/// passes parallel, 1.7 µs without).
+fn map_all<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> Vec<U> {
+    if items.len() < PAR_MIN {
+        items.iter().map(f).collect()
+    } else {
+        items.par_iter().with_min_len(PAR_MIN / 4).map(f).collect()
+    }
+}
+
+const PAR_MIN: usize = 1 << 16;
+
 /// The BVH and what it holds, in BVH order.
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses.
@@ -165,7 +179,7 @@ impl Accel {
         let mut bounds: Vec<(Vec3A, Vec3A)> = Vec::with_capacity(shapes.len() + inst_bounds.len());
         // The per-primitive passes run in parallel (order kept): for a 1M-triangle mesh they took
         // 0.08 s on one thread, beside 0.4 s of BVH build.
-        let shape_bounds: Vec<(Vec3A, Vec3A)> = shapes.par_iter().map(Shape::bounds).collect();
+        let shape_bounds: Vec<(Vec3A, Vec3A)> = map_all(shapes, Shape::bounds);
         for (i, b) in shape_bounds.into_iter().enumerate() {
             if finite(&b) {
                 callers.push(i as u32);
@@ -188,12 +202,10 @@ impl Accel {
                 placed,
             };
         }
-        let magnitude = bounds
-            .par_iter()
-            .map(|(lo, hi)| lo.abs().max(hi.abs()).max_element())
-            .reduce(|| 0.0f32, f32::max);
-        let bounded: Vec<BoundedShape> =
-            bounds.into_par_iter().map(|b| BoundedShape::new(b, magnitude)).collect();
+        let magnitude =
+            bounds.iter().map(|(lo, hi)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
+        let bounded: Vec<BoundedShape> = map_all(&bounds, |&b| BoundedShape::new(b, magnitude));
+        drop(bounds);
         // `fast_build` rather than `medium_build`: measured on this machine (1 thread, median of
         // 3), the SPD renders took the same time with either (tetra 0.046 vs 0.048 s, balls 0.389
         // vs 0.397 s, gears 0.757 vs 0.754 s, teapot 0.188 vs 0.186 s), as did 1024² primary rays
@@ -205,13 +217,13 @@ impl Accel {
             &mut Duration::default(),
         );
         drop(bounded);
-        let ids: Vec<u32> = bvh.primitive_indices.par_iter().map(|&i| callers[i as usize]).collect();
+        let ids: Vec<u32> = map_all(&bvh.primitive_indices, |&i| callers[i as usize]);
         let n = shapes.len() as u32;
         let (shapes, items) = if placed.is_empty() {
-            (ids.par_iter().map(|&c| shapes[c as usize]).collect(), Vec::new())
+            (map_all(&ids, |&c| shapes[c as usize]), Vec::new())
         } else {
             let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
-            (Vec::new(), ids.par_iter().map(|&c| item(c)).collect())
+            (Vec::new(), map_all(&ids, |&c| item(c)))
         };
         Accel { bvh: Some(bvh), shapes, items, ids, meshes, placed }
     }
