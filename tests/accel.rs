@@ -336,9 +336,9 @@ fn instances_agree_with_their_flattened_copies() {
     assert!(disagree * 1000 <= hits, "{disagree} of {hits} disagree");
 }
 
-/// obvhs builds in parallel above 500k primitives (its `parallel` feature), with work split by
-/// the number of threads: the BVH must come out the same whatever that number. Every triangle is
-/// there twice, so that which copy a ray reports depends on the BVH's order.
+/// A build's per-primitive passes run in parallel from 65,536 primitives on: the BVH must come
+/// out the same whatever the number of threads. Every triangle is there twice, so that which copy
+/// a ray reports depends on the BVH's order.
 #[test]
 fn large_builds_are_the_same_whatever_the_thread_count() {
     let mut rng = Rng(0xD1B54A32D192ED03);
