@@ -1,14 +1,16 @@
-//! The acceleration structure: one obvhs BVH over every primitive of the scene, spheres and
-//! triangles together, behind two queries: `closest_hit` and `occluded` (with a transparent
-//! variant that visits every blocker).
+//! The acceleration structure: one BVH over every primitive of the scene, spheres and triangles
+//! together, behind two queries: `closest_hit` and `occluded` (with a transparent variant that
+//! visits every blocker). obvhs builds it as a BVH2; `bvh4` collapses that to four children a node
+//! and traverses it.
 //!
 //! This is the only module that imports obvhs. obvhs hands out BVH-order primitive ids; they never
 //! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
 
+use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
 use crate::geometry::{Ray, Shape, ShapeHit, WatertightRay};
 use glam::{Affine3A, Vec3A};
-use obvhs::{aabb::Aabb, bvh2::Bvh2, ray::RayHit, Boundable, BvhBuildParams};
+use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
 use rayon::prelude::*;
 use std::time::Duration;
 
@@ -116,8 +118,9 @@ const PAR_MIN: usize = 1 << 16;
 
 /// The BVH and what it holds, in BVH order.
 pub struct Accel {
-    /// `None` for a scene without primitives: every ray misses.
-    bvh: Option<Bvh2>,
+    /// `None` for a scene without primitives: every ray misses. Built by obvhs as a BVH2, then
+    /// collapsed to four children a node for traversal.
+    bvh: Option<Bvh4>,
     /// The shapes in BVH order, when there is no instance (else empty, and `items` holds all).
     shapes: Vec<Shape>,
     items: Vec<Item>,
@@ -148,9 +151,12 @@ fn transformed_bounds(b: (Vec3A, Vec3A), m: &Affine3A) -> (Vec3A, Vec3A) {
 impl Accel {
     /// Builds the BVH over `shapes` (the caller's indices are their positions in the slice).
     ///
-    /// BVH2 rather than CWBVH: on this kind of machine its single-ray traversal measured faster
-    /// (NOTES-obvhs.md: 10.5 vs 8.4 Mrays/s primary at 10k triangles), it honours `ray.tmin` (CWBVH
-    /// clamps node entry at 1e-4), and its stack grows instead of clamping at 32 levels.
+    /// obvhs's BVH2 builder rather than its CWBVH: the CWBVH's traversal measured slower here
+    /// (NOTES-obvhs.md: 8.4 vs 10.5 Mrays/s primary at 10k triangles), clamps node entry at 1e-4
+    /// and its stack at 32 levels. The BVH2 is then collapsed to a BVH4 traversed four boxes at a
+    /// time (`bvh4`): measured against obvhs's own BVH2 traversal, 1 thread, criterion, primary
+    /// rays bunny 6.30 → 8.26 Mrays/s, gears 2.23 → 2.79, the 1M grid 2.61 → 2.87; shadow rays
+    /// (occlusion) bunny 3.50 → 5.18, grid 1.54 → 2.32, tetra 6.35 → 7.15.
     /// `fast_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit
     /// visitor of `occluded_by` sees each blocker once.
     pub fn build(shapes: &[Shape]) -> Accel {
@@ -218,6 +224,19 @@ impl Accel {
         );
         drop(bounded);
         let ids: Vec<u32> = map_all(&bvh.primitive_indices, |&i| callers[i as usize]);
+        let binary: Vec<BinaryNode> = bvh
+            .nodes
+            .iter()
+            .map(|n| BinaryNode {
+                min: n.aabb.min,
+                max: n.aabb.max,
+                first: n.first_index,
+                count: n.prim_count,
+            })
+            .collect();
+        drop(bvh);
+        let bvh = Bvh4::from_binary(&binary);
+        drop(binary);
         let n = shapes.len() as u32;
         let (shapes, items) = if placed.is_empty() {
             (map_all(&ids, |&c| shapes[c as usize]), Vec::new())
@@ -230,12 +249,12 @@ impl Accel {
 
     /// The bounds of everything in the BVH.
     pub fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
-        self.bvh.as_ref().map(|b| (b.nodes[0].aabb.min, b.nodes[0].aabb.max))
+        self.bvh.as_ref().map(Bvh4::bounds)
     }
 
     /// Number of BVH nodes (for statistics).
     pub fn node_count(&self) -> usize {
-        self.bvh.as_ref().map_or(0, |b| b.nodes.len())
+        self.bvh.as_ref().map_or(0, Bvh4::node_count)
     }
 
     /// The shape a hit of this BVH is on (`None` for an instance, or a hit not from this BVH).
@@ -278,11 +297,7 @@ impl Accel {
     /// Bytes held: nodes, index arrays, the shapes in BVH order, and the meshes instances place.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let bvh = self.bvh.as_ref().map_or(0, |b| {
-            b.nodes.capacity() * size_of::<obvhs::bvh2::node::Bvh2Node>()
-                + b.primitive_indices.capacity() * size_of::<u32>()
-                + b.parents.capacity() * size_of::<u32>()
-        });
+        let bvh = self.bvh.as_ref().map_or(0, Bvh4::memory_bytes);
         bvh + self.shapes.capacity() * size_of::<Shape>()
             + self.items.capacity() * size_of::<Item>()
             + self.ids.capacity() * size_of::<u32>()
@@ -290,18 +305,17 @@ impl Accel {
             + self.meshes.iter().map(Accel::memory_bytes).sum::<usize>()
     }
 
-    /// The obvhs ray, with its own reciprocal direction: obvhs's `safe_inverse` turns a component
-    /// below f32::EPSILON (an axis-aligned ray's exact 0 among them) into ±1/EPSILON, which shrinks
-    /// the slab interval of a box the ray runs inside of to `(bound - origin)·8.4e6`, so that an
-    /// axis-aligned ray starting a micrometre inside a box's face would give up on it after a few
-    /// units. A reciprocal clamped at ±1e30 keeps the slabs exact and never makes `0·inf = NaN`.
-    fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+    /// The ray for traversal, with its own reciprocal direction: obvhs's `safe_inverse` turns a
+    /// component below f32::EPSILON (an axis-aligned ray's exact 0 among them) into ±1/EPSILON,
+    /// which shrinks the slab interval of a box the ray runs inside of to
+    /// `(bound - origin)·8.4e6`, so that an axis-aligned ray starting a micrometre inside a box's
+    /// face would give up on it after a few units. A reciprocal clamped at ±1e30 keeps the slabs
+    /// exact and never makes `0·inf = NaN`.
+    fn traversal_ray(ray: &Ray) -> TraversalRay {
         let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { (1.0 / d).clamp(-1e30, 1e30) };
-        obvhs::ray::Ray {
+        TraversalRay {
             origin: ray.origin,
-            direction: ray.dir,
-            inv_direction: Vec3A::new(inv(ray.dir.x), inv(ray.dir.y), inv(ray.dir.z)),
-            tmin: ray.tmin,
+            inv_dir: Vec3A::new(inv(ray.dir.x), inv(ray.dir.y), inv(ray.dir.z)),
             tmax: ray.tmax,
         }
     }
@@ -346,22 +360,19 @@ impl Accel {
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let w = WatertightRay::new(ray.dir);
-        let mut best = (ShapeHit { t: f32::INFINITY, b1: 0.0, b2: 0.0 }, NO_SUB);
-        let mut hit = RayHit::none();
-        let found = bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
-            // obvhs shrinks `r.tmax` to the best distance so far and accepts `t < r.tmax`.
-            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: r.tmax };
-            match intersect(&local, &w, id) {
-                Some(h) => {
-                    best = h;
-                    h.0.t
+        let mut best: Option<(ShapeHit, u32, u32)> = None;
+        bvh.closest(&Self::traversal_ray(ray), |first, count, tmax| {
+            for slot in first..first + count {
+                let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+                // A hit lies strictly inside (tmin, tmax): each one found is nearer than the last.
+                if let Some((h, sub)) = intersect(&local, &w, slot as usize) {
+                    *tmax = h.t;
+                    best = Some((h, sub, slot));
                 }
-                None => f32::INFINITY,
             }
         });
-        let (h, sub) = best;
-        let slot = hit.primitive_id;
-        found.then(|| Hit { prim: self.ids[slot as usize], sub, t: h.t, b1: h.b1, b2: h.b2, slot })
+        let (h, sub, slot) = best?;
+        Some(Hit { prim: self.ids[slot as usize], sub, t: h.t, b1: h.b1, b2: h.b2, slot })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -402,39 +413,32 @@ impl Accel {
     fn occluded_shapes(&self, ray: &Ray, visit: &mut impl FnMut(u32, u32, Occluder) -> Visit) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
-        // `ray_traverse_miss` stops at the first primitive whose returned t is below tmax: report the
-        // hit only when the visitor wants to stop, else keep going.
-        let miss =
-            bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match self.shapes[id].intersect(ray, &w) {
-                Some(h) if visit(self.ids[id], NO_SUB, Occluder(id as u32)) == Visit::Stop => h.t,
-                _ => f32::INFINITY,
-            });
-        !miss
+        bvh.any(&Self::traversal_ray(ray), |first, count| {
+            (first..first + count).any(|slot| {
+                let s = slot as usize;
+                self.shapes[s].intersect(ray, &w).is_some()
+                    && visit(self.ids[s], NO_SUB, Occluder(slot)) == Visit::Stop
+            })
+        })
     }
 
     /// Over shapes and instances; each instance asks its mesh (which holds shapes alone).
     fn occluded_items(&self, ray: &Ray, visit: &mut dyn FnMut(u32, u32) -> Visit) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
-        let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |_, id| match &self.items[id] {
-            Item::Shape(s) => match s.intersect(ray, &w) {
-                Some(h) if visit(self.ids[id], NO_SUB) == Visit::Stop => h.t,
-                _ => f32::INFINITY,
-            },
-            Item::Instance(k) => {
-                let top = self.ids[id];
-                let p = &self.placed[*k as usize];
-                let inner = Self::to_object(ray, &p.to_object, ray.tmax);
-                let stopped = self.meshes[p.mesh as usize].occluded_by(&inner, |sub, _| visit(top, sub));
-                // Any t below tmax stops the traversal; the blocker's distance is not needed.
-                if stopped {
-                    ray.tmin.max(0.0)
-                } else {
-                    f32::INFINITY
+        bvh.any(&Self::traversal_ray(ray), |first, count| {
+            (first..first + count).any(|slot| match &self.items[slot as usize] {
+                Item::Shape(s) => {
+                    s.intersect(ray, &w).is_some() && visit(self.ids[slot as usize], NO_SUB) == Visit::Stop
                 }
-            }
-        });
-        !miss
+                Item::Instance(k) => {
+                    let top = self.ids[slot as usize];
+                    let p = &self.placed[*k as usize];
+                    let inner = Self::to_object(ray, &p.to_object, ray.tmax);
+                    self.meshes[p.mesh as usize].occluded_by(&inner, |sub, _| visit(top, sub))
+                }
+            })
+        })
     }
 }
 

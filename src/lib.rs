@@ -26,6 +26,7 @@
 
 pub mod accel;
 pub mod aov;
+mod bvh4;
 pub mod camera;
 pub mod color;
 pub mod film;

@@ -247,6 +247,12 @@ fn degenerate_obj_geometry() {
     let w = s.warnings.join("\n");
     assert!(w.contains("dropped 2 degenerate triangle(s)"), "{w}");
     assert!(w.contains("dropped 1 point and 2 line element(s)"), "{w}");
+    // A polyline of three points is a line too, not a triangle (tobj reads `l` as it reads `f`).
+    let poly = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nl 1 2 4\n";
+    let files = Files::memory_only().with_file("/d/l.obj", poly);
+    let (s, _) = scene::load_obj_with(Path::new("/d/l.obj"), None, &files).unwrap();
+    assert_eq!(s.shapes().len(), 1, "the polyline became a triangle");
+    assert!(s.warnings.join("\n").contains("dropped 0 point and 1 line element(s)"));
 
     let bad = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2  7\n";
     let files = Files::memory_only().with_file("/d/b.obj", bad);

@@ -116,31 +116,31 @@ pub fn read_obj(
         }
         (mesh, fast.points, 0)
     } else {
-        let (models, _) = if let (true, Some(_)) = (with_mtl, &explicit) {
-            // An MTL given explicitly applies even when the OBJ names none: prepend a mtllib line.
-            // Its own mtllib lines are blanked (not removed, so line numbers stay).
-            let mut withlib = String::from("mtllib given.mtl\n");
-            for line in text.lines() {
-                withlib.push_str(if line.trim_start().starts_with("mtllib") { "" } else { line });
-                withlib.push('\n');
-            }
-            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(withlib.as_bytes()), &opts, loader))?
-        } else {
-            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, loader))?
+        // The text tobj reads, in one pass that also counts point and line elements. `l`
+        // statements are blanked: tobj parses them as faces, so a three-point polyline became a
+        // triangle. An MTL given explicitly applies even when the OBJ names none: a mtllib line is
+        // prepended and the file's own are blanked. Lines are blanked, not removed, so that line
+        // numbers stay.
+        let given = with_mtl && explicit.is_some();
+        let mut for_tobj = String::with_capacity(text.len() + 32);
+        if given {
+            for_tobj.push_str("mtllib given.mtl\n");
         }
-        .map_err(|e| match locate(&text, &e) {
-            Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
-            None => format!("{e}"),
-        })?;
-        // Counted only where such lines may exist: a full pass over a 38 MB file costs 26 ms.
-        let maybe = |k: char| text.starts_with(k) || text.contains(&format!("\n{k}"));
-        let scan = maybe('p') || maybe('l');
-        let count = |(p, l): (usize, usize), line: &str| match line.split_whitespace().next() {
-            Some("p") => (p + 1, l),
-            Some("l") => (p, l + 1),
-            _ => (p, l),
-        };
-        let (points, lines) = if scan { text.lines().fold((0, 0), count) } else { (0, 0) };
+        let (mut points, mut lines) = (0, 0);
+        for line in text.lines() {
+            let key = line.split_whitespace().next();
+            points += usize::from(key == Some("p"));
+            lines += usize::from(key == Some("l"));
+            let blank = key == Some("l") || given && key == Some("mtllib");
+            for_tobj.push_str(if blank { "" } else { line });
+            for_tobj.push('\n');
+        }
+        let (models, _) =
+            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(for_tobj.as_bytes()), &opts, loader))?
+                .map_err(|e| match locate(&text, &e) {
+                Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
+                None => format!("{e}"),
+            })?;
         (ObjMesh::from_tobj(&models), points, lines)
     };
     if points + lines > 0 {

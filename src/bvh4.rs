@@ -1,0 +1,271 @@
+//! A 4-wide BVH collapsed from a binary one, with its two traversals (nearest hit, any hit).
+//!
+//! Why: obvhs traverses its BVH2 one box at a time, two per step. Here each node holds its four
+//! children's boxes as structure of arrays, so one step tests four boxes with four-lane SIMD (glam's
+//! `Vec4`: SSE2 on x86-64, the portable baseline), and a ray takes about half as many steps: the
+//! layout of Embree's BVH4 and of Wald et al., "Getting Rid of Packets" (2008), and
+//! Dammertz et al., "Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing" (2008).
+//!
+//! The slab test is obvhs's own, `(bound - origin)·inv_dir`, lane for lane, so the padded boxes
+//! built for it (see `accel`) stay conservative here. Leaves are ranges of primitives in BVH order,
+//! as the binary BVH left them.
+
+use glam::{Vec3A, Vec4};
+
+/// A node of a binary BVH as this module needs it: inner when `count` is 0 (children at `first`
+/// and `first + 1`), else a leaf of `count` primitives from `first`.
+#[derive(Clone, Copy, Debug)]
+pub struct BinaryNode {
+    pub min: Vec3A,
+    pub max: Vec3A,
+    pub first: u32,
+    pub count: u32,
+}
+
+/// A child code: a node index, or `LEAF | leaf index`.
+const LEAF: u32 = 1 << 31;
+/// An empty child slot.
+const EMPTY: u32 = u32::MAX;
+
+/// Four children: their boxes by axis, lane k for child k, and what each is.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Node {
+    min_x: Vec4,
+    min_y: Vec4,
+    min_z: Vec4,
+    max_x: Vec4,
+    max_y: Vec4,
+    max_z: Vec4,
+    child: [u32; 4],
+    /// Bit k set when child k exists.
+    valid: u32,
+}
+
+/// The 4-wide BVH. Primitive indices are the binary BVH's (BVH order).
+#[derive(Clone, Debug, Default)]
+pub struct Bvh4 {
+    nodes: Vec<Node>,
+    /// `(first, count)` of each leaf.
+    leaves: Vec<(u32, u32)>,
+    /// A root that is itself a leaf (a tiny scene): traversal goes straight to it.
+    root_leaf: Option<(u32, u32)>,
+    min: Vec3A,
+    max: Vec3A,
+    /// Stack entries the deepest path can need.
+    stack_need: usize,
+}
+
+/// The ray as traversal uses it: origin, reciprocal direction (as `accel` clamps it) and the
+/// interval's far end.
+#[derive(Clone, Copy, Debug)]
+pub struct TraversalRay {
+    pub origin: Vec3A,
+    pub inv_dir: Vec3A,
+    pub tmax: f32,
+}
+
+/// Stack entries kept on the call stack; deeper trees use a heap stack.
+const INLINE: usize = 48;
+
+impl Bvh4 {
+    /// Collapses `nodes` (the root at 0): each node takes the children of its largest inner
+    /// children until it has four, the classic collapse of a BVH2 into a BVH4.
+    pub fn from_binary(nodes: &[BinaryNode]) -> Bvh4 {
+        let Some(root) = nodes.first() else { return Bvh4::default() };
+        let mut out = Bvh4 { min: root.min, max: root.max, ..Default::default() };
+        if root.count > 0 {
+            out.root_leaf = Some((root.first, root.count));
+            return out;
+        }
+        let half_area = |n: &BinaryNode| {
+            let d = (n.max - n.min).max(Vec3A::ZERO);
+            d.x * d.y + d.y * d.z + d.z * d.x
+        };
+        // (binary node, the wide node it becomes, its depth in the wide tree)
+        let mut work = vec![(0usize, 0u32, 1usize)];
+        out.nodes.push(Self::empty_node());
+        let mut deepest = 1;
+        while let Some((b, at, depth)) = work.pop() {
+            deepest = deepest.max(depth);
+            let n = &nodes[b];
+            let mut kids: Vec<usize> = vec![n.first as usize, n.first as usize + 1];
+            while kids.len() < 4 {
+                // The inner child of largest area opens up into its two children.
+                let open = kids
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &k)| nodes[k].count == 0)
+                    .max_by(|a, b| half_area(&nodes[*a.1]).total_cmp(&half_area(&nodes[*b.1])))
+                    .map(|(i, _)| i);
+                let Some(i) = open else { break };
+                let k = kids.remove(i);
+                kids.insert(i, nodes[k].first as usize + 1);
+                kids.insert(i, nodes[k].first as usize);
+            }
+            let mut node = Self::empty_node();
+            for (lane, &k) in kids.iter().enumerate() {
+                let c = &nodes[k];
+                node.min_x[lane] = c.min.x;
+                node.min_y[lane] = c.min.y;
+                node.min_z[lane] = c.min.z;
+                node.max_x[lane] = c.max.x;
+                node.max_y[lane] = c.max.y;
+                node.max_z[lane] = c.max.z;
+                node.valid |= 1 << lane;
+                node.child[lane] = if c.count > 0 {
+                    out.leaves.push((c.first, c.count));
+                    LEAF | (out.leaves.len() - 1) as u32
+                } else {
+                    out.nodes.push(Self::empty_node());
+                    let idx = (out.nodes.len() - 1) as u32;
+                    work.push((k, idx, depth + 1));
+                    idx
+                };
+            }
+            out.nodes[at as usize] = node;
+        }
+        // Each level leaves at most three siblings on the stack, plus the one popped.
+        out.stack_need = 3 * deepest + 2;
+        out
+    }
+
+    fn empty_node() -> Node {
+        let z = Vec4::ZERO;
+        Node { min_x: z, min_y: z, min_z: z, max_x: z, max_y: z, max_z: z, child: [EMPTY; 4], valid: 0 }
+    }
+
+    /// The bounds of everything in the tree.
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        (self.min, self.max)
+    }
+
+    /// Wide nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.leaves.capacity() * std::mem::size_of::<(u32, u32)>()
+    }
+
+    /// The children of `node` the ray enters before `tmax`, as a bit mask, with their entry
+    /// distances: obvhs's slab test (`Aabb::intersect_ray`) in four lanes.
+    #[inline(always)]
+    fn hit_children(node: &Node, o: [Vec4; 3], inv: [Vec4; 3], tmax: f32) -> (u32, Vec4) {
+        let t1x = (node.min_x - o[0]) * inv[0];
+        let t2x = (node.max_x - o[0]) * inv[0];
+        let t1y = (node.min_y - o[1]) * inv[1];
+        let t2y = (node.max_y - o[1]) * inv[1];
+        let t1z = (node.min_z - o[2]) * inv[2];
+        let t2z = (node.max_z - o[2]) * inv[2];
+        let near = t1x.min(t2x).max(t1y.min(t2y)).max(t1z.min(t2z));
+        let far = t1x.max(t2x).min(t1y.max(t2y)).min(t1z.max(t2z));
+        let hit = far.cmpge(near) & far.cmpge(Vec4::ZERO) & near.cmplt(Vec4::splat(tmax));
+        (hit.bitmask() & node.valid, near)
+    }
+
+    #[inline(always)]
+    fn splat(v: Vec3A) -> [Vec4; 3] {
+        [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
+    }
+
+    /// Nearest-hit traversal: children visited near to far. `leaf(first, count, tmax)` tests a
+    /// leaf's primitives and lowers `tmax` to a nearer hit.
+    #[inline(always)]
+    pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32, &mut f32)) {
+        let mut tmax = ray.tmax;
+        if let Some((f, c)) = self.root_leaf {
+            leaf(f, c, &mut tmax);
+            return;
+        }
+        if self.nodes.is_empty() {
+            return;
+        }
+        let (o, inv) = (Self::splat(ray.origin), Self::splat(ray.inv_dir));
+        self.with_stack(|stack| {
+            let mut top = 1;
+            stack[0] = 0;
+            while top > 0 {
+                top -= 1;
+                let code = stack[top];
+                if code & LEAF != 0 {
+                    let (f, c) = self.leaves[(code & !LEAF) as usize];
+                    leaf(f, c, &mut tmax);
+                    continue;
+                }
+                let node = &self.nodes[code as usize];
+                let (mut bits, near) = Self::hit_children(node, o, inv, tmax);
+                // The hit children sorted far to near, so that the nearest is popped first.
+                let mut order = [(0.0f32, 0u32); 4];
+                let mut n = 0;
+                while bits != 0 {
+                    let lane = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let entry = (near[lane], node.child[lane]);
+                    let mut i = n;
+                    while i > 0 && order[i - 1].0 < entry.0 {
+                        order[i] = order[i - 1];
+                        i -= 1;
+                    }
+                    order[i] = entry;
+                    n += 1;
+                }
+                for &(_, child) in &order[..n] {
+                    stack[top] = child;
+                    top += 1;
+                }
+            }
+        });
+    }
+
+    /// Any-hit traversal, in no particular order: `leaf(first, count)` returns true to stop.
+    /// Returns whether it stopped.
+    #[inline(always)]
+    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32) -> bool) -> bool {
+        if let Some((f, c)) = self.root_leaf {
+            return leaf(f, c);
+        }
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let (o, inv) = (Self::splat(ray.origin), Self::splat(ray.inv_dir));
+        self.with_stack(|stack| {
+            let mut top = 1;
+            stack[0] = 0;
+            while top > 0 {
+                top -= 1;
+                let code = stack[top];
+                if code & LEAF != 0 {
+                    let (f, c) = self.leaves[(code & !LEAF) as usize];
+                    if leaf(f, c) {
+                        return true;
+                    }
+                    continue;
+                }
+                let node = &self.nodes[code as usize];
+                let (mut bits, _) = Self::hit_children(node, o, inv, ray.tmax);
+                while bits != 0 {
+                    let lane = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    stack[top] = node.child[lane];
+                    top += 1;
+                }
+            }
+            false
+        })
+    }
+
+    /// Runs `f` with a traversal stack deep enough for this tree: on the call stack when it fits.
+    #[inline(always)]
+    fn with_stack<R>(&self, f: impl FnOnce(&mut [u32]) -> R) -> R {
+        if self.stack_need <= INLINE {
+            let mut stack = [0u32; INLINE];
+            f(&mut stack)
+        } else {
+            f(&mut vec![0u32; self.stack_need])
+        }
+    }
+}
