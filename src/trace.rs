@@ -150,10 +150,17 @@ impl<'a> Tracer<'a> {
         let mut primary_hit = false;
         let mut branches = [Rgb::ZERO; 2];
         self.stack.clear();
-        let first =
-            Pending { ray, depth: 0, weight: Rgb::ONE, kind: RayKind::Primary, branch: Branch::Primary };
-        self.stack.push(first);
-        while let Some(p) = self.stack.pop() {
+        // The eye ray is taken as it is, not through the stack: popping the item just pushed
+        // stalled on the store (measured: a quarter of this function's time in a render without
+        // secondary rays, at the load after `pop`).
+        let mut first = Some(Pending {
+            ray,
+            depth: 0,
+            weight: Rgb::ONE,
+            kind: RayKind::Primary,
+            branch: Branch::Primary,
+        });
+        while let Some(p) = first.take().or_else(|| self.stack.pop()) {
             match p.kind {
                 RayKind::Primary => self.counts.primary += 1,
                 RayKind::Reflected => self.counts.reflected += 1,
