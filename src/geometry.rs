@@ -267,7 +267,6 @@ impl Cone {
 pub struct WatertightRay {
     kx: usize,
     ky: usize,
-    kz: usize,
     sx: f32,
     sy: f32,
     sz: f32,
@@ -293,8 +292,24 @@ impl WatertightRay {
         if dir[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        WatertightRay { kx, ky, kz, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] }
+        WatertightRay { kx, ky, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] }
     }
+}
+
+/// The triangle test for one of the six axis orders `(kx, ky, kz)` a ray can have, the order fixed
+/// at compile time: each arm reads vector lanes directly, where a runtime index made the vertices
+/// go through memory.
+macro_rules! by_axis_order {
+    ($w:expr, $f:ident, $($arg:expr),*) => {
+        match ($w.kx, $w.ky) {
+            (1, 2) => $f::<1, 2, 0>($($arg),*),
+            (2, 1) => $f::<2, 1, 0>($($arg),*),
+            (2, 0) => $f::<2, 0, 1>($($arg),*),
+            (0, 2) => $f::<0, 2, 1>($($arg),*),
+            (0, 1) => $f::<0, 1, 2>($($arg),*),
+            _ => $f::<1, 0, 2>($($arg),*),
+        }
+    };
 }
 
 impl Triangle {
@@ -330,68 +345,80 @@ impl Triangle {
     /// a ray through a shared edge or vertex can never slip between them. Two-sided.
     #[inline]
     pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
-        let [p0, p1, p2] = self.vertices();
-        let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
-        let (kx, ky, kz) = (w.kx, w.ky, w.kz);
-        let ax = a[kx] - w.sx * a[kz];
-        let ay = a[ky] - w.sy * a[kz];
-        let bx = b[kx] - w.sx * b[kz];
-        let by = b[ky] - w.sy * b[kz];
-        let cx = c[kx] - w.sx * c[kz];
-        let cy = c[ky] - w.sy * c[kz];
-        let mut u = cx * by - cy * bx;
-        let mut v = ax * cy - ay * cx;
-        let mut wt = bx * ay - by * ax;
-        let mut on_edge = false;
-        // On an edge in single precision: fall back to double, as the paper prescribes.
-        if u == 0.0 || v == 0.0 || wt == 0.0 {
-            let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
-            u = (cx * by - cy * bx) as f32;
-            v = (ax * cy - ay * cx) as f32;
-            wt = (bx * ay - by * ax) as f32;
-            on_edge = u == 0.0 || v == 0.0 || wt == 0.0;
-        }
-        if (u < 0.0 || v < 0.0 || wt < 0.0) && (u > 0.0 || v > 0.0 || wt > 0.0) {
-            return None;
-        }
-        let det = u + v + wt;
-        if det == 0.0 {
-            return None;
-        }
-        // Exactly on an edge (or a vertex) the paper's test accepts every triangle that shares
-        // it; a tie rule gives the hit to exactly one, so that a transparent shadow ray through a
-        // shared edge counts the surface once. The rule is the rasterisers' top-left rule in the
-        // ray's sheared plane: a zero edge function belongs to the triangle when the edge, walked
-        // with that triangle's interior on its left, points up (or exactly left). The neighbour
-        // across the edge walks it the other way, so exactly one of the two owns it, whatever the
-        // windings. U, V and W are the edge functions of C→B, A→C and B→A.
-        if on_edge {
-            let owns = |(px, py): (f32, f32), (qx, qy): (f32, f32)| {
-                let (dx, dy) = if det > 0.0 { (qx - px, qy - py) } else { (px - qx, py - qy) };
-                dy > 0.0 || (dy == 0.0 && dx < 0.0)
-            };
-            let (pa, pb, pc) = ((ax, ay), (bx, by), (cx, cy));
-            if (u == 0.0 && !owns(pc, pb)) || (v == 0.0 && !owns(pa, pc)) || (wt == 0.0 && !owns(pb, pa)) {
-                return None;
-            }
-        }
-        let az = w.sz * a[kz];
-        let bz = w.sz * b[kz];
-        let cz = w.sz * c[kz];
-        let t_scaled = u * az + v * bz + wt * cz;
-        // Compare t·det against the interval without dividing first (sign of det decides the sense).
-        if det > 0.0 {
-            if t_scaled <= ray.tmin * det || t_scaled >= ray.tmax * det {
-                return None;
-            }
-        } else if t_scaled >= ray.tmin * det || t_scaled <= ray.tmax * det {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let t = t_scaled * inv;
-        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: v * inv, b2: wt * inv })
+        by_axis_order!(w, woop, self, ray, w)
     }
+}
 
+/// [`Triangle::intersect`] for the axis order `(KX, KY, KZ)` of `w`.
+#[inline(always)]
+fn woop<const KX: usize, const KY: usize, const KZ: usize>(
+    t: &Triangle,
+    ray: &Ray,
+    w: &WatertightRay,
+) -> Option<ShapeHit> {
+    let [p0, p1, p2] = t.vertices();
+    let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
+    let (kx, ky, kz) = (KX, KY, KZ);
+    let ax = a[kx] - w.sx * a[kz];
+    let ay = a[ky] - w.sy * a[kz];
+    let bx = b[kx] - w.sx * b[kz];
+    let by = b[ky] - w.sy * b[kz];
+    let cx = c[kx] - w.sx * c[kz];
+    let cy = c[ky] - w.sy * c[kz];
+    let mut u = cx * by - cy * bx;
+    let mut v = ax * cy - ay * cx;
+    let mut wt = bx * ay - by * ax;
+    let mut on_edge = false;
+    // On an edge in single precision: fall back to double, as the paper prescribes.
+    if u == 0.0 || v == 0.0 || wt == 0.0 {
+        let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
+        u = (cx * by - cy * bx) as f32;
+        v = (ax * cy - ay * cx) as f32;
+        wt = (bx * ay - by * ax) as f32;
+        on_edge = u == 0.0 || v == 0.0 || wt == 0.0;
+    }
+    if (u < 0.0 || v < 0.0 || wt < 0.0) && (u > 0.0 || v > 0.0 || wt > 0.0) {
+        return None;
+    }
+    let det = u + v + wt;
+    if det == 0.0 {
+        return None;
+    }
+    // Exactly on an edge (or a vertex) the paper's test accepts every triangle that shares
+    // it; a tie rule gives the hit to exactly one, so that a transparent shadow ray through a
+    // shared edge counts the surface once. The rule is the rasterisers' top-left rule in the
+    // ray's sheared plane: a zero edge function belongs to the triangle when the edge, walked
+    // with that triangle's interior on its left, points up (or exactly left). The neighbour
+    // across the edge walks it the other way, so exactly one of the two owns it, whatever the
+    // windings. U, V and W are the edge functions of C→B, A→C and B→A.
+    if on_edge {
+        let owns = |(px, py): (f32, f32), (qx, qy): (f32, f32)| {
+            let (dx, dy) = if det > 0.0 { (qx - px, qy - py) } else { (px - qx, py - qy) };
+            dy > 0.0 || (dy == 0.0 && dx < 0.0)
+        };
+        let (pa, pb, pc) = ((ax, ay), (bx, by), (cx, cy));
+        if (u == 0.0 && !owns(pc, pb)) || (v == 0.0 && !owns(pa, pc)) || (wt == 0.0 && !owns(pb, pa)) {
+            return None;
+        }
+    }
+    let az = w.sz * a[kz];
+    let bz = w.sz * b[kz];
+    let cz = w.sz * c[kz];
+    let t_scaled = u * az + v * bz + wt * cz;
+    // Compare t·det against the interval without dividing first (sign of det decides the sense).
+    if det > 0.0 {
+        if t_scaled <= ray.tmin * det || t_scaled >= ray.tmax * det {
+            return None;
+        }
+    } else if t_scaled >= ray.tmin * det || t_scaled <= ray.tmax * det {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let t = t_scaled * inv;
+    (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: v * inv, b2: wt * inv })
+}
+
+impl Triangle {
     /// The point with barycentric weights `(1 - b1 - b2, b1, b2)`: more accurate than `o + t·d`,
     /// which matters for offsetting spawned rays.
     #[inline]
