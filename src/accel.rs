@@ -312,10 +312,12 @@ impl Accel {
     /// face would give up on it after a few units. A reciprocal clamped at ±1e30 keeps the slabs
     /// exact and never makes `0·inf = NaN`.
     fn traversal_ray(ray: &Ray) -> TraversalRay {
-        let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { (1.0 / d).clamp(-1e30, 1e30) };
+        // The reciprocals in one vector division (each lane exactly the scalar `1.0 / d`).
+        let q = Vec3A::ONE / ray.dir;
+        let inv = |d: f32, q: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { q.clamp(-1e30, 1e30) };
         TraversalRay {
             origin: ray.origin,
-            inv_dir: Vec3A::new(inv(ray.dir.x), inv(ray.dir.y), inv(ray.dir.z)),
+            inv_dir: Vec3A::new(inv(ray.dir.x, q.x), inv(ray.dir.y, q.y), inv(ray.dir.z, q.z)),
             tmax: ray.tmax,
         }
     }

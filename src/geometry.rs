@@ -292,7 +292,9 @@ impl WatertightRay {
         if dir[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        WatertightRay { kx, ky, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] }
+        // The three quotients in one vector division (each lane exactly the scalar quotient).
+        let q = Vec3A::new(dir[kx], dir[ky], 1.0) / Vec3A::splat(dir[kz]);
+        WatertightRay { kx, ky, sx: q.x, sy: q.y, sz: q.z }
     }
 }
 
