@@ -367,9 +367,12 @@ mod tests {
         resolve(&mesh, |g| g.material.map(|i| NAMES[i].to_string()))
     }
 
+    /// The file as this reader reads it, names resolved as `mesh` resolves them: only when the
+    /// file names a library (here the three `NAMES`).
     fn via_fast(text: &str) -> Vec<Resolved> {
         let parsed = parse(text).expect("the fast reader reads it");
-        resolve(&parsed.mesh, |g| g.usemtl.clone().filter(|n| NAMES.contains(&n.as_str())))
+        let lib = parsed.mtllib.is_some();
+        resolve(&parsed.mesh, |g| g.usemtl.clone().filter(|n| lib && NAMES.contains(&n.as_str())))
     }
 
     /// A small deterministic generator (SplitMix64).
@@ -460,6 +463,47 @@ mod tests {
                 assert_eq!(fast, via_tobj(&text), "format {format}, seed {seed}, {faces} faces");
             }
         }
+    }
+
+    /// Generated files with random damage (bytes replaced by OBJ-ish characters, deleted, lines
+    /// doubled): whenever this reader accepts one, tobj reads the same triangles, corner positions
+    /// and materials. (Texture coordinates and normals are left out here: where a damaged file
+    /// mixes corner formats in one model, tobj drops them for the whole model, this reader per
+    /// triangle.)
+    #[test]
+    fn what_it_accepts_of_damaged_files_tobj_reads_the_same() {
+        let strip = |v: Vec<Resolved>| v.into_iter().map(|(p, _, _, m)| (p, m)).collect::<Vec<_>>();
+        let mut accepted = 0;
+        for seed in 0..400u64 {
+            let mut r = Rng(seed ^ 0xA5A5_5A5A);
+            let mut text = generate(seed, 60, seed % 4).into_bytes();
+            for _ in 0..1 + r.below(4) {
+                let at = r.below(text.len() as u64) as usize;
+                match r.below(3) {
+                    0 => {
+                        let pick = b" /-0123456789\n\tvfl#.e+";
+                        text[at] = pick[r.below(pick.len() as u64) as usize];
+                    }
+                    1 => {
+                        text.remove(at);
+                    }
+                    _ => {
+                        let start = text[..at].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+                        let end =
+                            text[at..].iter().position(|&b| b == b'\n').map_or(text.len(), |i| at + i + 1);
+                        let line = text[start..end].to_vec();
+                        text.splice(end..end, line);
+                    }
+                }
+            }
+            let text = String::from_utf8(text).expect("ASCII stays UTF-8");
+            if parse(&text).is_none() {
+                continue;
+            }
+            accepted += 1;
+            assert_eq!(strip(via_fast(&text)), strip(via_tobj(&text)), "seed {seed}:\n{text}");
+        }
+        assert!(accepted > 100, "only {accepted} damaged files accepted: too few to mean anything");
     }
 
     #[test]
