@@ -6,9 +6,9 @@
 //! alternative to constant coefficients.
 //!
 //! Layers, bottom up: [`color`], [`geometry`] (shapes and their intersections), [`camera`],
-//! [`material`], [`light`]; [`accel`] (the one obvhs BVH) and [`shade`] (the model, pure);
-//! [`scene`] (the render model and its readers); [`trace`] (the recursion), [`render`] (the
-//! parallel loop), [`film`], and [`output`] (EXR and PNG).
+//! [`material`], [`light`]; [`accel`] (the one BVH: obvhs builds it, a BVH4 of its own traverses
+//! it) and [`shade`] (the model, pure); [`scene`] (the render model and its readers); [`trace`]
+//! (the recursion), [`render`] (the parallel loop), [`film`], and [`output`] (EXR and PNG).
 //!
 //! ```no_run
 //! use glint::{output, render, scene};

@@ -195,7 +195,7 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
 /// A hidden temporary name beside `path`, unique to this process and output index.
 /// Removes the temporary files that earlier glint processes, killed while writing `path` (by
 /// SIGKILL, or the machine going down), left beside it. A file belongs to a dead writer when no
-/// process has its pid (Linux: /proc/<pid>); without /proc, when it is a day old.
+/// process has its pid (Linux: `/proc/<pid>`); without /proc, when it is a day old.
 pub fn clean_stale_temps(path: &Path) {
     let Some(name) = path.file_name() else { return };
     let dir = temp_dir_of(path);
