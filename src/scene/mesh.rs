@@ -40,6 +40,20 @@ impl LoadedObj {
     }
 }
 
+/// How glint has tobj read an OBJ: triangulated (a fan, as `obj` triangulates too), one index per
+/// corner, points and lines dropped.
+pub(crate) fn tobj_options() -> tobj::LoadOptions {
+    // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
+    #[allow(clippy::needless_update)]
+    tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    }
+}
+
 /// Reads an OBJ and, unless `with_mtl` is false, its MTL: `mtl` names one explicitly, else the
 /// file's own `mtllib` is used. A missing or unreadable MTL, and `usemtl` names it lacks, are
 /// warnings with file and line, and those faces get the default material.
@@ -59,15 +73,7 @@ pub fn read_obj(
     let text = b.files.read_text(path)?;
     let label = path.display().to_string();
     let dir = path.parent().unwrap_or(Path::new("."));
-    // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
-    #[allow(clippy::needless_update)]
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
+    let opts = tobj_options();
     // tobj asks for the MTL while it reads the OBJ; glint's own reader prepares it (tobj's panics
     // on some valid files), and the parse is kept to add its materials afterwards.
     let parsed: RefCell<Option<(PathBuf, Result<mtl::Parsed, String>)>> = RefCell::new(None);

@@ -346,16 +346,9 @@ mod tests {
         out
     }
 
-    /// The file as tobj reads it, with a library of the three `NAMES`.
+    /// The file as tobj reads it for glint, with a library of the three `NAMES`.
     fn via_tobj(text: &str) -> Vec<Resolved> {
-        #[allow(clippy::needless_update)]
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ignore_points: true,
-            ignore_lines: true,
-            ..Default::default()
-        };
+        let opts = super::super::mesh::tobj_options();
         let loader = |_: &std::path::Path| -> tobj::MTLLoadResult {
             let mats: Vec<tobj::Material> =
                 NAMES.iter().map(|n| tobj::Material { name: n.to_string(), ..Default::default() }).collect();
