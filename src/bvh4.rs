@@ -176,13 +176,34 @@ impl Bvh4 {
     /// leaf's primitives and lowers `tmax` to a nearer hit.
     #[inline(always)]
     pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32, &mut f32)) {
+        self.walk::<true>(ray, |f, c, tmax| {
+            leaf(f, c, tmax);
+            false
+        });
+    }
+
+    /// Any-hit traversal, in no particular order: `leaf(first, count)` returns true to stop.
+    /// Returns whether it stopped.
+    #[inline(always)]
+    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32) -> bool) -> bool {
+        self.walk::<false>(ray, |f, c, _| leaf(f, c))
+    }
+
+    /// The traversal both queries share: `leaf(first, count, tmax)` may lower `tmax` and returns
+    /// true to stop; with `NEAREST` the hit children are visited near to far (else in lane order).
+    /// Returns whether a leaf stopped it.
+    #[inline(always)]
+    fn walk<const NEAREST: bool>(
+        &self,
+        ray: &TraversalRay,
+        mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+    ) -> bool {
         let mut tmax = ray.tmax;
         if let Some((f, c)) = self.root_leaf {
-            leaf(f, c, &mut tmax);
-            return;
+            return leaf(f, c, &mut tmax);
         }
         if self.nodes.is_empty() {
-            return;
+            return false;
         }
         let (o, inv) = (Self::splat(ray.origin), Self::splat(ray.inv_dir));
         self.with_stack(|stack| {
@@ -193,11 +214,22 @@ impl Bvh4 {
                 let code = stack[top];
                 if code & LEAF != 0 {
                     let (f, c) = self.leaves[(code & !LEAF) as usize];
-                    leaf(f, c, &mut tmax);
+                    if leaf(f, c, &mut tmax) {
+                        return true;
+                    }
                     continue;
                 }
                 let node = &self.nodes[code as usize];
                 let (mut bits, near) = Self::hit_children(node, o, inv, tmax);
+                if !NEAREST {
+                    while bits != 0 {
+                        let lane = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        stack[top] = node.child[lane];
+                        top += 1;
+                    }
+                    continue;
+                }
                 // The hit children sorted far to near, so that the nearest is popped first.
                 let mut order = [(0.0f32, 0u32); 4];
                 let mut n = 0;
@@ -215,42 +247,6 @@ impl Bvh4 {
                 }
                 for &(_, child) in &order[..n] {
                     stack[top] = child;
-                    top += 1;
-                }
-            }
-        });
-    }
-
-    /// Any-hit traversal, in no particular order: `leaf(first, count)` returns true to stop.
-    /// Returns whether it stopped.
-    #[inline(always)]
-    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32) -> bool) -> bool {
-        if let Some((f, c)) = self.root_leaf {
-            return leaf(f, c);
-        }
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let (o, inv) = (Self::splat(ray.origin), Self::splat(ray.inv_dir));
-        self.with_stack(|stack| {
-            let mut top = 1;
-            stack[0] = 0;
-            while top > 0 {
-                top -= 1;
-                let code = stack[top];
-                if code & LEAF != 0 {
-                    let (f, c) = self.leaves[(code & !LEAF) as usize];
-                    if leaf(f, c) {
-                        return true;
-                    }
-                    continue;
-                }
-                let node = &self.nodes[code as usize];
-                let (mut bits, _) = Self::hit_children(node, o, inv, ray.tmax);
-                while bits != 0 {
-                    let lane = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    stack[top] = node.child[lane];
                     top += 1;
                 }
             }
