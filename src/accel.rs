@@ -8,7 +8,7 @@
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
-use crate::geometry::{Ray, Shape, ShapeHit, WatertightRay};
+use crate::geometry::{box_corners, Ray, Shape, ShapeHit, WatertightRay};
 use glam::{Affine3A, Vec3A};
 use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
 use rayon::prelude::*;
@@ -135,12 +135,7 @@ pub struct Accel {
 fn transformed_bounds(b: (Vec3A, Vec3A), m: &Affine3A) -> (Vec3A, Vec3A) {
     let mut lo = Vec3A::splat(f32::INFINITY);
     let mut hi = Vec3A::splat(f32::NEG_INFINITY);
-    for k in 0..8 {
-        let c = Vec3A::new(
-            if k & 1 == 0 { b.0.x } else { b.1.x },
-            if k & 2 == 0 { b.0.y } else { b.1.y },
-            if k & 4 == 0 { b.0.z } else { b.1.z },
-        );
+    for c in box_corners(b.0, b.1) {
         let w = m.transform_point3a(c);
         lo = lo.min(w);
         hi = hi.max(w);

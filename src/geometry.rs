@@ -64,6 +64,18 @@ pub struct Triangle {
     pub p: [Vec3; 3],
 }
 
+/// The eight corners of the box `lo..hi`: corner `k` takes `hi` on the axes whose bit is set in
+/// `k` (x bit 0, y bit 1, z bit 2).
+pub fn box_corners(lo: Vec3A, hi: Vec3A) -> [Vec3A; 8] {
+    std::array::from_fn(|k| {
+        Vec3A::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
 /// A shape of the scene. A closed set, so an enum with the data inline.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {

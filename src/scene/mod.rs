@@ -808,12 +808,7 @@ fn framing_distance(lo: Vec3A, hi: Vec3A, view: Vec3A, fov: f32, aspect: f32) ->
     let tan_h = tan_v * if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
     let size = (hi - lo).max_element().max(f32::MIN_POSITIVE);
     let mut d = 0.0f32;
-    for k in 0..8 {
-        let c = Vec3A::new(
-            if k & 1 == 0 { lo.x } else { hi.x },
-            if k & 2 == 0 { lo.y } else { hi.y },
-            if k & 4 == 0 { lo.z } else { hi.z },
-        );
+    for c in crate::geometry::box_corners(lo, hi) {
         let r = c - center;
         // The corner's depth in front of the eye is `d - r·view`; it fits when its offsets
         // across the view are at most `tan` times that depth.
