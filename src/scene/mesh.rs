@@ -377,9 +377,7 @@ pub(crate) fn add_triangles(
             if mirrored {
                 order.swap(1, 2);
             }
-            let (Some(p0), Some(p1), Some(p2)) =
-                (vertex(tri.p[order[0]]), vertex(tri.p[order[1]]), vertex(tri.p[order[2]]))
-            else {
+            let Some([p0, p1, p2]) = all3(order, |k| vertex(tri.p[k])) else {
                 stats.dropped += 1;
                 continue;
             };
