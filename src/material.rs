@@ -67,6 +67,17 @@ impl Default for Material {
 }
 
 impl Material {
+    /// Whether anything about the material varies over the surface's texture coordinates (a
+    /// checker or a texture): where nothing does, the hit's coordinates need not be computed (a
+    /// sphere's cost an `atan2` and an `acos`, 4-5% of the SPD mount's render).
+    #[inline]
+    pub fn uses_uv(&self) -> bool {
+        self.checker.is_some()
+            || self.ka_texture.is_some()
+            || self.kd_texture.is_some()
+            || self.ks_texture.is_some()
+    }
+
     /// `(ka, kd, ks)` at texture coordinates `uv`: the checker's pair where it applies, each
     /// multiplied by its texture.
     #[inline]

@@ -218,6 +218,7 @@ pub struct Surface {
     pub ng: Vec3A,
     /// The unit shading normal, on the same side as `ng`.
     pub ns: Vec3A,
+    /// Texture coordinates; on spheres and cones `[0, 0]` where the material uses none.
     pub uv: [f32; 2],
     pub material: u32,
 }
@@ -545,17 +546,30 @@ impl Scene {
                 material: info.material,
             };
         };
+        let uses_uv = self.materials.get(info.material as usize).is_some_and(Material::uses_uv);
         match shape {
             Shape::Sphere(s) => {
                 // Project back onto the sphere: o + t·d is off it by the rounding of t.
                 let dir = (ray.at(hit.t) - s.center).normalize_or(Vec3A::Y);
                 let p = s.center + s.radius * dir;
-                Surface { p, ng: dir, ns: dir, uv: s.uv_at(p), material: info.material }
+                Surface {
+                    p,
+                    ng: dir,
+                    ns: dir,
+                    uv: if uses_uv { s.uv_at(p) } else { [0.0; 2] },
+                    material: info.material,
+                }
             }
             Shape::Triangle(t) => triangle_surface(&t, info, &self.normals, &self.uvs, hit.b1, hit.b2),
             Shape::Cone(c) => {
                 let (p, n) = c.surface_at(ray.at(hit.t));
-                Surface { p, ng: n, ns: n, uv: c.uv_at(p), material: info.material }
+                Surface {
+                    p,
+                    ng: n,
+                    ns: n,
+                    uv: if uses_uv { c.uv_at(p) } else { [0.0; 2] },
+                    material: info.material,
+                }
             }
         }
     }
