@@ -8,7 +8,7 @@
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
-use crate::geometry::{box_corners, Ray, Shape, ShapeHit, WatertightRay};
+use crate::geometry::{box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, WatertightRay};
 use glam::{Affine3A, Vec3A};
 use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
 use rayon::prelude::*;
@@ -333,10 +333,11 @@ impl Accel {
         // Two instantiations of one traversal: over shapes alone when there is no instance (the
         // common case, kept free of the instance branch: with it, renders without instances
         // measured 4-5% slower), and over shapes and instances otherwise.
+        let w = WatertightRay::new(ray.dir);
         if self.placed.is_empty() {
-            self.closest_with(ray, |local, w, id| self.shapes[id].intersect(local, w).map(|h| (h, NO_SUB)))
+            by_axis_order!(w, closest_shape_in_order, self, ray, &w)
         } else {
-            self.closest_with(ray, |local, w, id| match &self.items[id] {
+            self.closest_with(ray, &w, |local, w, id| match &self.items[id] {
                 Item::Shape(s) => s.intersect(local, w).map(|h| (h, NO_SUB)),
                 Item::Instance(k) => {
                     let p = &self.placed[*k as usize];
@@ -353,16 +354,16 @@ impl Accel {
     fn closest_with(
         &self,
         ray: &Ray,
+        w: &WatertightRay,
         intersect: impl Fn(&Ray, &WatertightRay, usize) -> Option<(ShapeHit, u32)>,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let w = WatertightRay::new(ray.dir);
         let mut best: Option<(ShapeHit, u32, u32)> = None;
         bvh.closest(&Self::traversal_ray(ray), |first, count, tmax| {
             for slot in first..first + count {
                 let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
                 // A hit lies strictly inside (tmin, tmax): each one found is nearer than the last.
-                if let Some((h, sub)) = intersect(&local, &w, slot as usize) {
+                if let Some((h, sub)) = intersect(&local, w, slot as usize) {
                     *tmax = h.t;
                     best = Some((h, sub, slot));
                 }
@@ -408,15 +409,8 @@ impl Accel {
     /// Over shapes alone: generic in the visitor, so that a plain occlusion test stays inlined.
     #[inline(always)]
     fn occluded_shapes(&self, ray: &Ray, visit: &mut impl FnMut(u32, u32, Occluder) -> Visit) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
-        bvh.any(&Self::traversal_ray(ray), |first, count| {
-            (first..first + count).any(|slot| {
-                let s = slot as usize;
-                self.shapes[s].intersect(ray, &w).is_some()
-                    && visit(self.ids[s], NO_SUB, Occluder(slot)) == Visit::Stop
-            })
-        })
+        by_axis_order!(w, occluded_shape_in_order, self, ray, &w, visit)
     }
 
     /// Over shapes and instances; each instance asks its mesh (which holds shapes alone).
@@ -437,6 +431,37 @@ impl Accel {
             })
         })
     }
+}
+
+/// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
+/// picked once per ray, around the whole traversal, so that the triangle test inlines into the leaf
+/// loop (measured: see the commit that made it).
+fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
+    accel: &Accel,
+    ray: &Ray,
+    w: &WatertightRay,
+) -> Option<Hit> {
+    accel.closest_with(ray, w, |local, w, id| {
+        intersect_in_order::<KX, KY, KZ>(&accel.shapes[id], local, w).map(|h| (h, NO_SUB))
+    })
+}
+
+/// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`).
+#[inline(always)]
+fn occluded_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
+    accel: &Accel,
+    ray: &Ray,
+    w: &WatertightRay,
+    visit: &mut impl FnMut(u32, u32, Occluder) -> Visit,
+) -> bool {
+    let Some(bvh) = accel.bvh.as_ref() else { return false };
+    bvh.any(&Accel::traversal_ray(ray), |first, count| {
+        (first..first + count).any(|slot| {
+            let s = slot as usize;
+            intersect_in_order::<KX, KY, KZ>(&accel.shapes[s], ray, w).is_some()
+                && visit(accel.ids[s], NO_SUB, Occluder(slot)) == Visit::Stop
+        })
+    })
 }
 
 /// The brute-force twin of `Accel::closest_hit`, for tests: every shape, in order.

@@ -277,8 +277,8 @@ impl Cone {
 /// What a ray-triangle test needs of the ray, computed once per ray (Woop et al., section 3).
 #[derive(Clone, Copy, Debug)]
 pub struct WatertightRay {
-    kx: usize,
-    ky: usize,
+    pub(crate) kx: usize,
+    pub(crate) ky: usize,
     sx: f32,
     sy: f32,
     sz: f32,
@@ -325,6 +325,7 @@ macro_rules! by_axis_order {
         }
     };
 }
+pub(crate) use by_axis_order;
 
 impl Triangle {
     /// The vertices are kept as `Vec3` (12 bytes, not `Vec3A`'s 16): that keeps a `Shape` at 48
@@ -463,6 +464,22 @@ impl Shape {
             Shape::Triangle(t) => t.intersect(ray, w),
             Shape::Cone(c) => c.intersect(ray),
         }
+    }
+}
+
+/// [`Shape::intersect`] with the axis order `(KX, KY, KZ)` of `w` fixed at compile time, for a
+/// traversal that picks the order once per ray (`by_axis_order!` around the whole traversal): the
+/// triangle test then inlines into the leaf loop, with no call and no order branch per triangle.
+#[inline(always)]
+pub fn intersect_in_order<const KX: usize, const KY: usize, const KZ: usize>(
+    shape: &Shape,
+    ray: &Ray,
+    w: &WatertightRay,
+) -> Option<ShapeHit> {
+    match shape {
+        Shape::Triangle(t) => woop::<KX, KY, KZ>(t, ray, w),
+        Shape::Sphere(s) => s.intersect(ray),
+        Shape::Cone(c) => c.intersect(ray),
     }
 }
 
