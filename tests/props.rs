@@ -203,6 +203,49 @@ proptest! {
         }
     }
 
+    /// The cone's single-precision rejection (`misses_bound`) never turns away a ray the
+    /// double-precision solve hits: rays aimed to pass the axis at `R·(1 + δ)`, `R` the larger
+    /// radius and `|δ| ≤ 1e-3` (the rejection's margin is 1e-4), from near-parallel to square on,
+    /// from far off and from on the surface, at scales 1e-3 to 1e4 and up to 1e3 scales from the
+    /// world's origin. The two answers must be the same, bit for bit.
+    #[test]
+    fn cone_rejection_never_loses_a_hit(
+        e in -3.0f32..4.0,
+        base in prop::array::uniform3(-1000.0f32..1000.0),
+        axis in (0.0f32..1.0, 0.0f32..1.0),
+        len in 0.2f32..5.0,
+        r in (0.01f32..1.0, 0.0f32..1.0),
+        cylinder in any::<bool>(),
+        along in -0.5f32..1.5,
+        around in 0.0f32..1.0,
+        delta in -1e-3f32..1e-3,
+        tilt in (0.0f32..1.0, -1.0f32..1.0),
+        back in 0.0f32..20.0,
+    ) {
+        let s = 10f32.powf(e);
+        let base = s * v3(base);
+        let a = unit(axis.0, axis.1);
+        let apex = base + s * len * a;
+        let (r0, r1) = (s * r.0, if cylinder { s * r.0 } else { s * r.1 });
+        let Some(cone) = Cone::new(base, r0, apex, r1, false) else { return Ok(()) };
+        let big = r0.max(r1);
+        // A frame around the axis: the point the ray passes at distance R(1 + δ) from it, and a
+        // direction through that point perpendicular to the offset, tilted towards the axis by up
+        // to nearly parallel.
+        let u = a.any_orthonormal_vector();
+        let v = a.cross(u);
+        let phi = std::f32::consts::TAU * around;
+        let off = phi.cos() * u + phi.sin() * v;
+        let p = base + s * len * along * a + big * (1.0 + delta) * off;
+        let side = a.cross(off);
+        let dir = (side * (1.0 - tilt.0) + a * tilt.1.signum() * tilt.0 * 4.0).normalize();
+        for origin in [p - s * back * dir, p] {
+            let ray = Ray::new(origin, dir);
+            let (fast, full) = (cone.intersect(&ray).map(|h| h.t.to_bits()), cone.solve(&ray).map(|h| h.t.to_bits()));
+            prop_assert_eq!(fast, full, "R {} delta {} origin {:?} dir {:?}", big, delta, origin, dir);
+        }
+    }
+
     /// A ray spawned from a hit (reflected, refracted, or a shadow ray towards a light on the
     /// normal's side) never hits the surface it leaves at a spurious distance: reflected and
     /// shadow rays leave a convex shape or a triangle for good, a refracted ray into a sphere
