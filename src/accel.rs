@@ -6,10 +6,15 @@
 //! This is the only module that imports obvhs. obvhs hands out BVH-order primitive ids; they never
 //! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
+//! A leaf's triangles are kept four to a pack (`tri4`) and tested four at once; its other shapes
+//! follow them, one at a time.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
-use crate::geometry::{box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, WatertightRay};
-use glam::{Affine3A, Vec3A};
+use crate::geometry::{
+    box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, Triangle, WatertightRay,
+};
+use crate::tri4::Tri4;
+use glam::{Affine3A, Vec3, Vec3A};
 use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
 use rayon::prelude::*;
 use std::time::Duration;
@@ -116,16 +121,37 @@ fn map_all<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> 
 
 const PAR_MIN: usize = 1 << 16;
 
+/// What a BVH leaf holds: `tris` triangles in the packs from `packs`, then `n_others` shapes (or,
+/// over instances, items) from `others`.
+#[derive(Clone, Copy, Debug)]
+struct Leaf {
+    packs: u32,
+    tris: u32,
+    others: u32,
+    n_others: u32,
+}
+
+/// A slot (where a primitive sits, kept in hits and occluders) with this bit set is an index into
+/// `others` or `items`; without it, lane `slot % 4` of pack `slot / 4`.
+const OTHER: u32 = 1 << 31;
+
 /// The BVH and what it holds, in BVH order.
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses. Built by obvhs as a BVH2, then
     /// collapsed to four children a node for traversal.
     bvh: Option<Bvh4>,
-    /// The shapes in BVH order, when there is no instance (else empty, and `items` holds all).
-    shapes: Vec<Shape>,
+    /// Each BVH4 leaf, by number.
+    leaves: Vec<Leaf>,
+    /// When there is no instance: the triangles, four to a pack, and the other shapes, in BVH
+    /// order. This is the only copy of the scene's shapes (`shape_at` rebuilds a triangle).
+    packs: Vec<Tri4>,
+    others: Vec<Shape>,
+    /// With instances: every shape and instance (no packs).
     items: Vec<Item>,
-    /// `ids[bvh_order_index]` is the caller's index of that item.
-    ids: Vec<u32>,
+    /// The caller's index of each pack lane (`u32::MAX` for an unused one), and of each of
+    /// `others` or `items`.
+    pack_ids: Vec<u32>,
+    other_ids: Vec<u32>,
     /// The meshes that instances place, each with its own BVH, and the instances.
     meshes: Vec<Accel>,
     placed: Vec<Placed>,
@@ -196,9 +222,12 @@ impl Accel {
         if bounds.is_empty() {
             return Accel {
                 bvh: None,
-                shapes: Vec::new(),
+                leaves: Vec::new(),
+                packs: Vec::new(),
+                others: Vec::new(),
                 items: Vec::new(),
-                ids: Vec::new(),
+                pack_ids: Vec::new(),
+                other_ids: Vec::new(),
                 meshes,
                 placed,
             };
@@ -230,16 +259,109 @@ impl Accel {
             })
             .collect();
         drop(bvh);
-        let bvh = Bvh4::from_binary(&binary);
+        let (bvh, ranges) = Bvh4::from_binary(&binary);
         drop(binary);
+        let mut out = Accel {
+            bvh: Some(bvh),
+            leaves: Vec::with_capacity(ranges.len()),
+            packs: Vec::new(),
+            others: Vec::new(),
+            items: Vec::new(),
+            pack_ids: Vec::new(),
+            other_ids: Vec::new(),
+            meshes,
+            placed,
+        };
         let n = shapes.len() as u32;
-        let (shapes, items) = if placed.is_empty() {
-            (map_all(&ids, |&c| shapes[c as usize]), Vec::new())
+        if out.placed.is_empty() {
+            out.fill_packed(shapes, &ids, &ranges);
         } else {
             let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
-            (Vec::new(), map_all(&ids, |&c| item(c)))
+            out.items = map_all(&ids, |&c| item(c));
+            out.other_ids = ids;
+            out.leaves = ranges
+                .iter()
+                .map(|&(first, count)| Leaf { packs: 0, tris: 0, others: first, n_others: count })
+                .collect();
+        }
+        out
+    }
+
+    /// Lays out the leaves' shapes (`ids` in BVH order, `ranges` each leaf's part of it): a
+    /// leaf's triangles four to a pack, in their BVH order, then its other shapes. Runs of leaves
+    /// are laid out in parallel for a large mesh and joined in order.
+    fn fill_packed(&mut self, shapes: &[Shape], ids: &[u32], ranges: &[(u32, u32)]) {
+        #[derive(Default)]
+        struct Part {
+            leaves: Vec<Leaf>,
+            packs: Vec<Tri4>,
+            pack_ids: Vec<u32>,
+            others: Vec<Shape>,
+            other_ids: Vec<u32>,
+        }
+        let lay_out = |run: &[(u32, u32)]| {
+            let mut part = Part::default();
+            for &(first, count) in run {
+                let mut leaf = Leaf {
+                    packs: part.packs.len() as u32,
+                    tris: 0,
+                    others: part.others.len() as u32,
+                    n_others: 0,
+                };
+                let (mut tris, mut lane_ids, mut n) =
+                    ([Triangle { p: [Vec3::ZERO; 3] }; 4], [u32::MAX; 4], 0);
+                for &c in &ids[first as usize..(first + count) as usize] {
+                    match shapes[c as usize] {
+                        Shape::Triangle(t) => {
+                            (tris[n], lane_ids[n]) = (t, c);
+                            n += 1;
+                            leaf.tris += 1;
+                            if n == 4 {
+                                part.packs.push(Tri4::new(&tris));
+                                part.pack_ids.extend_from_slice(&lane_ids);
+                                (lane_ids, n) = ([u32::MAX; 4], 0);
+                            }
+                        }
+                        other => {
+                            part.others.push(other);
+                            part.other_ids.push(c);
+                            leaf.n_others += 1;
+                        }
+                    }
+                }
+                if n > 0 {
+                    part.packs.push(Tri4::new(&tris[..n]));
+                    part.pack_ids.extend_from_slice(&lane_ids);
+                }
+                part.leaves.push(leaf);
+            }
+            part
         };
-        Accel { bvh: Some(bvh), shapes, items, ids, meshes, placed }
+        // Runs of 4,096 leaves (about 19,000 primitives); in parallel from PAR_MIN primitives.
+        let runs: Vec<&[(u32, u32)]> = ranges.chunks(4096).collect();
+        let parts: Vec<Part> = if ids.len() < PAR_MIN {
+            runs.iter().map(|r| lay_out(r)).collect()
+        } else {
+            runs.par_iter().map(|r| lay_out(r)).collect()
+        };
+        let total = |f: fn(&Part) -> usize| parts.iter().map(f).sum::<usize>();
+        self.leaves.reserve_exact(ranges.len());
+        self.packs.reserve_exact(total(|p| p.packs.len()));
+        self.pack_ids.reserve_exact(total(|p| p.pack_ids.len()));
+        self.others.reserve_exact(total(|p| p.others.len()));
+        self.other_ids.reserve_exact(total(|p| p.other_ids.len()));
+        for part in parts {
+            let (packs, others) = (self.packs.len() as u32, self.others.len() as u32);
+            self.leaves.extend(part.leaves.iter().map(|l| Leaf {
+                packs: l.packs + packs,
+                others: l.others + others,
+                ..*l
+            }));
+            self.packs.extend_from_slice(&part.packs);
+            self.pack_ids.extend_from_slice(&part.pack_ids);
+            self.others.extend_from_slice(&part.others);
+            self.other_ids.extend_from_slice(&part.other_ids);
+        }
     }
 
     /// The bounds of everything in the BVH.
@@ -252,50 +374,73 @@ impl Accel {
         self.bvh.as_ref().map_or(0, Bvh4::node_count)
     }
 
-    /// The shape a hit of this BVH is on (`None` for an instance, or a hit not from this BVH).
-    /// The scene keeps no copy of its shapes: this one, in BVH order, is the only one.
+    /// The shape at `slot` (`None` for an instance or no slot of this BVH). The scene keeps no
+    /// copy of its shapes: this BVH's, in its order, are the only ones; a triangle is rebuilt from
+    /// its pack, exactly as it was given.
     #[inline]
-    pub fn shape_at(&self, hit: &Hit) -> Option<&Shape> {
-        let slot = hit.slot as usize;
-        if self.placed.is_empty() {
-            self.shapes.get(slot)
+    fn shape_in(&self, slot: u32) -> Option<Shape> {
+        if slot & OTHER == 0 {
+            let lane = slot as usize % 4;
+            let pack = self.packs.get(slot as usize / 4)?;
+            (self.pack_ids.get(slot as usize) != Some(&u32::MAX))
+                .then(|| Shape::Triangle(pack.triangle(lane)))
         } else {
-            match self.items.get(slot) {
-                Some(Item::Shape(s)) => Some(s),
-                _ => None,
+            let k = (slot & !OTHER) as usize;
+            if self.placed.is_empty() {
+                self.others.get(k).copied()
+            } else {
+                match self.items.get(k) {
+                    Some(Item::Shape(s)) => Some(*s),
+                    _ => None,
+                }
             }
         }
     }
 
+    /// The shape a hit of this BVH is on (`None` for an instance, or a hit not from this BVH).
+    #[inline]
+    pub fn shape_at(&self, hit: &Hit) -> Option<Shape> {
+        self.shape_in(hit.slot)
+    }
+
+    /// Every shape in the BVH with the caller's index of it, in BVH order.
+    fn shapes_with_ids(&self) -> impl Iterator<Item = (u32, Shape)> + '_ {
+        let tris = self
+            .pack_ids
+            .iter()
+            .enumerate()
+            .filter(|&(_, &id)| id != u32::MAX)
+            .map(|(slot, &id)| (id, Shape::Triangle(self.packs[slot / 4].triangle(slot % 4))));
+        let items = self.items.iter().zip(&self.other_ids).filter_map(|(it, &id)| match it {
+            Item::Shape(s) => Some((id, *s)),
+            Item::Instance(_) => None,
+        });
+        tris.chain(self.other_ids.iter().copied().zip(self.others.iter().copied())).chain(items)
+    }
+
     /// Every shape in the BVH, in BVH order.
-    pub fn shape_iter(&self) -> impl Iterator<Item = &Shape> {
-        let items = self.items.iter().filter_map(|it| if let Item::Shape(s) = it { Some(s) } else { None });
-        self.shapes.iter().chain(items)
+    pub fn shape_iter(&self) -> impl Iterator<Item = Shape> + '_ {
+        self.shapes_with_ids().map(|(_, s)| s)
     }
 
     /// Every shape in the BVH with the caller's index of it, in the caller's order. Shapes left
     /// out of the BVH (non-finite bounds) are missing.
     pub fn shapes(&self) -> Vec<(u32, Shape)> {
-        let mut out: Vec<(u32, Shape)> = if self.placed.is_empty() {
-            self.ids.iter().copied().zip(self.shapes.iter().copied()).collect()
-        } else {
-            self.ids
-                .iter()
-                .zip(&self.items)
-                .filter_map(|(&id, it)| if let Item::Shape(s) = it { Some((id, *s)) } else { None })
-                .collect()
-        };
+        let mut out: Vec<(u32, Shape)> = self.shapes_with_ids().collect();
         out.sort_by_key(|&(id, _)| id);
         out
     }
 
-    /// Bytes held: nodes, index arrays, the shapes in BVH order, and the meshes instances place.
+    /// Bytes held: nodes, leaves, the shapes in BVH order (packs included, with their unused
+    /// lanes), index arrays, and the meshes instances place.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let bvh = self.bvh.as_ref().map_or(0, Bvh4::memory_bytes);
-        bvh + self.shapes.capacity() * size_of::<Shape>()
+        bvh + self.leaves.capacity() * size_of::<Leaf>()
+            + self.packs.capacity() * size_of::<Tri4>()
+            + self.others.capacity() * size_of::<Shape>()
             + self.items.capacity() * size_of::<Item>()
-            + self.ids.capacity() * size_of::<u32>()
+            + (self.pack_ids.capacity() + self.other_ids.capacity()) * size_of::<u32>()
             + self.placed.capacity() * size_of::<Placed>()
             + self.meshes.iter().map(Accel::memory_bytes).sum::<usize>()
     }
@@ -350,6 +495,17 @@ impl Accel {
         }
     }
 
+    /// The caller's index of the primitive at `slot`.
+    #[inline]
+    fn id_of(&self, slot: u32) -> u32 {
+        if slot & OTHER == 0 {
+            self.pack_ids[slot as usize]
+        } else {
+            self.other_ids[(slot & !OTHER) as usize]
+        }
+    }
+
+    /// Over shapes and instances (`items`): `intersect(ray, w, k)` tests item `k`.
     #[inline(always)]
     fn closest_with(
         &self,
@@ -359,18 +515,19 @@ impl Accel {
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let mut best: Option<(ShapeHit, u32, u32)> = None;
-        bvh.closest(&Self::traversal_ray(ray), |first, count, tmax| {
-            for slot in first..first + count {
+        bvh.closest(&Self::traversal_ray(ray), |leaf, tmax| {
+            let l = self.leaves[leaf as usize];
+            for k in l.others..l.others + l.n_others {
                 let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
                 // A hit lies strictly inside (tmin, tmax): each one found is nearer than the last.
-                if let Some((h, sub)) = intersect(&local, w, slot as usize) {
+                if let Some((h, sub)) = intersect(&local, w, k as usize) {
                     *tmax = h.t;
-                    best = Some((h, sub, slot));
+                    best = Some((h, sub, OTHER | k));
                 }
             }
         });
         let (h, sub, slot) = best?;
-        Some(Hit { prim: self.ids[slot as usize], sub, t: h.t, b1: h.b1, b2: h.b2, slot })
+        Some(Hit { prim: self.id_of(slot), sub, t: h.t, b1: h.b1, b2: h.b2, slot })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -400,10 +557,8 @@ impl Accel {
     /// ray against the blocker that stopped the last one, before any traversal.
     #[inline]
     pub fn blocks(&self, occ: Occluder, ray: &Ray) -> bool {
-        // `shapes` is empty when there are instances: then nothing is cached and this is false.
-        self.shapes
-            .get(occ.0 as usize)
-            .is_some_and(|s| s.intersect(ray, &WatertightRay::new(ray.dir)).is_some())
+        // Over instances nothing is cached (`Occluder::NONE`, no shape): false.
+        self.shape_in(occ.0).is_some_and(|s| s.intersect(ray, &WatertightRay::new(ray.dir)).is_some())
     }
 
     /// Over shapes alone: generic in the visitor, so that a plain occlusion test stays inlined.
@@ -417,13 +572,15 @@ impl Accel {
     fn occluded_items(&self, ray: &Ray, visit: &mut dyn FnMut(u32, u32) -> Visit) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let w = WatertightRay::new(ray.dir);
-        bvh.any(&Self::traversal_ray(ray), |first, count| {
-            (first..first + count).any(|slot| match &self.items[slot as usize] {
+        bvh.any(&Self::traversal_ray(ray), |leaf| {
+            let l = self.leaves[leaf as usize];
+            (l.others..l.others + l.n_others).any(|slot| match &self.items[slot as usize] {
                 Item::Shape(s) => {
-                    s.intersect(ray, &w).is_some() && visit(self.ids[slot as usize], NO_SUB) == Visit::Stop
+                    s.intersect(ray, &w).is_some()
+                        && visit(self.other_ids[slot as usize], NO_SUB) == Visit::Stop
                 }
                 Item::Instance(k) => {
-                    let top = self.ids[slot as usize];
+                    let top = self.other_ids[slot as usize];
                     let p = &self.placed[*k as usize];
                     let inner = Self::to_object(ray, &p.to_object, ray.tmax);
                     self.meshes[p.mesh as usize].occluded_by(&inner, |sub, _| visit(top, sub))
@@ -433,20 +590,69 @@ impl Accel {
     }
 }
 
+/// The lanes of a leaf's pack `p` that hold triangles, of `tris` from its first pack `first`.
+#[inline(always)]
+fn lane_mask(p: u32, first: u32, tris: u32) -> u32 {
+    let left = tris - 4 * (p - first);
+    if left >= 4 {
+        0b1111
+    } else {
+        (1 << left) - 1
+    }
+}
+
 /// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
-/// picked once per ray, around the whole traversal, so that the triangle test inlines into the leaf
-/// loop (measured: see the commit that made it).
+/// picked once per ray, around the whole traversal, so that the triangle tests inline into the
+/// leaf loop. A leaf's packs are tested four triangles at once with the interval as it stands;
+/// the lanes that hit are then taken in lane order, each checked again against the interval as
+/// the nearer ones shrink it, so the nearest hit (and, at an exact tie, the first) is the one
+/// testing the triangles one by one in that order finds.
 fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     accel: &Accel,
     ray: &Ray,
     w: &WatertightRay,
 ) -> Option<Hit> {
-    accel.closest_with(ray, w, |local, w, id| {
-        intersect_in_order::<KX, KY, KZ>(&accel.shapes[id], local, w).map(|h| (h, NO_SUB))
-    })
+    let bvh = accel.bvh.as_ref()?;
+    let mut best: Option<(ShapeHit, u32)> = None;
+    bvh.closest(&Accel::traversal_ray(ray), |leaf, tmax| {
+        let l = accel.leaves[leaf as usize];
+        for p in l.packs..l.packs + l.tris.div_ceil(4) {
+            let pack = &accel.packs[p as usize];
+            let entry = *tmax;
+            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: entry };
+            let lanes = pack.intersect::<KX, KY, KZ>(&local, w, lane_mask(p, l.packs, l.tris));
+            let mut todo = lanes.hits | lanes.edge;
+            while todo != 0 {
+                let k = todo.trailing_zeros() as usize;
+                todo &= todo - 1;
+                let h = if lanes.edge & (1 << k) != 0 {
+                    let now = Ray { tmax: *tmax, ..local };
+                    pack.intersect_lane::<KX, KY, KZ>(k, &now, w)
+                } else if *tmax == entry {
+                    Some(lanes.hit(k))
+                } else {
+                    lanes.accept(k, ray.tmin, *tmax)
+                };
+                if let Some(h) = h {
+                    *tmax = h.t;
+                    best = Some((h, 4 * p + k as u32));
+                }
+            }
+        }
+        for k in l.others..l.others + l.n_others {
+            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+            if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
+                *tmax = h.t;
+                best = Some((h, OTHER | k));
+            }
+        }
+    });
+    let (h, slot) = best?;
+    Some(Hit { prim: accel.id_of(slot), sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot })
 }
 
-/// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`).
+/// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`):
+/// a pack's blockers are shown in lane order.
 #[inline(always)]
 fn occluded_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     accel: &Accel,
@@ -455,11 +661,26 @@ fn occluded_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     visit: &mut impl FnMut(u32, u32, Occluder) -> Visit,
 ) -> bool {
     let Some(bvh) = accel.bvh.as_ref() else { return false };
-    bvh.any(&Accel::traversal_ray(ray), |first, count| {
-        (first..first + count).any(|slot| {
-            let s = slot as usize;
-            intersect_in_order::<KX, KY, KZ>(&accel.shapes[s], ray, w).is_some()
-                && visit(accel.ids[s], NO_SUB, Occluder(slot)) == Visit::Stop
+    bvh.any(&Accel::traversal_ray(ray), |leaf| {
+        let l = accel.leaves[leaf as usize];
+        for p in l.packs..l.packs + l.tris.div_ceil(4) {
+            let pack = &accel.packs[p as usize];
+            let lanes = pack.intersect::<KX, KY, KZ>(ray, w, lane_mask(p, l.packs, l.tris));
+            let mut todo = lanes.hits | lanes.edge;
+            while todo != 0 {
+                let k = todo.trailing_zeros() as usize;
+                todo &= todo - 1;
+                let hit =
+                    lanes.edge & (1 << k) == 0 || pack.intersect_lane::<KX, KY, KZ>(k, ray, w).is_some();
+                let slot = 4 * p + k as u32;
+                if hit && visit(accel.pack_ids[slot as usize], NO_SUB, Occluder(slot)) == Visit::Stop {
+                    return true;
+                }
+            }
+        }
+        (l.others..l.others + l.n_others).any(|k| {
+            intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], ray, w).is_some()
+                && visit(accel.other_ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop
         })
     })
 }

@@ -7,8 +7,8 @@
 //! Dammertz et al., "Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing" (2008).
 //!
 //! The slab test is obvhs's own, `(bound - origin)·inv_dir`, lane for lane, so the padded boxes
-//! built for it (see `accel`) stay conservative here. Leaves are ranges of primitives in BVH order,
-//! as the binary BVH left them.
+//! built for it (see `accel`) stay conservative here. Leaves are numbered; what a leaf holds is the
+//! caller's business (`from_binary` gives each one's range of the binary BVH's primitives).
 
 use glam::{Vec3A, Vec4};
 
@@ -42,14 +42,12 @@ struct Node {
     valid: u32,
 }
 
-/// The 4-wide BVH. Primitive indices are the binary BVH's (BVH order).
+/// The 4-wide BVH: inner nodes; leaves by number.
 #[derive(Clone, Debug, Default)]
 pub struct Bvh4 {
     nodes: Vec<Node>,
-    /// `(first, count)` of each leaf.
-    leaves: Vec<(u32, u32)>,
-    /// A root that is itself a leaf (a tiny scene): traversal goes straight to it.
-    root_leaf: Option<(u32, u32)>,
+    /// A root that is itself a leaf (leaf 0; a tiny scene): traversal goes straight to it.
+    root_leaf: bool,
     min: Vec3A,
     max: Vec3A,
     /// Stack entries the deepest path can need.
@@ -70,13 +68,15 @@ const INLINE: usize = 48;
 
 impl Bvh4 {
     /// Collapses `nodes` (the root at 0): each node takes the children of its largest inner
-    /// children until it has four, the classic collapse of a BVH2 into a BVH4.
-    pub fn from_binary(nodes: &[BinaryNode]) -> Bvh4 {
-        let Some(root) = nodes.first() else { return Bvh4::default() };
+    /// children until it has four, the classic collapse of a BVH2 into a BVH4. Returns the tree
+    /// and, for each leaf by number, its binary leaf's `(first, count)`.
+    pub fn from_binary(nodes: &[BinaryNode]) -> (Bvh4, Vec<(u32, u32)>) {
+        let Some(root) = nodes.first() else { return (Bvh4::default(), Vec::new()) };
         let mut out = Bvh4 { min: root.min, max: root.max, ..Default::default() };
+        let mut leaves = Vec::new();
         if root.count > 0 {
-            out.root_leaf = Some((root.first, root.count));
-            return out;
+            out.root_leaf = true;
+            return (out, vec![(root.first, root.count)]);
         }
         let half_area = |n: &BinaryNode| {
             let d = (n.max - n.min).max(Vec3A::ZERO);
@@ -114,8 +114,8 @@ impl Bvh4 {
                 node.max_z[lane] = c.max.z;
                 node.valid |= 1 << lane;
                 node.child[lane] = if c.count > 0 {
-                    out.leaves.push((c.first, c.count));
-                    LEAF | (out.leaves.len() - 1) as u32
+                    leaves.push((c.first, c.count));
+                    LEAF | (leaves.len() - 1) as u32
                 } else {
                     out.nodes.push(Self::empty_node());
                     let idx = (out.nodes.len() - 1) as u32;
@@ -127,7 +127,7 @@ impl Bvh4 {
         }
         // Each level leaves at most three siblings on the stack, plus the one popped.
         out.stack_need = 3 * deepest + 2;
-        out
+        (out, leaves)
     }
 
     fn empty_node() -> Node {
@@ -148,7 +148,6 @@ impl Bvh4 {
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node>()
-            + self.leaves.capacity() * std::mem::size_of::<(u32, u32)>()
     }
 
     /// The children of `node` the ray enters before `tmax`, as a bit mask, with their entry
@@ -172,35 +171,35 @@ impl Bvh4 {
         [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
     }
 
-    /// Nearest-hit traversal: children visited near to far. `leaf(first, count, tmax)` tests a
-    /// leaf's primitives and lowers `tmax` to a nearer hit.
+    /// Nearest-hit traversal: children visited near to far. `leaf(leaf, tmax)` tests a leaf's
+    /// primitives and lowers `tmax` to a nearer hit.
     #[inline(always)]
-    pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32, &mut f32)) {
-        self.walk::<true>(ray, |f, c, tmax| {
-            leaf(f, c, tmax);
+    pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, &mut f32)) {
+        self.walk::<true>(ray, |l, tmax| {
+            leaf(l, tmax);
             false
         });
     }
 
-    /// Any-hit traversal, in no particular order: `leaf(first, count)` returns true to stop.
-    /// Returns whether it stopped.
+    /// Any-hit traversal, in no particular order: `leaf(leaf)` returns true to stop. Returns
+    /// whether it stopped.
     #[inline(always)]
-    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, u32) -> bool) -> bool {
-        self.walk::<false>(ray, |f, c, _| leaf(f, c))
+    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32) -> bool) -> bool {
+        self.walk::<false>(ray, |l, _| leaf(l))
     }
 
-    /// The traversal both queries share: `leaf(first, count, tmax)` may lower `tmax` and returns
+    /// The traversal both queries share: `leaf(leaf, tmax)` may lower `tmax` and returns
     /// true to stop; with `NEAREST` the hit children are visited near to far (else in lane order).
     /// Returns whether a leaf stopped it.
     #[inline(always)]
     fn walk<const NEAREST: bool>(
         &self,
         ray: &TraversalRay,
-        mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+        mut leaf: impl FnMut(u32, &mut f32) -> bool,
     ) -> bool {
         let mut tmax = ray.tmax;
-        if let Some((f, c)) = self.root_leaf {
-            return leaf(f, c, &mut tmax);
+        if self.root_leaf {
+            return leaf(0, &mut tmax);
         }
         if self.nodes.is_empty() {
             return false;
@@ -213,8 +212,7 @@ impl Bvh4 {
                 top -= 1;
                 let code = stack[top];
                 if code & LEAF != 0 {
-                    let (f, c) = self.leaves[(code & !LEAF) as usize];
-                    if leaf(f, c, &mut tmax) {
+                    if leaf(code & !LEAF, &mut tmax) {
                         return true;
                     }
                     continue;

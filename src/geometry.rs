@@ -309,9 +309,9 @@ impl Cone {
 pub struct WatertightRay {
     pub(crate) kx: usize,
     pub(crate) ky: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    pub(crate) sx: f32,
+    pub(crate) sy: f32,
+    pub(crate) sz: f32,
 }
 
 impl WatertightRay {
@@ -396,7 +396,7 @@ impl Triangle {
 
 /// [`Triangle::intersect`] for the axis order `(KX, KY, KZ)` of `w`.
 #[inline(always)]
-fn woop<const KX: usize, const KY: usize, const KZ: usize>(
+pub(crate) fn woop<const KX: usize, const KY: usize, const KZ: usize>(
     t: &Triangle,
     ray: &Ray,
     w: &WatertightRay,

@@ -43,6 +43,7 @@ pub mod shade;
 pub mod stats;
 pub mod texture;
 pub mod trace;
+mod tri4;
 
 pub use color::Rgb;
 pub use film::Film;

@@ -536,7 +536,7 @@ impl Scene {
             return self.instance_surface(hit);
         }
         let info = self.prims[hit.prim as usize];
-        let Some(&shape) = self.accel.shape_at(hit) else {
+        let Some(shape) = self.accel.shape_at(hit) else {
             // Not a hit of this scene's BVH (a caller's own query): nothing sensible to shade.
             return Surface {
                 p: ray.at(hit.t),
