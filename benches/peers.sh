@@ -34,13 +34,17 @@ for s in balls gears mount rings teapot tetra tree; do
   if have povray && [ -f "$pov" ]; then
     p=$(median povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc")
   fi
+  tw=
   if have tachyon; then
     t=$(median tachyon "$nff" -o "$tmp/t.tga" -res 512 512 -numthreads "$threads")
+    # The issue says to compare Tachyon where its image is right; on gears it renders every pixel
+    # white. Its TGA is uncompressed 24-bit (an 18-byte header): white when no byte is not 0xff.
+    if [ "$(tail -c +19 "$tmp/t.tga" | tr -d '\377' | wc -c)" -eq 0 ]; then tw=" (image all white: left out)"; fi
   fi
-  best=$(printf '%s\n%s\n' "$p" "$t" | grep -v '^-$' | sort -g | head -1)
+  best=$(printf '%s\n%s\n' "$p" "$([ -z "$tw" ] && echo "$t" || echo -)" | grep -v '^-$' | sort -g | head -1)
   ratio=-
   [ -n "$best" ] && ratio=$(awk -v a="$best" -v b="$g" 'BEGIN {printf "%.2f", a / b}')
-  printf '| %s | %s | %s | %s | %s |\n' "$s" "$g" "$p" "$t" "$ratio"
+  printf '| %s | %s | %s | %s%s | %s |\n' "$s" "$g" "$p" "$t" "$tw" "$ratio"
   # The render phase: glint's own statistics, and POV-Ray's (rays, shadow ray tests, trace time).
   "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet --stats-json "$tmp/g.json"
   grays=$(grep -A7 '"rays"' "$tmp/g.json" | awk -F'[:,]' '/"total"/ {print $2}')
