@@ -44,30 +44,45 @@ pub fn srgb8(c: f32) -> u8 {
     (srgb_encode(c) * 255.0).round() as u8
 }
 
-/// [`srgb8`] by table: the same code for every input, without a `powf`. `SRGB8_FIRST[k]` is the
-/// smallest value `srgb8` gives code `k + 1` or more; a branch-free binary search over the 256
-/// entries (the last is a sentinel above 1) finds the code. Measured: a 512² PNG's codes took
-/// 11 ms with `srgb8`, the tetra scene's whole render 28 ms.
+/// [`srgb8`] by table: the same code for every input, without a `powf`. `first[k]` is the
+/// smallest value `srgb8` gives code `k + 1` or more (the last entry a sentinel above 1). The
+/// input's bucket of width 1/4096 gives the code at the bucket's start, and at most one threshold
+/// lies inside a bucket (the curve rises by at most 0.8 codes a bucket: `255·12.92/4096` at the
+/// steepest), so one or two comparisons finish it. Measured: a 512² PNG's codes took 11 ms with
+/// `srgb8`; a branch-free binary search over the thresholds still took 5.6% of the tetra
+/// scene's whole process.
 #[inline]
 pub fn srgb8_fast(c: f32) -> u8 {
-    let t = srgb8_thresholds();
-    // NaN compares false everywhere, like a value below every threshold: code 0.
-    let mut k = 0usize;
-    for step in [128, 64, 32, 16, 8, 4, 2, 1] {
-        if c >= t[k + step - 1] {
-            k += step;
-        }
+    let t = srgb8_table();
+    // Above 1 (infinity too) is 1, below the sentinel; NaN stays NaN.
+    let c = if c > 1.0 { 1.0 } else { c };
+    // `c·4096` is exact (a power of two); the cast floors, saturates (negative and NaN to 0).
+    let bucket = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS);
+    let mut k = t.start[bucket] as usize;
+    // NaN compares false everywhere: code 0, as `srgb8` gives.
+    while c >= t.first[k] {
+        k += 1;
     }
     k as u8
 }
 
-/// The thresholds of [`srgb8_fast`], found once by bisection on `srgb8` itself over the f32
-/// values in [0, 1], so that the two agree exactly (`srgb8` rises monotonically: tested).
-fn srgb8_thresholds() -> &'static [f32; 256] {
-    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+/// Buckets of [0, 1] in [`srgb8_fast`]'s table.
+const SRGB_BUCKETS: usize = 4096;
+
+/// [`srgb8_fast`]'s table.
+struct Srgb8Table {
+    first: [f32; 256],
+    /// The code of each bucket's start `b / 4096` (the last, 1.0 itself: 255).
+    start: [u8; SRGB_BUCKETS + 1],
+}
+
+/// The thresholds found once by bisection on `srgb8` itself over the f32 values in [0, 1], so
+/// that the two agree exactly (`srgb8` rises monotonically: tested).
+fn srgb8_table() -> &'static Srgb8Table {
+    static T: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
     T.get_or_init(|| {
-        let mut t = [f32::INFINITY; 256];
-        for (k, slot) in t.iter_mut().enumerate().take(255) {
+        let mut first = [f32::INFINITY; 256];
+        for (k, slot) in first.iter_mut().enumerate().take(255) {
             let code = k as u8 + 1;
             // Bisect on the bit patterns: non-negative floats order as their bits do.
             let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
@@ -81,7 +96,11 @@ fn srgb8_thresholds() -> &'static [f32; 256] {
             }
             *slot = f32::from_bits(lo);
         }
-        t
+        let mut start = [0u8; SRGB_BUCKETS + 1];
+        for (b, s) in start.iter_mut().enumerate() {
+            *s = srgb8(b as f32 / SRGB_BUCKETS as f32);
+        }
+        Srgb8Table { first, start }
     })
 }
 
@@ -471,7 +490,9 @@ mod tests {
             last = code;
             assert_eq!(srgb8_fast(c), code, "{c}");
         }
-        for &t in &srgb8_thresholds()[..255] {
+        // Around each threshold and each bucket's start (where the table's two parts meet).
+        let buckets = (0..=SRGB_BUCKETS).map(|b| b as f32 / SRGB_BUCKETS as f32);
+        for t in srgb8_table().first[..255].iter().copied().chain(buckets) {
             let b = t.to_bits();
             for bits in b.saturating_sub(4096)..(b + 4096).min(one + 1) {
                 let c = f32::from_bits(bits);
