@@ -327,43 +327,43 @@ fn render_corners(
     for (_, _, c) in &rows {
         counts.add(c);
     }
-    // Each pixel row from the two rows of corners around it, rows in parallel (done serially,
-    // this took a tenth of a small scene's render), then copied into place in order.
-    type PixelRow = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
-    let pixel_rows: Vec<PixelRow> = (0..h as usize)
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|y| {
-            let mut c = RayCounts::default();
-            let mut pixels = Vec::with_capacity(w as usize);
-            let mut layers = vec![0.0f32; w as usize * lw];
-            let mut corner_values = vec![0.0f32; 4 * lw];
-            for x in 0..w as usize {
-                let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
-                let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
-                let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
-                let hits = corners.iter().filter(|s| s.hit).count() as u32;
-                pixels.push(finish_pixel(sum, hits, 4, &mut c));
-                if lw > 0 {
-                    for (k, &(cy, cx)) in at.iter().enumerate() {
-                        corner_values[k * lw..(k + 1) * lw]
-                            .copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
-                    }
-                    let out = &mut layers[x * lw..(x + 1) * lw];
-                    aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
-                    out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
-                }
-            }
-            (pixels, layers, c)
-        })
-        .collect();
+    // Each pixel row from the two rows of corners around it, written in place into the film,
+    // rows in parallel (done serially, this took a tenth of a small scene's render; built as
+    // separate rows and then copied into the film, the copy was 3 ms of tetra's 24 ms at 2
+    // threads).
     let mut film = Film::new(w, h);
-    film.pixels.clear();
-    film.layer_data = Vec::with_capacity(w as usize * h as usize * lw);
-    for (pixels, layers, c) in pixel_rows {
-        film.pixels.extend_from_slice(&pixels);
-        film.layer_data.extend_from_slice(&layers);
-        counts.add(&c);
+    film.layer_data = vec![0.0f32; w as usize * h as usize * lw];
+    let pixel_row = |y: usize, pixels: &mut [[f32; 4]], layers: &mut [f32]| {
+        let mut c = RayCounts::default();
+        let mut corner_values = vec![0.0f32; 4 * lw];
+        for (x, pixel) in pixels.iter_mut().enumerate() {
+            let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
+            let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
+            let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
+            let hits = corners.iter().filter(|s| s.hit).count() as u32;
+            *pixel = finish_pixel(sum, hits, 4, &mut c);
+            if lw > 0 {
+                for (k, &(cy, cx)) in at.iter().enumerate() {
+                    corner_values[k * lw..(k + 1) * lw].copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
+                }
+                let out = &mut layers[x * lw..(x + 1) * lw];
+                aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
+                out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
+            }
+        }
+        c
+    };
+    let pixel_rows = film.pixels.par_chunks_mut(w as usize).with_max_len(1).enumerate();
+    let row_counts: Vec<RayCounts> = if lw == 0 {
+        pixel_rows.map(|(y, pixels)| pixel_row(y, pixels, &mut [])).collect()
+    } else {
+        pixel_rows
+            .zip(film.layer_data.par_chunks_mut(w as usize * lw))
+            .map(|((y, pixels), layers)| pixel_row(y, pixels, layers))
+            .collect()
+    };
+    for c in &row_counts {
+        counts.add(c);
     }
     (film, counts)
 }
