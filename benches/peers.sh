@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # glint against the peers that are installed (POV-Ray 3.7, Tachyon), side by side on the SPD
 # standard scenes at 512 x 512 in one run: whole-process wall time, median of RUNS, and the ratio
-# of the faster peer to glint; then the render phase alone, all rays (shadow rays included) per
-# second, glint against POV-Ray's own "Trace Time" and ray counts. Usage:
+# of the faster peer to glint; then the render phase alone (median of RUNS), all rays (shadow
+# rays included) per second, glint against POV-Ray's own "Trace Time" and ray counts. Usage:
 # benches/peers.sh [SPD_DIR] [THREADS] [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -45,15 +45,20 @@ for s in balls gears mount rings teapot tetra tree; do
   ratio=-
   [ -n "$best" ] && ratio=$(awk -v a="$best" -v b="$g" 'BEGIN {printf "%.2f", a / b}')
   printf '| %s | %s | %s | %s%s | %s |\n' "$s" "$g" "$p" "$t" "$tw" "$ratio"
-  # The render phase: glint's own statistics, and POV-Ray's (rays, shadow ray tests, trace time).
-  "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet --stats-json "$tmp/g.json"
+  # The render phase, median of RUNS: glint's own statistics, and POV-Ray's (rays, shadow ray
+  # tests, trace time).
+  gsec=$(for _ in $(seq "$runs"); do
+    "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet --stats-json "$tmp/g.json"
+    awk -F'[:,]' '/"render"/ {print $2}' "$tmp/g.json"
+  done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
   grays=$(grep -A7 '"rays"' "$tmp/g.json" | awk -F'[:,]' '/"total"/ {print $2}')
-  gsec=$(awk -F'[:,]' '/"render"/ {print $2}' "$tmp/g.json")
   prays=-; psec=-
   if have povray && [ -f "$pov" ]; then
-    povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc" 2>"$tmp/p.log" >/dev/null || true
+    psec=$(for _ in $(seq "$runs"); do
+      povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc" 2>"$tmp/p.log" >/dev/null || true
+      tr '\r' '\n' < "$tmp/p.log" | sed -n 's/.*Trace Time:.*(\([0-9.]*\) seconds).*/\1/p' | tail -1
+    done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
     prays=$(tr '\r' '\n' < "$tmp/p.log" | awk '/^Rays:/ {r=$2} /^Shadow Ray Tests:/ {s=$4} END {print r + s}')
-    psec=$(tr '\r' '\n' < "$tmp/p.log" | sed -n 's/.*Trace Time:.*(\([0-9.]*\) seconds).*/\1/p' | tail -1)
   fi
   echo "$s $grays $gsec $prays $psec" >> "$tmp/phase"
 done
