@@ -394,6 +394,11 @@ impl Triangle {
     }
 }
 
+/// The relative widening of the triangle test's interval check before the division: 2^-16,
+/// far above the few units of roundoff (about 2e-7) between `t·det` compared undivided and the
+/// divided `t`, so that the check never decides what the final `t > tmin && t < tmax` would not.
+pub(crate) const INTERVAL_SLACK: f32 = 1.0 / 65536.0;
+
 /// [`Triangle::intersect`] for the axis order `(KX, KY, KZ)` of `w`.
 #[inline(always)]
 pub(crate) fn woop<const KX: usize, const KY: usize, const KZ: usize>(
@@ -450,12 +455,18 @@ pub(crate) fn woop<const KX: usize, const KY: usize, const KZ: usize>(
     let bz = w.sz * b[kz];
     let cz = w.sz * c[kz];
     let t_scaled = u * az + v * bz + wt * cz;
-    // Compare t·det against the interval without dividing first (sign of det decides the sense).
+    // Compare t·det against the interval without dividing first (sign of det decides the sense),
+    // widened by `INTERVAL_SLACK` so that it only turns away what the final test on the divided
+    // `t` would turn away too. Compared exactly, as the paper does, `t·det >= tmax·det` could
+    // reject a hit whose rounded `t` is below `tmax`: then which of two triangles a ray meets
+    // 1 ulp apart was found depended on the order they were tested in (found by a brute-force
+    // comparison through shared vertices).
+    let (lo, hi) = (ray.tmin * det * (1.0 - INTERVAL_SLACK), ray.tmax * det * (1.0 + INTERVAL_SLACK));
     if det > 0.0 {
-        if t_scaled <= ray.tmin * det || t_scaled >= ray.tmax * det {
+        if t_scaled <= lo || t_scaled >= hi {
             return None;
         }
-    } else if t_scaled >= ray.tmin * det || t_scaled <= ray.tmax * det {
+    } else if t_scaled >= lo || t_scaled <= hi {
         return None;
     }
     let inv = 1.0 / det;

@@ -15,7 +15,7 @@
 //! against the interval as it shrinks ([`Lanes::accept`]), so that a leaf's triangles are decided
 //! exactly as the scalar test decided them one after another.
 
-use crate::geometry::{woop, Ray, ShapeHit, Triangle, WatertightRay};
+use crate::geometry::{woop, Ray, ShapeHit, Triangle, WatertightRay, INTERVAL_SLACK};
 use glam::{Vec3, Vec4};
 
 /// Four triangles: `p[vertex][axis]`, lane `k` for triangle `k`. Unused lanes hold zeros and are
@@ -108,9 +108,9 @@ impl Tri4 {
         let cz = sz * ckz;
         let t_scaled = u * az + v * bz + wt * cz;
         let (tmin, tmax) = (Vec4::splat(ray.tmin), Vec4::splat(ray.tmax));
-        let (lo, hi) = (tmin * det, tmax * det);
-        // det > 0: inside when t·det lies in (tmin·det, tmax·det); det < 0: the sense turns round;
-        // det = 0 (or NaN): neither.
+        let (lo, hi) = (tmin * det * (1.0 - INTERVAL_SLACK), tmax * det * (1.0 + INTERVAL_SLACK));
+        // det > 0: inside when t·det lies in (tmin·det, tmax·det), widened as the scalar test
+        // widens it; det < 0: the sense turns round; det = 0 (or NaN): neither.
         let inside = (det.cmpgt(zero) & t_scaled.cmpgt(lo) & t_scaled.cmplt(hi))
             | (det.cmplt(zero) & t_scaled.cmplt(lo) & t_scaled.cmpgt(hi));
         let inv = Vec4::ONE / det;
@@ -128,11 +128,12 @@ impl Lanes {
     #[inline(always)]
     pub fn accept(&self, lane: usize, tmin: f32, tmax: f32) -> Option<ShapeHit> {
         let (ts, det) = (self.t_scaled[lane], self.det[lane]);
+        let (lo, hi) = (tmin * det * (1.0 - INTERVAL_SLACK), tmax * det * (1.0 + INTERVAL_SLACK));
         if det > 0.0 {
-            if ts <= tmin * det || ts >= tmax * det {
+            if ts <= lo || ts >= hi {
                 return None;
             }
-        } else if ts >= tmin * det || ts <= tmax * det {
+        } else if ts >= lo || ts <= hi {
             return None;
         }
         let t = self.t[lane];

@@ -365,3 +365,77 @@ fn large_builds_are_the_same_whatever_the_thread_count() {
     }
     assert!(hits > 2000, "too few hits ({hits}) to mean anything");
 }
+
+/// Leaves full of triangles, as the four-wide packs hold them: a closed fan of thin triangles
+/// around shared vertices (leaves of five to eight triangles leave packs partly used), with rays
+/// through the shared vertices and edges, where lanes go to the scalar test. Each answer is the
+/// brute-force one, the transparent-shadow visitor sees exactly the triangles brute force finds
+/// along the segment, each once, and the shapes come back out of the packs exactly as given.
+#[test]
+fn packed_leaves_agree_with_brute_force() {
+    let mut rng = Rng(0x2545F4914F6CDD1D);
+    let mut shapes = Vec::new();
+    let mut vertices = Vec::new();
+    for _ in 0..40 {
+        // A cone of 24 triangles around an apex, above a ring.
+        let apex = rng.point(10.0);
+        let ring: Vec<Vec3A> = (0..24)
+            .map(|k| {
+                let a = k as f32 / 24.0 * std::f32::consts::TAU;
+                apex + vec3a(a.cos(), -1.0, a.sin()) * rng.range(0.5, 1.0)
+            })
+            .collect();
+        for k in 0..24 {
+            shapes.push(Shape::Triangle(Triangle::new(apex, ring[k], ring[(k + 1) % 24])));
+        }
+        vertices.push(apex);
+        vertices.extend(ring.iter().copied());
+    }
+    let accel = Accel::build(&shapes);
+    let back: Vec<Shape> = accel.shapes().into_iter().map(|(_, s)| s).collect();
+    assert_eq!(back, shapes, "the packs give back the triangles exactly");
+    let mut hits = 0;
+    for i in 0..20_000 {
+        let o = rng.point(20.0);
+        // Through a shared vertex, the middle of a shared edge, or anywhere.
+        let v = vertices[(rng.next() * vertices.len() as f32) as usize % vertices.len()];
+        let w = vertices[(rng.next() * vertices.len() as f32) as usize % vertices.len()];
+        let target = match i % 3 {
+            0 => v,
+            1 => (v + w) * 0.5,
+            _ => rng.point(10.0),
+        };
+        let Some(d) = (target - o).try_normalize() else { continue };
+        let mut ray = Ray::new(o, d);
+        if i % 4 == 0 {
+            ray.tmax = rng.range(1.0, 40.0);
+        }
+        let a = accel.closest_hit(&ray);
+        let b = brute_force_closest(&shapes, &ray);
+        match (a, b) {
+            (None, None) => {}
+            (Some(a), Some(b)) => {
+                hits += 1;
+                // At an exact tie (two triangles through a shared vertex at the same distance)
+                // either may win; otherwise it is the same hit, bit for bit.
+                assert_eq!(a.t, b.t, "ray {i}: t differs");
+                if a.prim == b.prim {
+                    assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
+                }
+            }
+            _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
+        }
+        let w = glint::geometry::WatertightRay::new(ray.dir);
+        let mut want: Vec<u32> =
+            (0..shapes.len() as u32).filter(|&k| shapes[k as usize].intersect(&ray, &w).is_some()).collect();
+        let mut seen = Vec::new();
+        accel.occluded_by(&ray, |p, _| {
+            seen.push(p);
+            glint::accel::Visit::Continue
+        });
+        seen.sort();
+        want.sort();
+        assert_eq!(seen, want, "ray {i}: blockers");
+    }
+    assert!(hits > 3000, "too few hits ({hits}) to mean anything");
+}
