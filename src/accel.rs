@@ -6,13 +6,14 @@
 //! This is the only module that imports obvhs. obvhs hands out BVH-order primitive ids; they never
 //! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
-//! A leaf's triangles are kept four to a pack (`tri4`) and tested four at once; its other shapes
-//! follow them, one at a time.
+//! A leaf's triangles are kept four to a pack (`tri4`) and tested four at once, then its spheres
+//! likewise (`sphere4`); its cones and cylinders follow, one at a time.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
 use crate::geometry::{
-    box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, Triangle, WatertightRay,
+    box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, Sphere, Triangle, WatertightRay,
 };
+use crate::sphere4::Sphere4;
 use crate::tri4::Tri4;
 use glam::{Affine3A, Vec3, Vec3A};
 use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
@@ -121,19 +122,23 @@ fn map_all<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> 
 
 const PAR_MIN: usize = 1 << 16;
 
-/// What a BVH leaf holds: `tris` triangles in the packs from `packs`, then `n_others` shapes (or,
-/// over instances, items) from `others`.
+/// What a BVH leaf holds: `tris` triangles in the packs from `packs`, `n_spheres` spheres in the
+/// sphere packs from `spheres`, then `n_others` shapes (or, over instances, items) from `others`.
 #[derive(Clone, Copy, Debug)]
 struct Leaf {
     packs: u32,
     tris: u32,
+    spheres: u32,
+    n_spheres: u32,
     others: u32,
     n_others: u32,
 }
 
 /// A slot (where a primitive sits, kept in hits and occluders) with this bit set is an index into
-/// `others` or `items`; without it, lane `slot % 4` of pack `slot / 4`.
+/// `others` or `items`; with `SPHERE` set instead, lane `slot % 4` of sphere pack `slot / 4` (the
+/// bit aside); with neither, lane `slot % 4` of triangle pack `slot / 4`.
 const OTHER: u32 = 1 << 31;
+const SPHERE: u32 = 1 << 30;
 
 /// The BVH and what it holds, in BVH order.
 pub struct Accel {
@@ -142,15 +147,18 @@ pub struct Accel {
     bvh: Option<Bvh4>,
     /// Each BVH4 leaf, by number.
     leaves: Vec<Leaf>,
-    /// When there is no instance: the triangles, four to a pack, and the other shapes, in BVH
-    /// order. This is the only copy of the scene's shapes (`shape_at` rebuilds a triangle).
+    /// When there is no instance: the triangles and the spheres, four to a pack, and the other
+    /// shapes, in BVH order. This is the only copy of the scene's shapes (`shape_at` rebuilds a
+    /// triangle or a sphere).
     packs: Vec<Tri4>,
+    sphere_packs: Vec<Sphere4>,
     others: Vec<Shape>,
     /// With instances: every shape and instance (no packs).
     items: Vec<Item>,
     /// The caller's index of each pack lane (`u32::MAX` for an unused one), and of each of
     /// `others` or `items`.
     pack_ids: Vec<u32>,
+    sphere_ids: Vec<u32>,
     other_ids: Vec<u32>,
     /// The meshes that instances place, each with its own BVH, and the instances.
     meshes: Vec<Accel>,
@@ -224,9 +232,11 @@ impl Accel {
                 bvh: None,
                 leaves: Vec::new(),
                 packs: Vec::new(),
+                sphere_packs: Vec::new(),
                 others: Vec::new(),
                 items: Vec::new(),
                 pack_ids: Vec::new(),
+                sphere_ids: Vec::new(),
                 other_ids: Vec::new(),
                 meshes,
                 placed,
@@ -265,9 +275,11 @@ impl Accel {
             bvh: Some(bvh),
             leaves: Vec::with_capacity(ranges.len()),
             packs: Vec::new(),
+            sphere_packs: Vec::new(),
             others: Vec::new(),
             items: Vec::new(),
             pack_ids: Vec::new(),
+            sphere_ids: Vec::new(),
             other_ids: Vec::new(),
             meshes,
             placed,
@@ -281,7 +293,14 @@ impl Accel {
             out.other_ids = ids;
             out.leaves = ranges
                 .iter()
-                .map(|&(first, count)| Leaf { packs: 0, tris: 0, others: first, n_others: count })
+                .map(|&(first, count)| Leaf {
+                    packs: 0,
+                    tris: 0,
+                    spheres: 0,
+                    n_spheres: 0,
+                    others: first,
+                    n_others: count,
+                })
                 .collect();
         }
         out
@@ -296,6 +315,8 @@ impl Accel {
             leaves: Vec<Leaf>,
             packs: Vec<Tri4>,
             pack_ids: Vec<u32>,
+            sphere_packs: Vec<Sphere4>,
+            sphere_ids: Vec<u32>,
             others: Vec<Shape>,
             other_ids: Vec<u32>,
         }
@@ -305,21 +326,34 @@ impl Accel {
                 let mut leaf = Leaf {
                     packs: part.packs.len() as u32,
                     tris: 0,
+                    spheres: part.sphere_packs.len() as u32,
+                    n_spheres: 0,
                     others: part.others.len() as u32,
                     n_others: 0,
                 };
-                let (mut tris, mut lane_ids, mut n) =
+                let (mut tris, mut tri_ids, mut nt) =
                     ([Triangle { p: [Vec3::ZERO; 3] }; 4], [u32::MAX; 4], 0);
+                let (mut sphs, mut sph_ids, mut ns) = ([Sphere::new(Vec3A::ZERO, 0.0); 4], [u32::MAX; 4], 0);
                 for &c in &ids[first as usize..(first + count) as usize] {
                     match shapes[c as usize] {
                         Shape::Triangle(t) => {
-                            (tris[n], lane_ids[n]) = (t, c);
-                            n += 1;
+                            (tris[nt], tri_ids[nt]) = (t, c);
+                            nt += 1;
                             leaf.tris += 1;
-                            if n == 4 {
+                            if nt == 4 {
                                 part.packs.push(Tri4::new(&tris));
-                                part.pack_ids.extend_from_slice(&lane_ids);
-                                (lane_ids, n) = ([u32::MAX; 4], 0);
+                                part.pack_ids.extend_from_slice(&tri_ids);
+                                (tri_ids, nt) = ([u32::MAX; 4], 0);
+                            }
+                        }
+                        Shape::Sphere(sp) => {
+                            (sphs[ns], sph_ids[ns]) = (sp, c);
+                            ns += 1;
+                            leaf.n_spheres += 1;
+                            if ns == 4 {
+                                part.sphere_packs.push(Sphere4::new(&sphs));
+                                part.sphere_ids.extend_from_slice(&sph_ids);
+                                (sph_ids, ns) = ([u32::MAX; 4], 0);
                             }
                         }
                         other => {
@@ -329,9 +363,13 @@ impl Accel {
                         }
                     }
                 }
-                if n > 0 {
-                    part.packs.push(Tri4::new(&tris[..n]));
-                    part.pack_ids.extend_from_slice(&lane_ids);
+                if nt > 0 {
+                    part.packs.push(Tri4::new(&tris[..nt]));
+                    part.pack_ids.extend_from_slice(&tri_ids);
+                }
+                if ns > 0 {
+                    part.sphere_packs.push(Sphere4::new(&sphs[..ns]));
+                    part.sphere_ids.extend_from_slice(&sph_ids);
                 }
                 part.leaves.push(leaf);
             }
@@ -348,17 +386,23 @@ impl Accel {
         self.leaves.reserve_exact(ranges.len());
         self.packs.reserve_exact(total(|p| p.packs.len()));
         self.pack_ids.reserve_exact(total(|p| p.pack_ids.len()));
+        self.sphere_packs.reserve_exact(total(|p| p.sphere_packs.len()));
+        self.sphere_ids.reserve_exact(total(|p| p.sphere_ids.len()));
         self.others.reserve_exact(total(|p| p.others.len()));
         self.other_ids.reserve_exact(total(|p| p.other_ids.len()));
         for part in parts {
-            let (packs, others) = (self.packs.len() as u32, self.others.len() as u32);
+            let (packs, spheres, others) =
+                (self.packs.len() as u32, self.sphere_packs.len() as u32, self.others.len() as u32);
             self.leaves.extend(part.leaves.iter().map(|l| Leaf {
                 packs: l.packs + packs,
+                spheres: l.spheres + spheres,
                 others: l.others + others,
                 ..*l
             }));
             self.packs.extend_from_slice(&part.packs);
             self.pack_ids.extend_from_slice(&part.pack_ids);
+            self.sphere_packs.extend_from_slice(&part.sphere_packs);
+            self.sphere_ids.extend_from_slice(&part.sphere_ids);
             self.others.extend_from_slice(&part.others);
             self.other_ids.extend_from_slice(&part.other_ids);
         }
@@ -379,7 +423,11 @@ impl Accel {
     /// its pack, exactly as it was given.
     #[inline]
     fn shape_in(&self, slot: u32) -> Option<Shape> {
-        if slot & OTHER == 0 {
+        if slot & (OTHER | SPHERE) == SPHERE {
+            let s = (slot & !SPHERE) as usize;
+            let pack = self.sphere_packs.get(s / 4)?;
+            (self.sphere_ids.get(s) != Some(&u32::MAX)).then(|| Shape::Sphere(pack.sphere(s % 4)))
+        } else if slot & OTHER == 0 {
             let lane = slot as usize % 4;
             let pack = self.packs.get(slot as usize / 4)?;
             (self.pack_ids.get(slot as usize) != Some(&u32::MAX))
@@ -415,7 +463,15 @@ impl Accel {
             Item::Shape(s) => Some((id, *s)),
             Item::Instance(_) => None,
         });
-        tris.chain(self.other_ids.iter().copied().zip(self.others.iter().copied())).chain(items)
+        let spheres = self
+            .sphere_ids
+            .iter()
+            .enumerate()
+            .filter(|&(_, &id)| id != u32::MAX)
+            .map(|(slot, &id)| (id, Shape::Sphere(self.sphere_packs[slot / 4].sphere(slot % 4))));
+        tris.chain(spheres)
+            .chain(self.other_ids.iter().copied().zip(self.others.iter().copied()))
+            .chain(items)
     }
 
     /// Every shape in the BVH, in BVH order.
@@ -438,9 +494,11 @@ impl Accel {
         let bvh = self.bvh.as_ref().map_or(0, Bvh4::memory_bytes);
         bvh + self.leaves.capacity() * size_of::<Leaf>()
             + self.packs.capacity() * size_of::<Tri4>()
+            + self.sphere_packs.capacity() * size_of::<Sphere4>()
             + self.others.capacity() * size_of::<Shape>()
             + self.items.capacity() * size_of::<Item>()
-            + (self.pack_ids.capacity() + self.other_ids.capacity()) * size_of::<u32>()
+            + (self.pack_ids.capacity() + self.sphere_ids.capacity() + self.other_ids.capacity())
+                * size_of::<u32>()
             + self.placed.capacity() * size_of::<Placed>()
             + self.meshes.iter().map(Accel::memory_bytes).sum::<usize>()
     }
@@ -498,10 +556,12 @@ impl Accel {
     /// The caller's index of the primitive at `slot`.
     #[inline]
     fn id_of(&self, slot: u32) -> u32 {
-        if slot & OTHER == 0 {
-            self.pack_ids[slot as usize]
-        } else {
+        if slot & OTHER != 0 {
             self.other_ids[(slot & !OTHER) as usize]
+        } else if slot & SPHERE != 0 {
+            self.sphere_ids[(slot & !SPHERE) as usize]
+        } else {
+            self.pack_ids[slot as usize]
         }
     }
 
@@ -603,7 +663,7 @@ fn lane_mask(p: u32, first: u32, tris: u32) -> u32 {
 
 /// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
 /// picked once per ray, around the whole traversal, so that the triangle tests inline into the
-/// leaf loop. A leaf's packs are tested four triangles at once with the interval as it stands;
+/// leaf loop. A leaf's packs are tested four triangles (then four spheres) at once with the interval as it stands;
 /// the lanes that hit are then taken in lane order, each checked again against the interval as
 /// the nearer ones shrink it, so the nearest hit (and, at an exact tie, the first) is the one
 /// testing the triangles one by one in that order finds.
@@ -636,6 +696,20 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                 if let Some(h) = h {
                     *tmax = h.t;
                     best = Some((h, 4 * p + k as u32));
+                }
+            }
+        }
+        for p in l.spheres..l.spheres + l.n_spheres.div_ceil(4) {
+            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+            let lanes =
+                accel.sphere_packs[p as usize].intersect(&local, lane_mask(p, l.spheres, l.n_spheres));
+            let mut todo = lanes.hits;
+            while todo != 0 {
+                let k = todo.trailing_zeros() as usize;
+                todo &= todo - 1;
+                if let Some(h) = lanes.accept(k, ray.tmin, *tmax) {
+                    *tmax = h.t;
+                    best = Some((h, SPHERE | (4 * p + k as u32)));
                 }
             }
         }
@@ -674,6 +748,18 @@ fn occluded_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                     lanes.edge & (1 << k) == 0 || pack.intersect_lane::<KX, KY, KZ>(k, ray, w).is_some();
                 let slot = 4 * p + k as u32;
                 if hit && visit(accel.pack_ids[slot as usize], NO_SUB, Occluder(slot)) == Visit::Stop {
+                    return true;
+                }
+            }
+        }
+        for p in l.spheres..l.spheres + l.n_spheres.div_ceil(4) {
+            let mut todo =
+                accel.sphere_packs[p as usize].intersect(ray, lane_mask(p, l.spheres, l.n_spheres)).hits;
+            while todo != 0 {
+                let k = todo.trailing_zeros();
+                todo &= todo - 1;
+                let slot = 4 * p + k;
+                if visit(accel.sphere_ids[slot as usize], NO_SUB, Occluder(SPHERE | slot)) == Visit::Stop {
                     return true;
                 }
             }

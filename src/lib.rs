@@ -40,6 +40,7 @@ pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod shade;
+mod sphere4;
 pub mod stats;
 pub mod texture;
 pub mod trace;
