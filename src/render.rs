@@ -261,20 +261,37 @@ fn render_tiles(
             },
         )
         .collect();
+    // Copied into the film a band of tile rows at a time, the bands in parallel (one thread
+    // copying every tile took 1-2 ms of a 512 x 512 render).
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0; w as usize * h as usize * lw];
-    let mut counts = RayCounts::default();
-    for (t, (px, layers, c)) in tiles.into_iter().enumerate() {
-        let t = t as u32;
-        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-        let tw = (x0 + TILE).min(w) - x0;
-        for (i, p) in px.into_iter().enumerate() {
-            let (x, y) = ((x0 + i as u32 % tw) as usize, (y0 + i as u32 / tw) as usize);
-            let at = y * w as usize + x;
-            film.pixels[at] = p;
-            film.layer_data[at * lw..(at + 1) * lw].copy_from_slice(&layers[i * lw..(i + 1) * lw]);
+    let band = (TILE * w) as usize;
+    let copy_band = |ty: usize, pixels: &mut [[f32; 4]], layer_data: &mut [f32]| {
+        for tx_i in 0..tx as usize {
+            let (px, layers, _) = &tiles[ty * tx as usize + tx_i];
+            let x0 = tx_i as u32 * TILE;
+            let tw = ((x0 + TILE).min(w) - x0) as usize;
+            for (r, row) in px.chunks(tw).enumerate() {
+                let at = r * w as usize + x0 as usize;
+                pixels[at..at + tw].copy_from_slice(row);
+                if lw > 0 {
+                    let from = r * tw * lw;
+                    layer_data[at * lw..(at + tw) * lw].copy_from_slice(&layers[from..from + tw * lw]);
+                }
+            }
         }
-        counts.add(&c);
+    };
+    let bands = film.pixels.par_chunks_mut(band).enumerate();
+    if lw == 0 {
+        bands.for_each(|(ty, pixels)| copy_band(ty, pixels, &mut []));
+    } else {
+        bands
+            .zip(film.layer_data.par_chunks_mut(band * lw))
+            .for_each(|((ty, pixels), layers)| copy_band(ty, pixels, layers));
+    }
+    let mut counts = RayCounts::default();
+    for (_, _, c) in &tiles {
+        counts.add(c);
     }
     (film, counts)
 }
