@@ -139,6 +139,8 @@ struct Leaf {
 /// bit aside); with neither, lane `slot % 4` of triangle pack `slot / 4`.
 const OTHER: u32 = 1 << 31;
 const SPHERE: u32 = 1 << 30;
+/// Primitives up to which the leaves are packed (see `build_with_instances`).
+const PACKED_MAX: usize = 1 << 28;
 
 /// The BVH and what it holds, in BVH order.
 pub struct Accel {
@@ -195,6 +197,17 @@ impl Accel {
     /// Builds the BVH over `shapes` and `instances` of `meshes` (each mesh's own BVH built by the
     /// caller with `build`). Instance `k` has the index `shapes.len() + k`.
     pub fn build_with_instances(shapes: &[Shape], meshes: Vec<Accel>, instances: &[Instance]) -> Accel {
+        Self::build_packing(shapes, meshes, instances, PACKED_MAX)
+    }
+
+    /// [`Accel::build_with_instances`], the leaves packed only below `packed_max` primitives (a
+    /// parameter so that a test can take the unpacked layout on a small scene).
+    fn build_packing(
+        shapes: &[Shape],
+        meshes: Vec<Accel>,
+        instances: &[Instance],
+        packed_max: usize,
+    ) -> Accel {
         let mut placed = Vec::with_capacity(instances.len());
         // The instances that can be hit: (instance, its world bounds).
         let mut inst_bounds = Vec::new();
@@ -285,13 +298,11 @@ impl Accel {
             placed,
         };
         let n = shapes.len() as u32;
-        if out.placed.is_empty() {
-            out.fill_packed(shapes, &ids, &ranges);
-        } else {
-            let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
-            out.items = map_all(&ids, |&c| item(c));
-            out.other_ids = ids;
-            out.leaves = ranges
+        // Each leaf's slots unpacked, in BVH order: over instances, and for a scene too large
+        // for the packs' slot numbers (2^30 lanes of each kind; a leaf's last pack may be mostly
+        // empty, so up to 2^28 primitives are packed).
+        let unpacked = |leaves: &mut Vec<Leaf>| {
+            *leaves = ranges
                 .iter()
                 .map(|&(first, count)| Leaf {
                     packs: 0,
@@ -302,6 +313,18 @@ impl Accel {
                     n_others: count,
                 })
                 .collect();
+        };
+        if out.placed.is_empty() && ids.len() < packed_max {
+            out.fill_packed(shapes, &ids, &ranges);
+        } else if out.placed.is_empty() {
+            out.others = map_all(&ids, |&c| shapes[c as usize]);
+            out.other_ids = ids;
+            unpacked(&mut out.leaves);
+        } else {
+            let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
+            out.items = map_all(&ids, |&c| item(c));
+            out.other_ids = ids;
+            unpacked(&mut out.leaves);
         }
         out
     }
@@ -788,4 +811,68 @@ pub fn brute_force_closest(shapes: &[Shape], ray: &Ray) -> Option<Hit> {
 /// Scene bounds (for statistics and checks); `None` when empty.
 pub fn bounds(shapes: &[Shape]) -> Option<(Vec3A, Vec3A)> {
     shapes.iter().map(Shape::bounds).reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Cone, Sphere, Triangle};
+    use glam::vec3a;
+
+    /// The layout for scenes too large for the packs answers every query as the packed one:
+    /// the same hits, bit for bit (the same primitive but at exact ties), the same blockers.
+    #[test]
+    fn unpacked_layout_answers_as_the_packed_one() {
+        let mut seed = 0x9e37_79b9_u64;
+        let mut f = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+        };
+        let mut v = |s: f32| vec3a(f(), f(), f()) * s;
+        let shapes: Vec<Shape> = (0..3000)
+            .filter_map(|i| {
+                let c = v(40.0);
+                match i % 3 {
+                    0 => Some(Shape::Sphere(Sphere::new(c, 0.2 + v(1.0).x.abs()))),
+                    1 => Some(Shape::Triangle(Triangle::new(c, c + v(3.0), c + v(3.0)))),
+                    _ => Cone::new(c, 0.3, c + v(4.0), 0.1, false).map(Shape::Cone),
+                }
+            })
+            .collect();
+        let packed = Accel::build(&shapes);
+        let unpacked = Accel::build_packing(&shapes, Vec::new(), &[], 0);
+        assert!(unpacked.packs.is_empty() && unpacked.sphere_packs.is_empty());
+        assert_eq!(packed.shapes(), unpacked.shapes());
+        let mut hits = 0;
+        for i in 0..20_000 {
+            let o = v(60.0);
+            let Some(d) = (v(30.0) - o).try_normalize() else { continue };
+            let mut ray = Ray::new(o, d);
+            if i % 4 == 0 {
+                ray.tmax = 10.0 + v(60.0).x.abs();
+            }
+            let (a, b) = (packed.closest_hit(&ray), unpacked.closest_hit(&ray));
+            assert_eq!(a.map(|h| h.t.to_bits()), b.map(|h| h.t.to_bits()), "ray {i}");
+            if let (Some(a), Some(b)) = (a, b) {
+                hits += 1;
+                if a.prim == b.prim {
+                    assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
+                    assert_eq!(packed.shape_at(&a), unpacked.shape_at(&b), "ray {i}");
+                }
+            }
+            let blockers = |acc: &Accel| {
+                let mut seen = Vec::new();
+                acc.occluded_by(&ray, |p, _| {
+                    seen.push(p);
+                    Visit::Continue
+                });
+                seen.sort();
+                seen
+            };
+            assert_eq!(blockers(&packed), blockers(&unpacked), "ray {i}");
+        }
+        assert!(hits > 2000, "hits {hits}");
+    }
 }
