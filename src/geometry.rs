@@ -500,11 +500,7 @@ impl Shape {
 
     #[inline]
     pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
-        match self {
-            Shape::Sphere(s) => s.intersect(ray),
-            Shape::Triangle(t) => t.intersect(ray, w),
-            Shape::Cone(c) => c.intersect(ray),
-        }
+        by_axis_order!(w, intersect_in_order, self, ray, w)
     }
 }
 
