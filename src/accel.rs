@@ -10,12 +10,10 @@
 //! likewise (`sphere4`); its cones and cylinders follow, one at a time.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
-use crate::geometry::{
-    box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, Sphere, Triangle, WatertightRay,
-};
+use crate::geometry::{box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, WatertightRay};
 use crate::sphere4::Sphere4;
 use crate::tri4::Tri4;
-use glam::{Affine3A, Vec3, Vec3A};
+use glam::{Affine3A, Vec3A};
 use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
 use rayon::prelude::*;
 use std::time::Duration;
@@ -142,7 +140,8 @@ const SPHERE: u32 = 1 << 30;
 /// Primitives up to which the leaves are packed (see `build_with_instances`).
 const PACKED_MAX: usize = 1 << 28;
 
-/// The BVH and what it holds, in BVH order.
+/// The BVH and what it holds, in BVH order. `Default` is the empty one: every ray misses.
+#[derive(Default)]
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses. Built by obvhs as a BVH2, then
     /// collapsed to four children a node for traversal.
@@ -241,19 +240,7 @@ impl Accel {
             }
         }
         if bounds.is_empty() {
-            return Accel {
-                bvh: None,
-                leaves: Vec::new(),
-                packs: Vec::new(),
-                sphere_packs: Vec::new(),
-                others: Vec::new(),
-                items: Vec::new(),
-                pack_ids: Vec::new(),
-                sphere_ids: Vec::new(),
-                other_ids: Vec::new(),
-                meshes,
-                placed,
-            };
+            return Accel { meshes, placed, ..Default::default() };
         }
         let magnitude =
             bounds.iter().map(|(lo, hi)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
@@ -284,19 +271,7 @@ impl Accel {
         drop(bvh);
         let (bvh, ranges) = Bvh4::from_binary(&binary);
         drop(binary);
-        let mut out = Accel {
-            bvh: Some(bvh),
-            leaves: Vec::with_capacity(ranges.len()),
-            packs: Vec::new(),
-            sphere_packs: Vec::new(),
-            others: Vec::new(),
-            items: Vec::new(),
-            pack_ids: Vec::new(),
-            sphere_ids: Vec::new(),
-            other_ids: Vec::new(),
-            meshes,
-            placed,
-        };
+        let mut out = Accel { bvh: Some(bvh), meshes, placed, ..Default::default() };
         let n = shapes.len() as u32;
         // Each leaf's slots unpacked, in BVH order: over instances, and for a scene too large
         // for the packs' slot numbers (2^30 lanes of each kind; a leaf's last pack may be mostly
@@ -345,7 +320,11 @@ impl Accel {
         }
         let lay_out = |run: &[(u32, u32)]| {
             let mut part = Part::default();
+            // This leaf's triangles and spheres with their caller ids, reused from leaf to leaf.
+            let (mut tris, mut spheres) = (Vec::new(), Vec::new());
             for &(first, count) in run {
+                tris.clear();
+                spheres.clear();
                 let mut leaf = Leaf {
                     packs: part.packs.len() as u32,
                     tris: 0,
@@ -354,46 +333,20 @@ impl Accel {
                     others: part.others.len() as u32,
                     n_others: 0,
                 };
-                let (mut tris, mut tri_ids, mut nt) =
-                    ([Triangle { p: [Vec3::ZERO; 3] }; 4], [u32::MAX; 4], 0);
-                let (mut sphs, mut sph_ids, mut ns) = ([Sphere::new(Vec3A::ZERO, 0.0); 4], [u32::MAX; 4], 0);
                 for &c in &ids[first as usize..(first + count) as usize] {
                     match shapes[c as usize] {
-                        Shape::Triangle(t) => {
-                            (tris[nt], tri_ids[nt]) = (t, c);
-                            nt += 1;
-                            leaf.tris += 1;
-                            if nt == 4 {
-                                part.packs.push(Tri4::new(&tris));
-                                part.pack_ids.extend_from_slice(&tri_ids);
-                                (tri_ids, nt) = ([u32::MAX; 4], 0);
-                            }
-                        }
-                        Shape::Sphere(sp) => {
-                            (sphs[ns], sph_ids[ns]) = (sp, c);
-                            ns += 1;
-                            leaf.n_spheres += 1;
-                            if ns == 4 {
-                                part.sphere_packs.push(Sphere4::new(&sphs));
-                                part.sphere_ids.extend_from_slice(&sph_ids);
-                                (sph_ids, ns) = ([u32::MAX; 4], 0);
-                            }
-                        }
+                        Shape::Triangle(t) => tris.push((c, t)),
+                        Shape::Sphere(sp) => spheres.push((c, sp)),
                         other => {
                             part.others.push(other);
                             part.other_ids.push(c);
-                            leaf.n_others += 1;
                         }
                     }
                 }
-                if nt > 0 {
-                    part.packs.push(Tri4::new(&tris[..nt]));
-                    part.pack_ids.extend_from_slice(&tri_ids);
-                }
-                if ns > 0 {
-                    part.sphere_packs.push(Sphere4::new(&sphs[..ns]));
-                    part.sphere_ids.extend_from_slice(&sph_ids);
-                }
+                (leaf.tris, leaf.n_spheres) = (tris.len() as u32, spheres.len() as u32);
+                leaf.n_others = count - leaf.tris - leaf.n_spheres;
+                push_packs(&tris, &mut part.packs, &mut part.pack_ids, Tri4::new);
+                push_packs(&spheres, &mut part.sphere_packs, &mut part.sphere_ids, Sphere4::new);
                 part.leaves.push(leaf);
             }
             part
@@ -474,27 +427,15 @@ impl Accel {
         self.shape_in(hit.slot)
     }
 
-    /// Every shape in the BVH with the caller's index of it, in BVH order.
+    /// Every shape in the BVH with the caller's index of it, in BVH order: each slot of each kind
+    /// (triangle lanes, sphere lanes, the others or items) through `shape_in`, which skips unused
+    /// lanes and instances.
     fn shapes_with_ids(&self) -> impl Iterator<Item = (u32, Shape)> + '_ {
-        let tris = self
-            .pack_ids
-            .iter()
-            .enumerate()
-            .filter(|&(_, &id)| id != u32::MAX)
-            .map(|(slot, &id)| (id, Shape::Triangle(self.packs[slot / 4].triangle(slot % 4))));
-        let items = self.items.iter().zip(&self.other_ids).filter_map(|(it, &id)| match it {
-            Item::Shape(s) => Some((id, *s)),
-            Item::Instance(_) => None,
-        });
-        let spheres = self
-            .sphere_ids
-            .iter()
-            .enumerate()
-            .filter(|&(_, &id)| id != u32::MAX)
-            .map(|(slot, &id)| (id, Shape::Sphere(self.sphere_packs[slot / 4].sphere(slot % 4))));
-        tris.chain(spheres)
-            .chain(self.other_ids.iter().copied().zip(self.others.iter().copied()))
-            .chain(items)
+        [(&self.pack_ids, 0), (&self.sphere_ids, SPHERE), (&self.other_ids, OTHER)].into_iter().flat_map(
+            move |(ids, kind)| {
+                ids.iter().enumerate().filter_map(move |(k, &id)| Some((id, self.shape_in(kind | k as u32)?)))
+            },
+        )
     }
 
     /// Every shape in the BVH, in BVH order.
@@ -670,6 +611,20 @@ impl Accel {
                 }
             })
         })
+    }
+}
+
+/// Packs of four made from `items` (caller id, shape) in order, the last one partly used: each
+/// pack onto `packs` and its four lanes' ids onto `ids` (`u32::MAX` for an unused lane).
+fn push_packs<T: Copy, P>(items: &[(u32, T)], packs: &mut Vec<P>, ids: &mut Vec<u32>, pack: fn(&[T]) -> P) {
+    for chunk in items.chunks(4) {
+        let mut shapes = [chunk[0].1; 4];
+        let mut lane_ids = [u32::MAX; 4];
+        for (lane, &(id, shape)) in chunk.iter().enumerate() {
+            (shapes[lane], lane_ids[lane]) = (shape, id);
+        }
+        packs.push(pack(&shapes[..chunk.len()]));
+        ids.extend_from_slice(&lane_ids);
     }
 }
 
