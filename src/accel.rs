@@ -772,20 +772,13 @@ pub fn bounds(shapes: &[Shape]) -> Option<(Vec3A, Vec3A)> {
 mod tests {
     use super::*;
     use crate::geometry::{Cone, Sphere, Triangle};
-    use glam::vec3a;
 
     /// The layout for scenes too large for the packs answers every query as the packed one:
     /// the same hits, bit for bit (the same primitive but at exact ties), the same blockers.
     #[test]
     fn unpacked_layout_answers_as_the_packed_one() {
-        let mut seed = 0x9e37_79b9_u64;
-        let mut f = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-        };
-        let mut v = |s: f32| vec3a(f(), f(), f()) * s;
+        let mut rng = crate::test_rng::Rng(0x9e37_79b9);
+        let mut v = |s: f32| rng.v(s);
         let shapes: Vec<Shape> = (0..3000)
             .filter_map(|i| {
                 let c = v(40.0);

@@ -42,6 +42,8 @@ pub mod scene;
 pub mod shade;
 mod sphere4;
 pub mod stats;
+#[cfg(test)]
+mod test_rng;
 pub mod texture;
 pub mod trace;
 mod tri4;

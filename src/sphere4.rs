@@ -102,20 +102,7 @@ impl Lanes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::vec3a;
-
-    struct Rng(u64);
-    impl Rng {
-        fn f(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-        fn v(&mut self, s: f32) -> Vec3A {
-            vec3a(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
-        }
-    }
+    use crate::test_rng::Rng;
 
     /// Each lane answers as the scalar test, bit for bit: spheres at scales 1e-3 to 1e3, rays
     /// from outside and from inside (refracted rays), grazing rays, inside-only spheres, and

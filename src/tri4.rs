@@ -150,21 +150,8 @@ impl Lanes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{vec3a, Vec3A};
-
-    /// A small deterministic generator (xorshift), so the test needs no seed handling.
-    struct Rng(u64);
-    impl Rng {
-        fn f(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-        fn v(&mut self, s: f32) -> Vec3A {
-            vec3a(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
-        }
-    }
+    use crate::test_rng::Rng;
+    use glam::Vec3A;
 
     /// Each lane answers as the scalar test, bit for bit: random triangles, triangles sharing
     /// edges and vertices (hit through their edges, where the edge lanes go to the scalar test),
