@@ -281,19 +281,32 @@ fn render_tiles(
             }
         }
     };
-    let bands = film.pixels.par_chunks_mut(band).enumerate();
-    if lw == 0 {
-        bands.for_each(|(ty, pixels)| copy_band(ty, pixels, &mut []));
-    } else {
-        bands
-            .zip(film.layer_data.par_chunks_mut(band * lw))
-            .for_each(|((ty, pixels), layers)| copy_band(ty, pixels, layers));
-    }
+    map_runs(&mut film, band, lw, copy_band);
     let mut counts = RayCounts::default();
     for (_, _, c) in &tiles {
         counts.add(c);
     }
     (film, counts)
+}
+
+/// `f(k, pixels, layers)` for each run `k` of `n` pixels of the film (the last may be shorter)
+/// with its `lw` layer values a pixel, one task a run, the runs in parallel; the results in run
+/// order. Without layers each run gets an empty slice (chunks of an empty layer buffer would be
+/// none at all).
+fn map_runs<R: Send>(
+    film: &mut Film,
+    n: usize,
+    lw: usize,
+    f: impl Fn(usize, &mut [[f32; 4]], &mut [f32]) -> R + Sync + Send,
+) -> Vec<R> {
+    let runs = film.pixels.par_chunks_mut(n).with_max_len(1).enumerate();
+    if lw == 0 {
+        runs.map(|(k, pixels)| f(k, pixels, &mut [])).collect()
+    } else {
+        runs.zip(film.layer_data.par_chunks_mut(n * lw))
+            .map(|((k, pixels), layers)| f(k, pixels, layers))
+            .collect()
+    }
 }
 
 /// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
@@ -370,16 +383,7 @@ fn render_corners(
         }
         c
     };
-    let pixel_rows = film.pixels.par_chunks_mut(w as usize).with_max_len(1).enumerate();
-    let row_counts: Vec<RayCounts> = if lw == 0 {
-        pixel_rows.map(|(y, pixels)| pixel_row(y, pixels, &mut [])).collect()
-    } else {
-        pixel_rows
-            .zip(film.layer_data.par_chunks_mut(w as usize * lw))
-            .map(|((y, pixels), layers)| pixel_row(y, pixels, layers))
-            .collect()
-    };
-    for c in &row_counts {
+    for c in &map_runs(&mut film, w as usize, lw, pixel_row) {
         counts.add(c);
     }
     (film, counts)
