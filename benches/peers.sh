@@ -14,14 +14,18 @@ cargo build --release --quiet
 glint=$(realpath target/release/glint)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# The median of the numbers on standard input, one a line.
+mid() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 # Median wall seconds of running "$@" $runs times.
 median() {
   for _ in $(seq "$runs"); do
     local t0 t1
     t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N)
     awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f\n", b - a}'
-  done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'
+  done | mid
 }
+# POV-Ray on scene file $1, as the speed issue gives its command line.
+pov_run() { povray +I"$1" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc"; }
 have() { command -v "$1" >/dev/null 2>&1; }
 echo "| scene | glint s | POV-Ray s | Tachyon s | faster peer / glint |"
 echo "|---|---|---|---|---|"
@@ -32,7 +36,7 @@ for s in balls gears mount rings teapot tetra tree; do
   g=$(median "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet)
   p=-; t=-
   if have povray && [ -f "$pov" ]; then
-    p=$(median povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc")
+    p=$(median pov_run "$pov")
   fi
   tw=
   if have tachyon; then
@@ -50,14 +54,14 @@ for s in balls gears mount rings teapot tetra tree; do
   gsec=$(for _ in $(seq "$runs"); do
     "$glint" render "$nff" -o "$tmp/g.png" --threads "$threads" --quiet --stats-json "$tmp/g.json"
     awk -F'[:,]' '/"render"/ {print $2}' "$tmp/g.json"
-  done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  done | mid)
   grays=$(grep -A7 '"rays"' "$tmp/g.json" | awk -F'[:,]' '/"total"/ {print $2}')
   prays=-; psec=-
   if have povray && [ -f "$pov" ]; then
     psec=$(for _ in $(seq "$runs"); do
-      povray +I"$pov" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc" 2>"$tmp/p.log" >/dev/null || true
+      pov_run "$pov" 2>"$tmp/p.log" >/dev/null || true
       tr '\r' '\n' < "$tmp/p.log" | sed -n 's/.*Trace Time:.*(\([0-9.]*\) seconds).*/\1/p' | tail -1
-    done | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+    done | mid)
     prays=$(tr '\r' '\n' < "$tmp/p.log" | awk '/^Rays:/ {r=$2} /^Shadow Ray Tests:/ {s=$4} END {print r + s}')
   fi
   echo "$s $grays $gsec $prays $psec" >> "$tmp/phase"
