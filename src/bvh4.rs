@@ -31,12 +31,9 @@ const EMPTY: u32 = u32::MAX;
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct Node {
-    min_x: Vec4,
-    min_y: Vec4,
-    min_z: Vec4,
-    max_x: Vec4,
-    max_y: Vec4,
-    max_z: Vec4,
+    /// The planes `min x, min y, min z, max x, max y, max z`, in that order, so that a ray picks
+    /// its near and far plane on each axis by index (see [`Planes`]).
+    planes: [Vec4; 6],
     child: [u32; 4],
     /// Bit k set when child k exists.
     valid: u32,
@@ -61,6 +58,37 @@ pub struct TraversalRay {
     pub origin: Vec3A,
     pub inv_dir: Vec3A,
     pub tmax: f32,
+}
+
+/// The ray as the slab test takes it: each component in four lanes, and for each axis the index
+/// in [`Node::planes`] of the plane the ray meets first (`min` when the direction is positive,
+/// `max` when negative), and of the plane it leaves by.
+///
+/// Why it gives the same distances as sorting by `min`/`max` (bit for bit): `inv_dir` is never 0
+/// (accel clamps it to ±1e30 with the direction's sign) and rounding is monotone, so with
+/// `min ≤ max`, `(min - o)·inv ≤ (max - o)·inv` exactly when `inv > 0`. Embree's BVH4 traversal
+/// selects its planes the same way (Wald et al., "Embree", SIGGRAPH 2014, §4).
+struct Planes {
+    origin: [Vec4; 3],
+    inv_dir: [Vec4; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl Planes {
+    #[inline(always)]
+    fn new(ray: &TraversalRay) -> Self {
+        let (o, inv) = (ray.origin, ray.inv_dir);
+        // Axis `a`'s min plane is at `a`, its max at `a + 3`.
+        let pick = |a: usize| if inv[a] < 0.0 { (a + 3, a) } else { (a, a + 3) };
+        let (x, y, z) = (pick(0), pick(1), pick(2));
+        Planes {
+            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv_dir: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            near: [x.0, y.0, z.0],
+            far: [x.1, y.1, z.1],
+        }
+    }
 }
 
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
@@ -106,12 +134,10 @@ impl Bvh4 {
             let mut node = Self::empty_node();
             for (lane, &k) in kids.iter().enumerate() {
                 let c = &nodes[k];
-                node.min_x[lane] = c.min.x;
-                node.min_y[lane] = c.min.y;
-                node.min_z[lane] = c.min.z;
-                node.max_x[lane] = c.max.x;
-                node.max_y[lane] = c.max.y;
-                node.max_z[lane] = c.max.z;
+                for axis in 0..3 {
+                    node.planes[axis][lane] = c.min[axis];
+                    node.planes[3 + axis][lane] = c.max[axis];
+                }
                 node.valid |= 1 << lane;
                 node.child[lane] = if c.count > 0 {
                     leaves.push((c.first, c.count));
@@ -131,8 +157,7 @@ impl Bvh4 {
     }
 
     fn empty_node() -> Node {
-        let z = Vec4::ZERO;
-        Node { min_x: z, min_y: z, min_z: z, max_x: z, max_y: z, max_z: z, child: [EMPTY; 4], valid: 0 }
+        Node { planes: [Vec4::ZERO; 6], child: [EMPTY; 4], valid: 0 }
     }
 
     /// The bounds of everything in the tree.
@@ -151,24 +176,22 @@ impl Bvh4 {
     }
 
     /// The children of `node` the ray enters before `tmax`, as a bit mask, with their entry
-    /// distances: obvhs's slab test (`Aabb::intersect_ray`) in four lanes.
+    /// distances: obvhs's slab test (`Aabb::intersect_ray`) in four lanes, each axis's near and
+    /// far plane taken by the sign of the ray's direction instead of sorted by `min`/`max`.
     #[inline(always)]
-    fn hit_children(node: &Node, o: [Vec4; 3], inv: [Vec4; 3], tmax: f32) -> (u32, Vec4) {
-        let t1x = (node.min_x - o[0]) * inv[0];
-        let t2x = (node.max_x - o[0]) * inv[0];
-        let t1y = (node.min_y - o[1]) * inv[1];
-        let t2y = (node.max_y - o[1]) * inv[1];
-        let t1z = (node.min_z - o[2]) * inv[2];
-        let t2z = (node.max_z - o[2]) * inv[2];
-        let near = t1x.min(t2x).max(t1y.min(t2y)).max(t1z.min(t2z));
-        let far = t1x.max(t2x).min(t1y.max(t2y)).min(t1z.max(t2z));
+    fn hit_children(node: &Node, ray: &Planes, tmax: f32) -> (u32, Vec4) {
+        let (o, inv, p) = (&ray.origin, &ray.inv_dir, &node.planes);
+        let ([nx, ny, nz], [fx, fy, fz]) = (ray.near, ray.far);
+        let tnx = (p[nx] - o[0]) * inv[0];
+        let tfx = (p[fx] - o[0]) * inv[0];
+        let tny = (p[ny] - o[1]) * inv[1];
+        let tfy = (p[fy] - o[1]) * inv[1];
+        let tnz = (p[nz] - o[2]) * inv[2];
+        let tfz = (p[fz] - o[2]) * inv[2];
+        let near = tnx.max(tny).max(tnz);
+        let far = tfx.min(tfy).min(tfz);
         let hit = far.cmpge(near) & far.cmpge(Vec4::ZERO) & near.cmplt(Vec4::splat(tmax));
         (hit.bitmask() & node.valid, near)
-    }
-
-    #[inline(always)]
-    fn splat(v: Vec3A) -> [Vec4; 3] {
-        [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
     }
 
     /// Nearest-hit traversal: children visited near to far. `leaf(leaf, tmax)` tests a leaf's
@@ -204,7 +227,7 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return false;
         }
-        let (o, inv) = (Self::splat(ray.origin), Self::splat(ray.inv_dir));
+        let planes = Planes::new(ray);
         self.with_stack(|stack| {
             let mut top = 1;
             stack[0] = 0;
@@ -218,7 +241,7 @@ impl Bvh4 {
                     continue;
                 }
                 let node = &self.nodes[code as usize];
-                let (mut bits, near) = Self::hit_children(node, o, inv, tmax);
+                let (mut bits, near) = Self::hit_children(node, &planes, tmax);
                 if !NEAREST {
                     while bits != 0 {
                         let lane = bits.trailing_zeros() as usize;
