@@ -251,7 +251,9 @@ impl Bvh4 {
                     }
                     continue;
                 }
-                // The hit children sorted far to near, so that the nearest is popped first.
+                // The hit children sorted far to near, so that the nearest is popped first. The
+                // distances are read from an array: a `Vec4` indexed by lane is a jump table.
+                let near = near.to_array();
                 let mut order = [(0.0f32, 0u32); 4];
                 let mut n = 0;
                 while bits != 0 {

@@ -3,6 +3,7 @@
 //! renamed into place, so that a failed write never leaves a half-written or damaged file.
 
 use crate::film::Film;
+use rayon::prelude::*;
 use std::fs;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -402,10 +403,12 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
 }
 
 /// The 8-bit sRGB RGB bytes a PNG of the film shows.
+///
+/// Rows are converted in parallel (each row's bytes depend on its pixels alone): done on one
+/// thread, the conversion was most of a small scene's write phase (tetra: about 3 of 5-6 ms).
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let scale = png.exposure.exp2();
     let code = |c: f32| srgb8_fast(png.tonemap.apply(c * scale));
-    let mut out = Vec::with_capacity(film.pixels.len() * 4);
     let spec = match &png.layer {
         None => None,
         Some(name) => Some(
@@ -415,8 +418,15 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
                 .ok_or_else(|| format!("no layer \"{name}\" in this render (ask for it with --aov)"))?,
         ),
     };
-    for y in 0..film.height {
-        for x in 0..film.width {
+    let channels = if png.alpha_background.is_some() { 4 } else { 3 };
+    let width = film.width as usize;
+    let mut out = vec![0u8; width * film.height as usize * channels];
+    if out.is_empty() {
+        return Ok(out);
+    }
+    let row = |y: usize, bytes: &mut [u8]| {
+        for (x, px) in bytes.chunks_exact_mut(channels).enumerate() {
+            let (x, y) = (x as u32, y as u32);
             let p = film.get(x, y);
             let mut c = match spec {
                 None => [p[0], p[1], p[2]],
@@ -431,24 +441,18 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
                     }
                 }
             };
-            match png.alpha_background {
-                None => out.extend(c.map(code)),
-                Some(bg) => {
-                    let a = p[3];
-                    if spec.is_none() {
-                        let bg = bg.to_array();
-                        c = if a > 0.0 {
-                            [0, 1, 2].map(|k| (c[k] - (1.0 - a) * bg[k]) / a)
-                        } else {
-                            [0.0; 3]
-                        };
-                    }
-                    out.extend(c.map(code));
-                    out.push((a.clamp(0.0, 1.0) * 255.0).round() as u8);
+            if let Some(bg) = png.alpha_background {
+                let a = p[3];
+                if spec.is_none() {
+                    let bg = bg.to_array();
+                    c = if a > 0.0 { [0, 1, 2].map(|k| (c[k] - (1.0 - a) * bg[k]) / a) } else { [0.0; 3] };
                 }
+                px[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
             }
+            px[..3].copy_from_slice(&c.map(code));
         }
-    }
+    };
+    out.par_chunks_mut(width * channels).enumerate().for_each(|(y, bytes)| row(y, bytes));
     Ok(out)
 }
 

@@ -10,7 +10,7 @@
 //! ```
 //! Nothing here sees the scene or the BVH: visibility `S_i` is the tracer's business.
 
-use crate::color::Rgb;
+use crate::color::{is_black, Rgb};
 use glam::Vec3A;
 
 /// The ambient term `ka · Ia`.
@@ -86,6 +86,8 @@ pub fn highlight_cos(h: Highlight, n: Vec3A, l: Vec3A, v: Vec3A) -> f32 {
 /// or, with the Fresnel equation, `F(angle between L and N)`; zero unless `N·L > 0`.
 ///
 /// Returned as the two weighted terms (diffuse, specular) so that callers can keep them apart.
+/// With `ks_eff = 0` the specular term is exactly 0, whatever `(R·V)^n` would be (even where a
+/// huge `n` would overflow it to infinity, and `0·∞` would be NaN).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn local(
@@ -104,7 +106,14 @@ pub fn local(
         return (Rgb::ZERO, Rgb::ZERO);
     }
     let w = s * ip_over_d;
-    (w * diffuse(kd, n_dot_l), w * specular(ks_eff, highlight_cos(highlight, n, l, v), n_exp))
+    // A surface without a highlight (`ks = 0`, as most SPD materials) skips `(R·V)^n`: a `powf`
+    // per light and hit, about a tenth of the tree scene's render, for a term that is zero.
+    let specular = if is_black(ks_eff) {
+        Rgb::ZERO
+    } else {
+        w * specular(ks_eff, highlight_cos(highlight, n, l, v), n_exp)
+    };
+    (w * diffuse(kd, n_dot_l), specular)
 }
 
 /// The Fresnel reflectance of unpolarised light at a smooth dielectric boundary,
