@@ -167,6 +167,29 @@ pub fn refract(d: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
 mod tests {
     use super::*;
 
+    /// With `ks = 0` the specular term is 0 even where `(R·V)^n` overflows: a viewer on the
+    /// mirror direction sees `R·V = |R|²`, which rounds above 1 for some `L`, and `n = 10^30`
+    /// takes that to infinity (`0·∞` would be NaN).
+    #[test]
+    fn no_highlight_without_ks() {
+        let n = Vec3A::Z;
+        let mut over = None;
+        for i in 1..2000 {
+            let l = Vec3A::new(0.37 * i as f32 / 2000.0, 0.21, 0.9).normalize();
+            let r = phong_reflect(n, l);
+            if r.dot(r) > 1.0 {
+                over = Some((l, r));
+                break;
+            }
+        }
+        let (l, v) = over.expect("some L whose mirror direction has |R|² > 1 in f32");
+        assert_eq!(specular(Rgb::ONE, v.dot(phong_reflect(n, l)), 1e30).x, f32::INFINITY);
+        let kd = Rgb::new(0.5, 0.25, 1.0);
+        let (d, sp) = local(Rgb::ONE, Rgb::ONE, kd, Rgb::ZERO, 1e30, n, l, v, Highlight::Phong);
+        assert_eq!(sp, Rgb::ZERO);
+        assert_eq!(d, kd * n.dot(l));
+    }
+
     #[test]
     fn fresnel_limits() {
         let f0 = fresnel(1.0, 1.5);
