@@ -13,9 +13,16 @@ if ! g++ -O3 -std=c++17 benches/embree/harness.cpp -lembree3 -o "$work/harness" 
   exit 1
 fi
 cargo bench --bench embree_dump -- "$work" > "$work/glint.txt"
-printf "%-10s %12s %12s %8s %12s %12s %8s\n" scene glint_prim embree_prim ratio glint_shadow embree_shadow ratio
-tail -n +2 "$work/glint.txt" | while read -r name gp go np ns; do
+# Embree at its default ISA (the widest the CPU has: BVH8 and AVX-512 on this project's Xeons)
+# against glint's default tree (8-wide where the CPU has AVX); and Embree held to SSE2 (its BVH4)
+# against glint's portable 4-wide tree, the like-for-like pair.
+printf "%-10s %6s %12s %12s %8s %12s %12s %8s\n" scene width glint_prim embree_prim ratio glint_shadow embree_shadow ratio
+ratio() { awk "BEGIN{printf \"%.2f\", $1/$2}"; }
+tail -n +2 "$work/glint.txt" | while read -r name gp go np ns gp4 go4 width; do
   read -r ep eo < <("$work/harness" "$work/$name.rays")
-  printf "%-10s %12s %12s %8.2f %12s %12s %8.2f\n" "$name" "$gp" "$ep" "$(awk "BEGIN{print $gp/$ep}")" "$go" "$eo" "$(awk "BEGIN{print $go/$eo}")"
+  read -r ep4 eo4 < <("$work/harness" "$work/$name.rays" isa=sse2)
+  printf "%-10s %6s %12s %12s %8s %12s %12s %8s\n" "$name" "$width" "$gp" "$ep" "$(ratio "$gp" "$ep")" "$go" "$eo" "$(ratio "$go" "$eo")"
+  printf "%-10s %6s %12s %12s %8s %12s %12s %8s\n" "" "4/sse2" "$gp4" "$ep4" "$(ratio "$gp4" "$ep4")" "$go4" "$eo4" "$(ratio "$go4" "$eo4")"
 done
-echo "(Mrays/s, median of 7 passes, 1 thread, 1024x1024 primary rays and one shadow ray per hit)"
+echo "(Mrays/s, median of 7 passes, 1 thread, 1024x1024 primary rays and one shadow ray per hit;"
+echo " second line of each scene: glint's 4-wide tree against Embree with isa=sse2)"

@@ -1,7 +1,8 @@
 //! Input for the Embree harness (`benches/embree.sh`): for each triangle or sphere scene, its
 //! primitives, its 1024 × 1024 primary rays and one shadow ray per hit, written to
 //! `<dir>/<scene>.rays`; and glint's own single-thread figures for the same rays, so that the
-//! ratios come from one run on one machine.
+//! ratios come from one run on one machine. glint's figures are for its default tree (8-wide
+//! where the CPU has AVX) and for the portable 4-wide one.
 //!
 //!   cargo bench --bench embree_dump -- <dir>
 //!
@@ -9,6 +10,7 @@
 //! spheres (centre, radius), primary rays (origin, direction), shadow rays (origin, direction,
 //! tmax). Scenes with cones are left out (Embree 3 has no native cone).
 
+use glint::accel::{Accel, Width};
 use glint::geometry::{Ray, Shape};
 use glint::scene::{load_file, Scene};
 use std::io::Write;
@@ -78,7 +80,10 @@ fn main() {
     }
     scenes.push(("bunny".into(), load_file(&common::repo("scenes/bunny.toml")).unwrap().0));
     scenes.push(("grid_1m".into(), common::million()));
-    println!("scene primary_closest_Mrays shadow_occluded_Mrays primary_rays shadow_rays (glint, 1 thread)");
+    println!(
+        "scene primary_closest_Mrays shadow_occluded_Mrays primary_rays shadow_rays \
+         primary_4wide shadow_4wide node_width (glint, 1 thread)"
+    );
     for (name, s) in &scenes {
         if s.shapes().iter().any(|p| matches!(p, Shape::Cone(_))) {
             continue;
@@ -88,6 +93,11 @@ fn main() {
         write_scene(&dir.join(format!("{name}.rays")), s, &primary, &shadow).unwrap();
         let p = mrays(&primary, |r| s.accel.closest_hit(r).is_some());
         let o = mrays(&shadow, |r| s.accel.occluded(r));
-        println!("{name} {p:.2} {o:.2} {} {}", primary.len(), shadow.len());
+        // The same rays through the portable 4-wide tree (the default where the CPU has no AVX).
+        let four = Accel::build_width(&s.shapes(), Width::Four);
+        let p4 = mrays(&primary, |r| four.closest_hit(r).is_some());
+        let o4 = mrays(&shadow, |r| four.occluded(r));
+        let width = s.accel.node_width();
+        println!("{name} {p:.2} {o:.2} {} {} {p4:.2} {o4:.2} {width}", primary.len(), shadow.len());
     }
 }

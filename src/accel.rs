@@ -10,6 +10,8 @@
 //! likewise (`sphere4`); its cones and cylinders follow, one at a time.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
+#[cfg(target_arch = "x86_64")]
+use crate::bvh8::Bvh8;
 use crate::geometry::{box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, WatertightRay};
 use crate::sphere4::Sphere4;
 use crate::tri4::Tri4;
@@ -144,9 +146,9 @@ const PACKED_MAX: usize = 1 << 28;
 #[derive(Default)]
 pub struct Accel {
     /// `None` for a scene without primitives: every ray misses. Built by obvhs as a BVH2, then
-    /// collapsed to four children a node for traversal.
-    bvh: Option<Bvh4>,
-    /// Each BVH4 leaf, by number.
+    /// collapsed to eight or four children a node for traversal.
+    bvh: Option<Tree>,
+    /// Each leaf of the wide tree, by number.
     leaves: Vec<Leaf>,
     /// When there is no instance: the triangles and the spheres, four to a pack, and the other
     /// shapes, in BVH order. This is the only copy of the scene's shapes (`shape_at` rebuilds a
@@ -164,6 +166,77 @@ pub struct Accel {
     /// The meshes that instances place, each with its own BVH, and the instances.
     meshes: Vec<Accel>,
     placed: Vec<Placed>,
+}
+
+/// How many children a node of the wide tree holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Width {
+    /// Eight where the CPU has AVX (x86-64), else four: what `build` gives.
+    Widest,
+    /// Four, on any CPU (the portable SSE2 / NEON tree), for tests and benches to compare with.
+    Four,
+}
+
+/// The wide tree a build made.
+#[derive(Clone, Debug)]
+enum Tree {
+    Four(Bvh4),
+    #[cfg(target_arch = "x86_64")]
+    Eight(Bvh8),
+}
+
+/// `$body` with `$b` bound to the tree, whichever width it has.
+macro_rules! on_tree {
+    ($tree:expr, $b:ident => $body:expr) => {
+        match $tree {
+            Tree::Four($b) => $body,
+            #[cfg(target_arch = "x86_64")]
+            Tree::Eight($b) => $body,
+        }
+    };
+}
+
+impl Tree {
+    fn from_binary(nodes: &[BinaryNode], width: Width) -> (Tree, Vec<(u32, u32)>) {
+        #[cfg(target_arch = "x86_64")]
+        if width == Width::Widest {
+            if let Some((t, leaves)) = Bvh8::from_binary(nodes) {
+                return (Tree::Eight(t), leaves);
+            }
+        }
+        let (t, leaves) = Bvh4::from_binary(nodes);
+        (Tree::Four(t), leaves)
+    }
+
+    #[inline(always)]
+    fn closest(&self, ray: &TraversalRay, leaf: impl FnMut(u32, &mut f32)) {
+        on_tree!(self, b => b.closest(ray, leaf))
+    }
+
+    #[inline(always)]
+    fn any(&self, ray: &TraversalRay, leaf: impl FnMut(u32) -> bool) -> bool {
+        on_tree!(self, b => b.any(ray, leaf))
+    }
+
+    fn bounds(&self) -> (Vec3A, Vec3A) {
+        on_tree!(self, b => b.bounds())
+    }
+
+    fn node_count(&self) -> usize {
+        on_tree!(self, b => b.node_count())
+    }
+
+    fn memory_bytes(&self) -> usize {
+        on_tree!(self, b => b.memory_bytes())
+    }
+
+    fn width(&self) -> usize {
+        match self {
+            Tree::Four(_) => 4,
+            #[cfg(target_arch = "x86_64")]
+            Tree::Eight(_) => 8,
+        }
+    }
 }
 
 /// The world bounds of a box seen through a transform: the box of its eight corners.
@@ -196,7 +269,17 @@ impl Accel {
     /// Builds the BVH over `shapes` and `instances` of `meshes` (each mesh's own BVH built by the
     /// caller with `build`). Instance `k` has the index `shapes.len() + k`.
     pub fn build_with_instances(shapes: &[Shape], meshes: Vec<Accel>, instances: &[Instance]) -> Accel {
-        Self::build_packing(shapes, meshes, instances, PACKED_MAX)
+        Self::build_packing(shapes, meshes, instances, PACKED_MAX, Width::Widest)
+    }
+
+    /// [`Accel::build`] with nodes of the given width (tests and benches compare the two).
+    pub fn build_width(shapes: &[Shape], width: Width) -> Accel {
+        Self::build_packing(shapes, Vec::new(), &[], PACKED_MAX, width)
+    }
+
+    /// Children a node holds: 8 or 4 (0 for an empty scene).
+    pub fn node_width(&self) -> usize {
+        self.bvh.as_ref().map_or(0, Tree::width)
     }
 
     /// [`Accel::build_with_instances`], the leaves packed only below `packed_max` primitives (a
@@ -206,6 +289,7 @@ impl Accel {
         meshes: Vec<Accel>,
         instances: &[Instance],
         packed_max: usize,
+        width: Width,
     ) -> Accel {
         let mut placed = Vec::with_capacity(instances.len());
         // The instances that can be hit: (instance, its world bounds).
@@ -269,7 +353,7 @@ impl Accel {
             })
             .collect();
         drop(bvh);
-        let (bvh, ranges) = Bvh4::from_binary(&binary);
+        let (bvh, ranges) = Tree::from_binary(&binary, width);
         drop(binary);
         let mut out = Accel { bvh: Some(bvh), meshes, placed, ..Default::default() };
         let n = shapes.len() as u32;
@@ -386,12 +470,12 @@ impl Accel {
 
     /// The bounds of everything in the BVH.
     pub fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
-        self.bvh.as_ref().map(Bvh4::bounds)
+        self.bvh.as_ref().map(Tree::bounds)
     }
 
     /// Number of BVH nodes (for statistics).
     pub fn node_count(&self) -> usize {
-        self.bvh.as_ref().map_or(0, Bvh4::node_count)
+        self.bvh.as_ref().map_or(0, Tree::node_count)
     }
 
     /// The shape at `slot` (`None` for an instance or no slot of this BVH). The scene keeps no
@@ -455,7 +539,7 @@ impl Accel {
     /// lanes), index arrays, and the meshes instances place.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let bvh = self.bvh.as_ref().map_or(0, Bvh4::memory_bytes);
+        let bvh = self.bvh.as_ref().map_or(0, Tree::memory_bytes);
         bvh + self.leaves.capacity() * size_of::<Leaf>()
             + self.packs.capacity() * size_of::<Tri4>()
             + self.sphere_packs.capacity() * size_of::<Sphere4>()
@@ -790,7 +874,7 @@ mod tests {
             })
             .collect();
         let packed = Accel::build(&shapes);
-        let unpacked = Accel::build_packing(&shapes, Vec::new(), &[], 0);
+        let unpacked = Accel::build_packing(&shapes, Vec::new(), &[], 0, Width::Widest);
         assert!(unpacked.packs.is_empty() && unpacked.sphere_packs.is_empty());
         assert_eq!(packed.shapes(), unpacked.shapes());
         let mut hits = 0;

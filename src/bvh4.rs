@@ -23,7 +23,7 @@ pub struct BinaryNode {
 }
 
 /// A child code: a node index, or `LEAF | leaf index`.
-const LEAF: u32 = 1 << 31;
+pub(crate) const LEAF: u32 = 1 << 31;
 /// An empty child slot.
 const EMPTY: u32 = u32::MAX;
 
@@ -94,63 +94,95 @@ impl Planes {
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 48;
 
+/// A child of a wide node: its box and its code (a node index, or `LEAF | leaf index`).
+pub struct WideChild {
+    pub min: Vec3A,
+    pub max: Vec3A,
+    pub code: u32,
+}
+
+/// Collapses a binary BVH (the root at 0, an inner node) into nodes of up to `width` children:
+/// each node takes the children of its largest inner children until it has `width`, the classic
+/// collapse of a BVH2 into a BVH4 or BVH8. Returns the wide nodes (the root first), each binary
+/// leaf's `(first, count)` by leaf number, and the wide tree's depth. A root that is a leaf is
+/// leaf 0 of no node.
+pub fn collapse(nodes: &[BinaryNode], width: usize) -> (Vec<Vec<WideChild>>, Vec<(u32, u32)>, usize) {
+    let mut leaves = Vec::new();
+    match nodes.first() {
+        None => return (Vec::new(), leaves, 0),
+        Some(root) if root.count > 0 => return (Vec::new(), vec![(root.first, root.count)], 0),
+        Some(_) => {}
+    }
+    let half_area = |n: &BinaryNode| {
+        let d = (n.max - n.min).max(Vec3A::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    };
+    // (binary node, the wide node it becomes, its depth in the wide tree)
+    let mut work = vec![(0usize, 0usize, 1usize)];
+    let mut wide: Vec<Vec<WideChild>> = vec![Vec::new()];
+    let mut deepest = 1;
+    while let Some((b, at, depth)) = work.pop() {
+        deepest = deepest.max(depth);
+        let n = &nodes[b];
+        let mut kids: Vec<usize> = vec![n.first as usize, n.first as usize + 1];
+        while kids.len() < width {
+            // The inner child of largest area opens up into its two children.
+            let open = kids
+                .iter()
+                .enumerate()
+                .filter(|(_, &k)| nodes[k].count == 0)
+                .max_by(|a, b| half_area(&nodes[*a.1]).total_cmp(&half_area(&nodes[*b.1])))
+                .map(|(i, _)| i);
+            let Some(i) = open else { break };
+            let k = kids.remove(i);
+            kids.insert(i, nodes[k].first as usize + 1);
+            kids.insert(i, nodes[k].first as usize);
+        }
+        let mut children = Vec::with_capacity(kids.len());
+        for &k in &kids {
+            let c = &nodes[k];
+            let code = if c.count > 0 {
+                leaves.push((c.first, c.count));
+                LEAF | (leaves.len() - 1) as u32
+            } else {
+                wide.push(Vec::new());
+                work.push((k, wide.len() - 1, depth + 1));
+                (wide.len() - 1) as u32
+            };
+            children.push(WideChild { min: c.min, max: c.max, code });
+        }
+        wide[at] = children;
+    }
+    (wide, leaves, deepest)
+}
+
 impl Bvh4 {
     /// Collapses `nodes` (the root at 0): each node takes the children of its largest inner
     /// children until it has four, the classic collapse of a BVH2 into a BVH4. Returns the tree
     /// and, for each leaf by number, its binary leaf's `(first, count)`.
     pub fn from_binary(nodes: &[BinaryNode]) -> (Bvh4, Vec<(u32, u32)>) {
         let Some(root) = nodes.first() else { return (Bvh4::default(), Vec::new()) };
+        let (wide, leaves, deepest) = collapse(nodes, 4);
         let mut out = Bvh4 { min: root.min, max: root.max, ..Default::default() };
-        let mut leaves = Vec::new();
         if root.count > 0 {
             out.root_leaf = true;
-            return (out, vec![(root.first, root.count)]);
+            return (out, leaves);
         }
-        let half_area = |n: &BinaryNode| {
-            let d = (n.max - n.min).max(Vec3A::ZERO);
-            d.x * d.y + d.y * d.z + d.z * d.x
-        };
-        // (binary node, the wide node it becomes, its depth in the wide tree)
-        let mut work = vec![(0usize, 0u32, 1usize)];
-        out.nodes.push(Self::empty_node());
-        let mut deepest = 1;
-        while let Some((b, at, depth)) = work.pop() {
-            deepest = deepest.max(depth);
-            let n = &nodes[b];
-            let mut kids: Vec<usize> = vec![n.first as usize, n.first as usize + 1];
-            while kids.len() < 4 {
-                // The inner child of largest area opens up into its two children.
-                let open = kids
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, &k)| nodes[k].count == 0)
-                    .max_by(|a, b| half_area(&nodes[*a.1]).total_cmp(&half_area(&nodes[*b.1])))
-                    .map(|(i, _)| i);
-                let Some(i) = open else { break };
-                let k = kids.remove(i);
-                kids.insert(i, nodes[k].first as usize + 1);
-                kids.insert(i, nodes[k].first as usize);
-            }
-            let mut node = Self::empty_node();
-            for (lane, &k) in kids.iter().enumerate() {
-                let c = &nodes[k];
-                for axis in 0..3 {
-                    node.planes[axis][lane] = c.min[axis];
-                    node.planes[3 + axis][lane] = c.max[axis];
+        out.nodes = wide
+            .iter()
+            .map(|w| {
+                let mut node = Self::empty_node();
+                for (lane, c) in w.iter().enumerate() {
+                    for axis in 0..3 {
+                        node.planes[axis][lane] = c.min[axis];
+                        node.planes[3 + axis][lane] = c.max[axis];
+                    }
+                    node.valid |= 1 << lane;
+                    node.child[lane] = c.code;
                 }
-                node.valid |= 1 << lane;
-                node.child[lane] = if c.count > 0 {
-                    leaves.push((c.first, c.count));
-                    LEAF | (leaves.len() - 1) as u32
-                } else {
-                    out.nodes.push(Self::empty_node());
-                    let idx = (out.nodes.len() - 1) as u32;
-                    work.push((k, idx, depth + 1));
-                    idx
-                };
-            }
-            out.nodes[at as usize] = node;
-        }
+                node
+            })
+            .collect();
         // Each level leaves at most three siblings on the stack, plus the one popped.
         out.stack_need = 3 * deepest + 2;
         (out, leaves)
@@ -286,5 +318,83 @@ impl Bvh4 {
         } else {
             f(&mut vec![0u32; self.stack_need])
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A binary BVH shaped as a chain: inner node k has leaf k (the unit box at x = k) and the
+    /// rest of the chain as children, so that the wide trees are deep (their stacks go to the
+    /// heap) and a ray along x enters every leaf.
+    fn chain(leaves: u32) -> Vec<BinaryNode> {
+        let leaf = |k: u32| BinaryNode {
+            min: Vec3A::new(k as f32, 0.0, 0.0),
+            max: Vec3A::new(k as f32 + 1.0, 1.0, 1.0),
+            first: k,
+            count: 1,
+        };
+        let mut nodes = Vec::new();
+        for k in 0..leaves - 1 {
+            // Node 2k is inner; its children sit at 2k + 1 (a leaf) and 2k + 2 (the rest).
+            let max = Vec3A::new(leaves as f32, 1.0, 1.0);
+            nodes.push(BinaryNode { min: Vec3A::new(k as f32, 0.0, 0.0), max, first: 2 * k + 1, count: 0 });
+            nodes.push(leaf(k));
+        }
+        nodes.push(leaf(leaves - 1));
+        nodes
+    }
+
+    /// The binary leaves' `first`s that a traversal reached, sorted.
+    fn reached(ranges: &[(u32, u32)], walk: impl FnOnce(&mut dyn FnMut(u32))) -> Vec<u32> {
+        let mut seen = Vec::new();
+        walk(&mut |leaf| seen.push(ranges[leaf as usize].0));
+        seen.sort();
+        seen
+    }
+
+    #[test]
+    fn deep_trees_reach_every_leaf_in_order() {
+        let n = 400;
+        let nodes = chain(n);
+        let ray = TraversalRay {
+            origin: Vec3A::new(-1.0, 0.5, 0.5),
+            inv_dir: Vec3A::new(1.0, 1e30, 1e30),
+            tmax: 1e9,
+        };
+        let all: Vec<u32> = (0..n).collect();
+        let (b4, r4) = Bvh4::from_binary(&nodes);
+        assert!(b4.stack_need > INLINE, "the chain must take the heap stack");
+        assert_eq!(reached(&r4, |f| b4.closest(&ray, |l, _| f(l))), all);
+        assert_eq!(
+            reached(&r4, |f| assert!(!b4.any(&ray, |l| {
+                f(l);
+                false
+            }))),
+            all
+        );
+        // Near to far: the leaves come in the order of x.
+        let mut order = Vec::new();
+        b4.closest(&ray, |l, _| order.push(r4[l as usize].0));
+        assert_eq!(order, all);
+        #[cfg(target_arch = "x86_64")]
+        if let Some((b8, r8)) = crate::bvh8::Bvh8::from_binary(&nodes) {
+            assert!(b8.heap_stack(), "the chain must take the heap stack");
+            assert_eq!(reached(&r8, |f| b8.closest(&ray, |l, _| f(l))), all);
+            assert_eq!(
+                reached(&r8, |f| assert!(!b8.any(&ray, |l| {
+                    f(l);
+                    false
+                }))),
+                all
+            );
+            let mut order = Vec::new();
+            b8.closest(&ray, |l, _| order.push(r8[l as usize].0));
+            assert_eq!(order, all);
+            // A leaf that stops the any-hit walk stops it.
+            assert!(b8.any(&ray, |l| r8[l as usize].0 == 7));
+        }
+        assert!(b4.any(&ray, |l| r4[l as usize].0 == 7));
     }
 }

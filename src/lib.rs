@@ -27,6 +27,8 @@
 pub mod accel;
 pub mod aov;
 mod bvh4;
+#[cfg(target_arch = "x86_64")]
+mod bvh8;
 pub mod camera;
 pub mod color;
 pub mod film;

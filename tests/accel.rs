@@ -2,7 +2,7 @@
 //! reintersection of spawned rays, and watertightness of shared edges and closed meshes.
 
 use glam::{vec3a, Vec3A};
-use glint::accel::{brute_force_closest, Accel};
+use glint::accel::{brute_force_closest, Accel, Width};
 use glint::geometry::{offset_ray_origin, Ray, Shape, Sphere, Triangle};
 use glint::scene::SceneBuilder;
 
@@ -27,7 +27,15 @@ fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
 fn bvh_agrees_with_brute_force() {
     let mut rng = Rng(0x9E3779B97F4A7C15);
     let shapes = random_shapes(&mut rng, 3000);
-    let accel = Accel::build(&shapes);
+    // The 4-wide tree, and the 8-wide one where the CPU has AVX (else 4-wide again).
+    for width in [Width::Widest, Width::Four] {
+        let accel = Accel::build_width(&shapes, width);
+        assert!(width == Width::Widest || accel.node_width() == 4);
+        agrees_with_brute_force(&accel, &shapes, &mut rng);
+    }
+}
+
+fn agrees_with_brute_force(accel: &Accel, shapes: &[Shape], rng: &mut Rng) {
     let mut hits = 0;
     for i in 0..20_000 {
         let o = rng.point(30.0);
@@ -38,7 +46,7 @@ fn bvh_agrees_with_brute_force() {
             ray.tmax = rng.range(1.0, 40.0);
         }
         let a = accel.closest_hit(&ray);
-        let b = brute_force_closest(&shapes, &ray);
+        let b = brute_force_closest(shapes, &ray);
         match (a, b) {
             (None, None) => {}
             (Some(a), Some(b)) => {
@@ -391,9 +399,15 @@ fn packed_leaves_agree_with_brute_force() {
         vertices.push(apex);
         vertices.extend(ring.iter().copied());
     }
-    let accel = Accel::build(&shapes);
-    let back: Vec<Shape> = accel.shapes().into_iter().map(|(_, s)| s).collect();
-    assert_eq!(back, shapes, "the packs give back the triangles exactly");
+    for width in [Width::Widest, Width::Four] {
+        let accel = Accel::build_width(&shapes, width);
+        let back: Vec<Shape> = accel.shapes().into_iter().map(|(_, s)| s).collect();
+        assert_eq!(back, shapes, "the packs give back the triangles exactly");
+        packed_agree(&accel, &shapes, &vertices, &mut rng);
+    }
+}
+
+fn packed_agree(accel: &Accel, shapes: &[Shape], vertices: &[Vec3A], rng: &mut Rng) {
     let mut hits = 0;
     for i in 0..20_000 {
         let o = rng.point(20.0);
@@ -411,7 +425,7 @@ fn packed_leaves_agree_with_brute_force() {
             ray.tmax = rng.range(1.0, 40.0);
         }
         let a = accel.closest_hit(&ray);
-        let b = brute_force_closest(&shapes, &ray);
+        let b = brute_force_closest(shapes, &ray);
         match (a, b) {
             (None, None) => {}
             (Some(a), Some(b)) => {

@@ -33,12 +33,14 @@ template <class F> static double median_mrays(size_t n, F f) {
 }
 
 int main(int argc, char** argv) {
-  if (argc < 2) { std::fprintf(stderr, "usage: harness scene.rays\n"); return 2; }
+  if (argc < 2) { std::fprintf(stderr, "usage: harness scene.rays [device config, e.g. isa=sse2]\n"); return 2; }
   std::ifstream in(argv[1], std::ios::binary);
   data.assign(std::istreambuf_iterator<char>(in), {});
   if (data.size() < 8 || std::memcmp(data.data(), "GLNTRAYS", 8) != 0) { std::fprintf(stderr, "bad file\n"); return 1; }
   at = 8;
-  RTCDevice device = rtcNewDevice(nullptr);
+  // The device's configuration: none (Embree picks the widest ISA the CPU has: BVH8 with
+  // AVX-512 on this project's Xeons), or e.g. "isa=sse2" for its 4-wide BVH4.
+  RTCDevice device = rtcNewDevice(argc > 2 ? argv[2] : nullptr);
   RTCScene scene = rtcNewScene(device);
   uint32_t nt = u32();
   if (nt) {

@@ -1,0 +1,244 @@
+//! An 8-wide BVH for CPUs with AVX: the BVH4 of `bvh4` with eight children a node, tested in the
+//! eight lanes of one AVX register.
+//!
+//! Why: on this project's machines (Intel Xeon with AVX-512) Embree picks its BVH8 at run time,
+//! and a ray takes about a third fewer steps through an 8-wide tree than through a 4-wide one
+//! for the same work per step. The build stays portable: the AVX code is compiled for AVX
+//! alone (`#[target_feature]`), and a tree is only made where the CPU has AVX, checked when it is
+//! built; elsewhere `accel` keeps the BVH4.
+//!
+//! The arithmetic is the BVH4's lane for lane (the same slab test, the same near and far planes,
+//! no fused multiply-add), so both trees find the same children with the same entry distances,
+//! and visit them in the same near-to-far order where they hold the same children.
+
+use crate::bvh4::{collapse, BinaryNode, TraversalRay, LEAF};
+use glam::Vec3A;
+use std::arch::x86_64::*;
+
+/// An empty child slot.
+const EMPTY: u32 = u32::MAX;
+/// Children a node holds.
+const WIDTH: usize = 8;
+
+/// Eight children: their boxes by plane (`min x, min y, min z, max x, max y, max z`), lane k for
+/// child k, and what each is.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+struct Node {
+    planes: [__m256; 6],
+    child: [u32; WIDTH],
+    /// Bit k set when child k exists.
+    valid: u32,
+}
+
+/// The 8-wide BVH: inner nodes; leaves by number, as `Bvh4` numbers them.
+#[derive(Clone, Debug, Default)]
+pub struct Bvh8 {
+    nodes: Vec<Node>,
+    root_leaf: bool,
+    min: Vec3A,
+    max: Vec3A,
+    stack_need: usize,
+}
+
+/// Stack entries kept on the call stack; deeper trees use a heap stack.
+const INLINE: usize = 96;
+
+/// Eight lanes from an array. SAFETY of the transmute: `__m256` is 32 bytes of plain data, as is
+/// `[f32; 8]`, and every bit pattern is valid for both.
+fn lanes(v: [f32; WIDTH]) -> __m256 {
+    unsafe { std::mem::transmute::<[f32; WIDTH], __m256>(v) }
+}
+
+/// The array of eight lanes (as [`lanes`]).
+#[inline(always)]
+fn to_array(v: __m256) -> [f32; WIDTH] {
+    unsafe { std::mem::transmute::<__m256, [f32; WIDTH]>(v) }
+}
+
+/// The ray as the slab test takes it (as `bvh4::Planes`, eight lanes).
+struct Planes {
+    origin: [__m256; 3],
+    inv_dir: [__m256; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl Bvh8 {
+    /// Whether this CPU can run an 8-wide tree.
+    pub fn supported() -> bool {
+        is_x86_feature_detected!("avx")
+    }
+
+    /// Collapses `nodes` (the root at 0) into eight children a node, as `Bvh4::from_binary` does
+    /// into four; `None` where the CPU has no AVX.
+    pub fn from_binary(nodes: &[BinaryNode]) -> Option<(Bvh8, Vec<(u32, u32)>)> {
+        if !Self::supported() {
+            return None;
+        }
+        let Some(root) = nodes.first() else { return Some((Bvh8::default(), Vec::new())) };
+        let (wide, leaves, deepest) = collapse(nodes, WIDTH);
+        let mut out = Bvh8 { min: root.min, max: root.max, ..Default::default() };
+        if root.count > 0 {
+            out.root_leaf = true;
+            return Some((out, leaves));
+        }
+        out.nodes = wide
+            .iter()
+            .map(|w| {
+                let mut planes = [[0.0f32; WIDTH]; 6];
+                let mut child = [EMPTY; WIDTH];
+                let mut valid = 0;
+                for (lane, c) in w.iter().enumerate() {
+                    for axis in 0..3 {
+                        planes[axis][lane] = c.min[axis];
+                        planes[3 + axis][lane] = c.max[axis];
+                    }
+                    child[lane] = c.code;
+                    valid |= 1 << lane;
+                }
+                Node { planes: planes.map(lanes), child, valid }
+            })
+            .collect();
+        out.stack_need = (WIDTH - 1) * deepest + 2;
+        Some((out, leaves))
+    }
+
+    /// Whether traversal takes its stack from the heap (a test hook).
+    #[cfg(test)]
+    pub(crate) fn heap_stack(&self) -> bool {
+        self.stack_need > INLINE
+    }
+
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        (self.min, self.max)
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+    }
+
+    /// Nearest-hit traversal, as `Bvh4::closest`.
+    #[inline(always)]
+    pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, &mut f32)) {
+        // SAFETY: a Bvh8 is only built where the CPU has AVX (`from_binary`).
+        unsafe {
+            self.walk::<true>(ray, |l, tmax| {
+                leaf(l, tmax);
+                false
+            })
+        };
+    }
+
+    /// Any-hit traversal, as `Bvh4::any`.
+    #[inline(always)]
+    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32) -> bool) -> bool {
+        // SAFETY: as in `closest`.
+        unsafe { self.walk::<false>(ray, |l, _| leaf(l)) }
+    }
+
+    /// The children of `node` the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn hit_children(node: &Node, ray: &Planes, tmax: __m256) -> (u32, __m256) {
+        let (o, inv, p) = (&ray.origin, &ray.inv_dir, &node.planes);
+        let ([nx, ny, nz], [fx, fy, fz]) = (ray.near, ray.far);
+        let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
+        let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
+        let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
+        let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
+        let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
+        let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
+        let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
+        let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
+        let hit = _mm256_and_ps(
+            _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
+                _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
+            ),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(near, tmax),
+        );
+        (_mm256_movemask_ps(hit) as u32 & node.valid, near)
+    }
+
+    /// `Bvh4::walk` over eight children a node.
+    #[target_feature(enable = "avx")]
+    fn walk<const NEAREST: bool>(
+        &self,
+        ray: &TraversalRay,
+        mut leaf: impl FnMut(u32, &mut f32) -> bool,
+    ) -> bool {
+        let mut tmax = ray.tmax;
+        if self.root_leaf {
+            return leaf(0, &mut tmax);
+        }
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let (o, inv) = (ray.origin, ray.inv_dir);
+        let pick = |a: usize| if inv[a] < 0.0 { (a + 3, a) } else { (a, a + 3) };
+        let (x, y, z) = (pick(0), pick(1), pick(2));
+        let planes = Planes {
+            origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
+            inv_dir: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
+            near: [x.0, y.0, z.0],
+            far: [x.1, y.1, z.1],
+        };
+        let mut inline = [0u32; INLINE];
+        let mut heap = Vec::new();
+        let stack: &mut [u32] = if self.stack_need <= INLINE {
+            &mut inline
+        } else {
+            heap.resize(self.stack_need, 0);
+            &mut heap
+        };
+        let mut top = 1;
+        stack[0] = 0;
+        while top > 0 {
+            top -= 1;
+            let code = stack[top];
+            if code & LEAF != 0 {
+                if leaf(code & !LEAF, &mut tmax) {
+                    return true;
+                }
+                continue;
+            }
+            let node = &self.nodes[code as usize];
+            let (mut bits, near) = Self::hit_children(node, &planes, _mm256_set1_ps(tmax));
+            if !NEAREST {
+                while bits != 0 {
+                    let lane = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    stack[top] = node.child[lane];
+                    top += 1;
+                }
+                continue;
+            }
+            // The hit children sorted far to near, so that the nearest is popped first.
+            let near = to_array(near);
+            let mut order = [(0.0f32, 0u32); WIDTH];
+            let mut n = 0;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let entry = (near[lane], node.child[lane]);
+                let mut i = n;
+                while i > 0 && order[i - 1].0 < entry.0 {
+                    order[i] = order[i - 1];
+                    i -= 1;
+                }
+                order[i] = entry;
+                n += 1;
+            }
+            for &(_, child) in &order[..n] {
+                stack[top] = child;
+                top += 1;
+            }
+        }
+        false
+    }
+}
