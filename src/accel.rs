@@ -1,7 +1,7 @@
 //! The acceleration structure: one BVH over every primitive of the scene, spheres and triangles
 //! together, behind two queries: `closest_hit` and `occluded` (with a transparent variant that
-//! visits every blocker). obvhs builds it as a BVH2; `bvh4` collapses that to four children a node
-//! and traverses it.
+//! visits every blocker). obvhs builds it as a BVH2; `bvh8` collapses that to eight children a
+//! node where the CPU has AVX, `bvh4` to four elsewhere, and each traverses its tree.
 //!
 //! This is the only module that imports obvhs. obvhs hands out BVH-order primitive ids; they never
 //! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
@@ -256,8 +256,9 @@ impl Accel {
     ///
     /// obvhs's BVH2 builder rather than its CWBVH: the CWBVH's traversal measured slower here
     /// (NOTES-obvhs.md: 8.4 vs 10.5 Mrays/s primary at 10k triangles), clamps node entry at 1e-4
-    /// and its stack at 32 levels. The BVH2 is then collapsed to a BVH4 traversed four boxes at a
-    /// time (`bvh4`): measured against obvhs's own BVH2 traversal, 1 thread, criterion, primary
+    /// and its stack at 32 levels. The BVH2 is then collapsed to a BVH8 traversed eight boxes at a
+    /// time with AVX (`bvh8`), or where the CPU lacks AVX a BVH4 four at a time (`bvh4`). The
+    /// BVH4 measured against obvhs's own BVH2 traversal, 1 thread, criterion, primary
     /// rays bunny 6.30 → 8.26 Mrays/s, gears 2.23 → 2.79, the 1M grid 2.61 → 2.87; shadow rays
     /// (occlusion) bunny 3.50 → 5.18, grid 1.54 → 2.32, tetra 6.35 → 7.15.
     /// `fast_build` has no pre-splits, so each primitive sits in exactly one leaf and the any-hit

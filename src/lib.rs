@@ -6,8 +6,8 @@
 //! alternative to constant coefficients.
 //!
 //! Layers, bottom up: [`color`], [`geometry`] (shapes and their intersections), [`camera`],
-//! [`material`], [`light`]; [`accel`] (the one BVH: obvhs builds it, a BVH4 of its own traverses
-//! it) and [`shade`] (the model, pure); [`scene`] (the render model and its readers); [`trace`]
+//! [`material`], [`light`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own
+//! traverses it with AVX, a 4-wide one where the CPU has no AVX) and [`shade`] (the model, pure); [`scene`] (the render model and its readers); [`trace`]
 //! (the recursion), [`render`] (the parallel loop), [`film`], and [`output`] (EXR and PNG).
 //!
 //! ```no_run
