@@ -102,6 +102,12 @@ impl Tri4 {
         let edge = (u.cmpeq(zero) | v.cmpeq(zero) | wt.cmpeq(zero)).bitmask() & mask;
         let mixed = (u.cmplt(zero) | v.cmplt(zero) | wt.cmplt(zero))
             & (u.cmpgt(zero) | v.cmpgt(zero) | wt.cmpgt(zero));
+        let open = !mixed.bitmask() & mask & !edge;
+        if open == 0 {
+            // No lane can hit (each misses an edge, or is on one, or is unused): the scalar test
+            // stops here too, before the determinant, the distance and the division.
+            return Lanes { hits: 0, edge, t_scaled: zero, det: zero, t: zero, b1: zero, b2: zero };
+        }
         let det = u + v + wt;
         let az = sz * akz;
         let bz = sz * bkz;
@@ -116,7 +122,7 @@ impl Tri4 {
         let inv = Vec4::ONE / det;
         let t = t_scaled * inv;
         let within = t.cmpgt(tmin) & t.cmplt(tmax);
-        let hits = (inside & within).bitmask() & !mixed.bitmask() & mask & !edge;
+        let hits = (inside & within).bitmask() & open;
         Lanes { hits, edge, t_scaled, det, t, b1: v * inv, b2: wt * inv }
     }
 }
