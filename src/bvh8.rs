@@ -141,30 +141,6 @@ impl Bvh8 {
         unsafe { self.walk::<false>(ray, |l, _| leaf(l)) }
     }
 
-    /// The children of `node` the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes.
-    #[target_feature(enable = "avx")]
-    #[inline]
-    fn hit_children(node: &Node, ray: &Planes, tmax: __m256) -> (u32, __m256) {
-        let (o, inv, p) = (&ray.origin, &ray.inv_dir, &node.planes);
-        let ([nx, ny, nz], [fx, fy, fz]) = (ray.near, ray.far);
-        let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
-        let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
-        let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
-        let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
-        let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
-        let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
-        let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
-        let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
-        let hit = _mm256_and_ps(
-            _mm256_and_ps(
-                _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
-                _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
-            ),
-            _mm256_cmp_ps::<_CMP_LT_OQ>(near, tmax),
-        );
-        (_mm256_movemask_ps(hit) as u32 & node.valid, near)
-    }
-
     /// `Bvh4::walk` over eight children a node.
     #[target_feature(enable = "avx")]
     fn walk<const NEAREST: bool>(
@@ -173,10 +149,7 @@ impl Bvh8 {
         mut leaf: impl FnMut(u32, &mut f32) -> bool,
     ) -> bool {
         let mut tmax = ray.tmax;
-        if self.root_leaf {
-            return leaf(0, &mut tmax);
-        }
-        if self.nodes.is_empty() {
+        if self.nodes.is_empty() && !self.root_leaf {
             return false;
         }
         let (o, inv) = (ray.origin, ray.inv_dir);
@@ -196,8 +169,10 @@ impl Bvh8 {
             heap.resize(self.stack_need, 0);
             &mut heap
         };
+        // A root that is a leaf is the first thing popped: `leaf` is called from one place only,
+        // which lets it inline here (called from two, it stayed a call per leaf).
         let mut top = 1;
-        stack[0] = 0;
+        stack[0] = if self.root_leaf { LEAF } else { 0 };
         while top > 0 {
             top -= 1;
             let code = stack[top];
@@ -208,7 +183,26 @@ impl Bvh8 {
                 continue;
             }
             let node = &self.nodes[code as usize];
-            let (mut bits, near) = Self::hit_children(node, &planes, _mm256_set1_ps(tmax));
+            // The children the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes,
+            // written out here (as a function of its own it was not inlined: a call per node).
+            let (o, inv, p) = (&planes.origin, &planes.inv_dir, &node.planes);
+            let ([nx, ny, nz], [fx, fy, fz]) = (planes.near, planes.far);
+            let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
+            let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
+            let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
+            let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
+            let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
+            let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
+            let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
+            let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
+            let hit = _mm256_and_ps(
+                _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
+                ),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps(tmax)),
+            );
+            let mut bits = _mm256_movemask_ps(hit) as u32 & node.valid;
             if !NEAREST {
                 while bits != 0 {
                     let lane = bits.trailing_zeros() as usize;
