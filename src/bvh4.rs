@@ -95,36 +95,64 @@ impl Planes {
 const INLINE: usize = 48;
 
 /// A child of a wide node: its box and its code (a node index, or `LEAF | leaf index`).
+#[derive(Clone, Copy, Debug)]
 pub struct WideChild {
     pub min: Vec3A,
     pub max: Vec3A,
     pub code: u32,
 }
 
-/// Collapses a binary BVH (the root at 0, an inner node) into nodes of up to `width` children:
-/// each node takes the children of its largest inner children until it has `width`, the classic
-/// collapse of a BVH2 into a BVH4 or BVH8. Returns the wide nodes (the root first), each binary
-/// leaf's `(first, count)` by leaf number, and the wide tree's depth. A root that is a leaf is
-/// leaf 0 of no node.
-pub fn collapse(nodes: &[BinaryNode], width: usize) -> (Vec<Vec<WideChild>>, Vec<(u32, u32)>, usize) {
-    let mut leaves = Vec::new();
+/// A binary BVH collapsed to nodes of up to `width` children (see [`collapse`]).
+pub struct Wide {
+    /// `width` slots a node, the root's first; node k's children are the first `counts[k]`.
+    pub children: Vec<WideChild>,
+    pub counts: Vec<u8>,
+    /// Each binary leaf's `(first, count)`, by leaf number.
+    pub leaves: Vec<(u32, u32)>,
+    /// Levels of wide nodes on the deepest path.
+    pub depth: usize,
+}
+
+impl Wide {
+    /// Each node's children, in node order.
+    pub fn nodes(&self) -> impl Iterator<Item = &[WideChild]> {
+        let width = self.children.len() / self.counts.len().max(1);
+        self.children.chunks(width.max(1)).zip(&self.counts).map(|(c, &n)| &c[..n as usize])
+    }
+}
+
+/// Collapses a binary BVH (the root at 0) into nodes of up to `width` children: each node takes
+/// the children of its largest inner children until it has `width`, the classic collapse of a
+/// BVH2 into a BVH4 or BVH8. A root that is itself a leaf becomes leaf 0 of no node.
+pub fn collapse(nodes: &[BinaryNode], width: usize) -> Wide {
+    let mut out = Wide { children: Vec::new(), counts: Vec::new(), leaves: Vec::new(), depth: 0 };
     match nodes.first() {
-        None => return (Vec::new(), leaves, 0),
-        Some(root) if root.count > 0 => return (Vec::new(), vec![(root.first, root.count)], 0),
+        None => return out,
+        Some(root) if root.count > 0 => {
+            out.leaves.push((root.first, root.count));
+            return out;
+        }
         Some(_) => {}
     }
     let half_area = |n: &BinaryNode| {
         let d = (n.max - n.min).max(Vec3A::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
     };
+    let empty = WideChild { min: Vec3A::ZERO, max: Vec3A::ZERO, code: u32::MAX };
+    let add_node = |out: &mut Wide| {
+        out.children.resize(out.children.len() + width, empty);
+        out.counts.push(0);
+        out.counts.len() - 1
+    };
+    add_node(&mut out);
     // (binary node, the wide node it becomes, its depth in the wide tree)
     let mut work = vec![(0usize, 0usize, 1usize)];
-    let mut wide: Vec<Vec<WideChild>> = vec![Vec::new()];
-    let mut deepest = 1;
+    let mut kids: Vec<usize> = Vec::with_capacity(width + 1);
     while let Some((b, at, depth)) = work.pop() {
-        deepest = deepest.max(depth);
+        out.depth = out.depth.max(depth);
         let n = &nodes[b];
-        let mut kids: Vec<usize> = vec![n.first as usize, n.first as usize + 1];
+        kids.clear();
+        kids.extend([n.first as usize, n.first as usize + 1]);
         while kids.len() < width {
             // The inner child of largest area opens up into its two children.
             let open = kids
@@ -134,26 +162,25 @@ pub fn collapse(nodes: &[BinaryNode], width: usize) -> (Vec<Vec<WideChild>>, Vec
                 .max_by(|a, b| half_area(&nodes[*a.1]).total_cmp(&half_area(&nodes[*b.1])))
                 .map(|(i, _)| i);
             let Some(i) = open else { break };
-            let k = kids.remove(i);
-            kids.insert(i, nodes[k].first as usize + 1);
-            kids.insert(i, nodes[k].first as usize);
+            let k = kids[i];
+            kids[i] = nodes[k].first as usize;
+            kids.insert(i + 1, nodes[k].first as usize + 1);
         }
-        let mut children = Vec::with_capacity(kids.len());
-        for &k in &kids {
+        for (slot, &k) in kids.iter().enumerate() {
             let c = &nodes[k];
             let code = if c.count > 0 {
-                leaves.push((c.first, c.count));
-                LEAF | (leaves.len() - 1) as u32
+                out.leaves.push((c.first, c.count));
+                LEAF | (out.leaves.len() - 1) as u32
             } else {
-                wide.push(Vec::new());
-                work.push((k, wide.len() - 1, depth + 1));
-                (wide.len() - 1) as u32
+                let idx = add_node(&mut out);
+                work.push((k, idx, depth + 1));
+                idx as u32
             };
-            children.push(WideChild { min: c.min, max: c.max, code });
+            out.children[at * width + slot] = WideChild { min: c.min, max: c.max, code };
         }
-        wide[at] = children;
+        out.counts[at] = kids.len() as u8;
     }
-    (wide, leaves, deepest)
+    out
 }
 
 impl Bvh4 {
@@ -162,14 +189,14 @@ impl Bvh4 {
     /// and, for each leaf by number, its binary leaf's `(first, count)`.
     pub fn from_binary(nodes: &[BinaryNode]) -> (Bvh4, Vec<(u32, u32)>) {
         let Some(root) = nodes.first() else { return (Bvh4::default(), Vec::new()) };
-        let (wide, leaves, deepest) = collapse(nodes, 4);
+        let wide = collapse(nodes, 4);
         let mut out = Bvh4 { min: root.min, max: root.max, ..Default::default() };
         if root.count > 0 {
             out.root_leaf = true;
-            return (out, leaves);
+            return (out, wide.leaves);
         }
         out.nodes = wide
-            .iter()
+            .nodes()
             .map(|w| {
                 let mut node = Self::empty_node();
                 for (lane, c) in w.iter().enumerate() {
@@ -184,8 +211,8 @@ impl Bvh4 {
             })
             .collect();
         // Each level leaves at most three siblings on the stack, plus the one popped.
-        out.stack_need = 3 * deepest + 2;
-        (out, leaves)
+        out.stack_need = 3 * wide.depth + 2;
+        (out, wide.leaves)
     }
 
     fn empty_node() -> Node {

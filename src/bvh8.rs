@@ -77,14 +77,14 @@ impl Bvh8 {
             return None;
         }
         let Some(root) = nodes.first() else { return Some((Bvh8::default(), Vec::new())) };
-        let (wide, leaves, deepest) = collapse(nodes, WIDTH);
+        let wide = collapse(nodes, WIDTH);
         let mut out = Bvh8 { min: root.min, max: root.max, ..Default::default() };
         if root.count > 0 {
             out.root_leaf = true;
-            return Some((out, leaves));
+            return Some((out, wide.leaves));
         }
         out.nodes = wide
-            .iter()
+            .nodes()
             .map(|w| {
                 let mut planes = [[0.0f32; WIDTH]; 6];
                 let mut child = [EMPTY; WIDTH];
@@ -100,8 +100,9 @@ impl Bvh8 {
                 Node { planes: planes.map(lanes), child, valid }
             })
             .collect();
-        out.stack_need = (WIDTH - 1) * deepest + 2;
-        Some((out, leaves))
+        // Each level leaves at most seven siblings on the stack, plus the one popped.
+        out.stack_need = (WIDTH - 1) * wide.depth + 2;
+        Some((out, wide.leaves))
     }
 
     /// Whether traversal takes its stack from the heap (a test hook).
