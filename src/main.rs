@@ -269,6 +269,10 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         mtl: args.mtl.clone(),
         restrict_paths: args.restrict_paths,
     };
+    if let Some(t) = args.threads {
+        // One pool of --threads workers for the whole run, parsing and writing included.
+        render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
+    }
     let (mut scene, times) = load(&args.scene, &opts)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
