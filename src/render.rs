@@ -171,10 +171,9 @@ pub fn render_pixel(
     finish_pixel(sum, hits, n, &mut worker.tracer.counts)
 }
 
-/// Makes rayon's global pool `threads` workers, for a process that renders with that many
-/// throughout: parsing, the BVH build and writing the PNG then keep to them as the render does,
-/// and the render needs no pool of its own (starting and stopping one was two thread starts and
-/// the cgroup reads of `available_parallelism`, per render). Call it before anything parallel.
+/// Makes rayon's global pool `threads` workers, for a process that keeps to that many
+/// throughout: parsing, the BVH build and the PNG conversion then use as many threads as the
+/// render. Call it before anything parallel.
 pub fn use_threads(threads: usize) -> Result<(), String> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -182,17 +181,16 @@ pub fn use_threads(threads: usize) -> Result<(), String> {
         .map_err(|e| format!("cannot start {threads} worker threads: {e}"))
 }
 
-/// A pool of the threads `opts` asks for, where the current one (the global pool, outside any
-/// other) has a different number; `None` to run in the current one.
-fn pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
-    match opts.threads {
-        Some(t) if t != rayon::current_num_threads() => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .map(Some)
-            .map_err(|e| format!("cannot start worker threads: {e}")),
-        _ => Ok(None),
+/// The render's own pool, started for it. Rendering in the global pool of the same size instead
+/// (started before the scene was read, asleep since) was no faster: tetra's render phase at 2
+/// threads 19.6 against 18.6 ms here (interleaved medians of 31; the 1-thread time the same,
+/// mount's level), within this host's noise but not better, so the pool stays.
+fn pool(opts: &RenderOptions) -> Result<rayon::ThreadPool, String> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        builder = builder.num_threads(t);
     }
+    builder.build().map_err(|e| format!("cannot start worker threads: {e}"))
 }
 
 /// The number of worker threads a render with these options uses.
@@ -215,7 +213,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     let film_bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
     // With layers, each worker holds one row of layer values per sample of the pixel in hand.
     let per_worker = (img.samples as u64).saturating_mul(aov::width(&layout) as u64).saturating_mul(4);
-    let workers = thread_count(opts) as u64;
+    let workers = pool.current_num_threads() as u64;
     let bytes = film_bytes.saturating_add(per_worker.saturating_mul(workers));
     crate::limits::check_memory(
         &format!(
@@ -230,10 +228,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
         Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
         Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress, win),
     };
-    let (mut film, counts) = match pool {
-        Some(p) => p.install(work),
-        None => work(),
-    };
+    let (mut film, counts) = pool.install(work);
     film.layers = layout;
     film.origin = (win.x0, win.y0);
     film.display = (img.width, img.height);
