@@ -183,6 +183,46 @@ pub fn collapse(nodes: &[BinaryNode], width: usize) -> Wide {
     out
 }
 
+/// Pushes the children of `bits` (lane k: `child[k]`, entered at `near[k]`) onto the traversal
+/// stack: with `NEAREST` sorted far to near, so that the nearest is popped first (an insertion
+/// sort, at most `W` of them); else in lane order. Both wide trees share it.
+#[inline(always)]
+pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
+    mut bits: u32,
+    near: &[f32; W],
+    child: &[u32; W],
+    stack: &mut [u32],
+    top: &mut usize,
+) {
+    if !NEAREST {
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            stack[*top] = child[lane];
+            *top += 1;
+        }
+        return;
+    }
+    let mut order = [(0.0f32, 0u32); W];
+    let mut n = 0;
+    while bits != 0 {
+        let lane = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let entry = (near[lane], child[lane]);
+        let mut i = n;
+        while i > 0 && order[i - 1].0 < entry.0 {
+            order[i] = order[i - 1];
+            i -= 1;
+        }
+        order[i] = entry;
+        n += 1;
+    }
+    for &(_, c) in &order[..n] {
+        stack[*top] = c;
+        *top += 1;
+    }
+}
+
 impl Bvh4 {
     /// Collapses `nodes` (the root at 0): each node takes the children of its largest inner
     /// children until it has four, the classic collapse of a BVH2 into a BVH4. Returns the tree
@@ -300,37 +340,9 @@ impl Bvh4 {
                     continue;
                 }
                 let node = &self.nodes[code as usize];
-                let (mut bits, near) = Self::hit_children(node, &planes, tmax);
-                if !NEAREST {
-                    while bits != 0 {
-                        let lane = bits.trailing_zeros() as usize;
-                        bits &= bits - 1;
-                        stack[top] = node.child[lane];
-                        top += 1;
-                    }
-                    continue;
-                }
-                // The hit children sorted far to near, so that the nearest is popped first. The
-                // distances are read from an array: a `Vec4` indexed by lane is a jump table.
-                let near = near.to_array();
-                let mut order = [(0.0f32, 0u32); 4];
-                let mut n = 0;
-                while bits != 0 {
-                    let lane = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    let entry = (near[lane], node.child[lane]);
-                    let mut i = n;
-                    while i > 0 && order[i - 1].0 < entry.0 {
-                        order[i] = order[i - 1];
-                        i -= 1;
-                    }
-                    order[i] = entry;
-                    n += 1;
-                }
-                for &(_, child) in &order[..n] {
-                    stack[top] = child;
-                    top += 1;
-                }
+                let (bits, near) = Self::hit_children(node, &planes, tmax);
+                // The distances are read from an array: a `Vec4` indexed by lane is a jump table.
+                push_children::<NEAREST, 4>(bits, &near.to_array(), &node.child, stack, &mut top);
             }
             false
         })

@@ -11,7 +11,7 @@
 //! no fused multiply-add), so both trees find the same children with the same entry distances,
 //! and visit them in the same near-to-far order where they hold the same children.
 
-use crate::bvh4::{collapse, BinaryNode, TraversalRay, LEAF};
+use crate::bvh4::{collapse, push_children, BinaryNode, TraversalRay, LEAF};
 use glam::Vec3A;
 use std::arch::x86_64::*;
 
@@ -203,36 +203,8 @@ impl Bvh8 {
                 ),
                 _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps(tmax)),
             );
-            let mut bits = _mm256_movemask_ps(hit) as u32 & node.valid;
-            if !NEAREST {
-                while bits != 0 {
-                    let lane = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    stack[top] = node.child[lane];
-                    top += 1;
-                }
-                continue;
-            }
-            // The hit children sorted far to near, so that the nearest is popped first.
-            let near = to_array(near);
-            let mut order = [(0.0f32, 0u32); WIDTH];
-            let mut n = 0;
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let entry = (near[lane], node.child[lane]);
-                let mut i = n;
-                while i > 0 && order[i - 1].0 < entry.0 {
-                    order[i] = order[i - 1];
-                    i -= 1;
-                }
-                order[i] = entry;
-                n += 1;
-            }
-            for &(_, child) in &order[..n] {
-                stack[top] = child;
-                top += 1;
-            }
+            let bits = _mm256_movemask_ps(hit) as u32 & node.valid;
+            push_children::<NEAREST, WIDTH>(bits, &to_array(near), &node.child, stack, &mut top);
         }
         false
     }
