@@ -2,14 +2,18 @@
 //! eight lanes of one AVX register.
 //!
 //! Why: on this project's machines (Intel Xeon with AVX-512) Embree picks its BVH8 at run time,
-//! and a ray takes about a third fewer steps through an 8-wide tree than through a 4-wide one
-//! for the same work per step. The build stays portable: the AVX code is compiled for AVX
+//! and its SSE2 BVH4 is 20-80% slower on the same rays. A step through an 8-wide node costs
+//! about what a 4-wide one does in SSE, and a ray takes fewer of them: measured (`embree_dump`,
+//! 1 thread, interleaved), primary rays 14-23% faster on balls, bunny, gears and the 1M grid,
+//! shadow rays 12-24%, tetra level. The build stays portable: the AVX code is compiled for AVX
 //! alone (`#[target_feature]`), and a tree is only made where the CPU has AVX, checked when it is
 //! built; elsewhere `accel` keeps the BVH4.
 //!
 //! The arithmetic is the BVH4's lane for lane (the same slab test, the same near and far planes,
-//! no fused multiply-add), so both trees find the same children with the same entry distances,
-//! and visit them in the same near-to-far order where they hold the same children.
+//! no fused multiply-add), so both trees find the same children with the same entry distances.
+//! Their nodes group the children differently, so near-to-far order can differ between them, and
+//! with it the winner of an exact tie (two primitives at the same distance): the one way an image
+//! can differ between a CPU with AVX and one without.
 
 use crate::bvh4::{collapse, push_children, BinaryNode, TraversalRay, LEAF};
 use glam::Vec3A;
