@@ -204,6 +204,9 @@ impl Tree {
                 return (Tree::Eight(t), leaves);
             }
         }
+        // Elsewhere every width is four.
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = width;
         let (t, leaves) = Bvh4::from_binary(nodes);
         (Tree::Four(t), leaves)
     }
