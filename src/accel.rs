@@ -605,18 +605,6 @@ impl Accel {
         }
     }
 
-    /// The caller's index of the primitive at `slot`.
-    #[inline]
-    fn id_of(&self, slot: u32) -> u32 {
-        if slot & OTHER != 0 {
-            self.other_ids[(slot & !OTHER) as usize]
-        } else if slot & SPHERE != 0 {
-            self.sphere_ids[(slot & !SPHERE) as usize]
-        } else {
-            self.pack_ids[slot as usize]
-        }
-    }
-
     /// Over shapes and instances (`items`): `intersect(ray, w, k)` tests item `k`.
     #[inline(always)]
     fn closest_with(
@@ -626,20 +614,25 @@ impl Accel {
         intersect: impl Fn(&Ray, &WatertightRay, usize) -> Option<(ShapeHit, u32)>,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let mut best: Option<(ShapeHit, u32, u32)> = None;
+        // (hit, triangle inside an instance, slot, caller index)
+        let mut best: Option<(ShapeHit, u32, u32, u32)> = None;
         bvh.closest(&Self::traversal_ray(ray), |leaf, tmax| {
             let l = self.leaves[leaf as usize];
             for k in l.others..l.others + l.n_others {
                 let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
-                // A hit lies strictly inside (tmin, tmax): each one found is nearer than the last.
+                // A hit lies inside (tmin, tmax), so at most as far as the best so far; at an
+                // exact tie the lower caller index wins (as in `take_nearest`).
                 if let Some((h, sub)) = intersect(&local, w, k as usize) {
-                    *tmax = h.t;
-                    best = Some((h, sub, OTHER | k));
+                    let id = self.other_ids[k as usize];
+                    if best.is_none_or(|(b, _, _, bid)| h.t < b.t || id < bid) {
+                        *tmax = h.t.next_up();
+                        best = Some((h, sub, OTHER | k, id));
+                    }
                 }
             }
         });
-        let (h, sub, slot) = best?;
-        Some(Hit { prim: self.id_of(slot), sub, t: h.t, b1: h.b1, b2: h.b2, slot })
+        let (h, sub, slot, prim) = best?;
+        Some(Hit { prim, sub, t: h.t, b1: h.b1, b2: h.b2, slot })
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -727,6 +720,22 @@ fn lane_mask(p: u32, first: u32, tris: u32) -> u32 {
     }
 }
 
+/// Takes `h`, the hit of the primitive at `slot` (caller index `id`), as the nearest so far if it
+/// is nearer than `best`, or as near with a lower caller index: an exact tie (two primitives
+/// meeting at the same `t`, as a sphere and a cylinder at a joint, or fans through one vertex)
+/// goes to the lowest index, as brute force in caller order gives, whatever order the tree visits
+/// them in, so that the 8-wide and the 4-wide tree give the same image. The interval's end
+/// becomes the float just above `h.t`: a primitive found later at exactly `h.t` still passes the
+/// tests and is compared; anything farther does not.
+#[inline(always)]
+fn take_nearest(best: &mut Option<(ShapeHit, u32, u32)>, tmax: &mut f32, h: ShapeHit, slot: u32, id: u32) {
+    // Every hit found lies within the interval, so `h.t <= best.t` here.
+    if best.is_none_or(|(b, _, bid)| h.t < b.t || id < bid) {
+        *best = Some((h, slot, id));
+        *tmax = h.t.next_up();
+    }
+}
+
 /// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
 /// picked once per ray, around the whole traversal, so that the triangle tests inline into the
 /// leaf loop. A leaf's packs are tested four triangles (then four spheres) at once with the interval as it stands;
@@ -739,7 +748,7 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     w: &WatertightRay,
 ) -> Option<Hit> {
     let bvh = accel.bvh.as_ref()?;
-    let mut best: Option<(ShapeHit, u32)> = None;
+    let mut best: Option<(ShapeHit, u32, u32)> = None;
     bvh.closest(&Accel::traversal_ray(ray), |leaf, tmax| {
         let l = accel.leaves[leaf as usize];
         for p in l.packs..l.packs + l.tris.div_ceil(4) {
@@ -760,8 +769,8 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                     lanes.accept(k, ray.tmin, *tmax)
                 };
                 if let Some(h) = h {
-                    *tmax = h.t;
-                    best = Some((h, 4 * p + k as u32));
+                    let slot = 4 * p + k as u32;
+                    take_nearest(&mut best, tmax, h, slot, accel.pack_ids[slot as usize]);
                 }
             }
         }
@@ -774,21 +783,20 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                 let k = todo.trailing_zeros() as usize;
                 todo &= todo - 1;
                 if let Some(h) = lanes.accept(k, ray.tmin, *tmax) {
-                    *tmax = h.t;
-                    best = Some((h, SPHERE | (4 * p + k as u32)));
+                    let slot = 4 * p + k as u32;
+                    take_nearest(&mut best, tmax, h, SPHERE | slot, accel.sphere_ids[slot as usize]);
                 }
             }
         }
         for k in l.others..l.others + l.n_others {
             let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
             if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
-                *tmax = h.t;
-                best = Some((h, OTHER | k));
+                take_nearest(&mut best, tmax, h, OTHER | k, accel.other_ids[k as usize]);
             }
         }
     });
-    let (h, slot) = best?;
-    Some(Hit { prim: accel.id_of(slot), sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot })
+    let (h, slot, prim) = best?;
+    Some(Hit { prim, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot })
 }
 
 /// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`):

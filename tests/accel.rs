@@ -52,7 +52,8 @@ fn agrees_with_brute_force(accel: &Accel, shapes: &[Shape], rng: &mut Rng) {
             (Some(a), Some(b)) => {
                 hits += 1;
                 assert_eq!(a.t, b.t, "ray {i}: t differs");
-                assert!(a.prim == b.prim || a.t == b.t, "ray {i}: prim {} vs {}", a.prim, b.prim);
+                // At an exact tie the lowest index wins, as brute force in index order finds.
+                assert_eq!(a.prim, b.prim, "ray {i}: prim differs");
                 assert_eq!((a.b1, a.b2), (b.b1, b.b2));
             }
             _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
@@ -430,12 +431,11 @@ fn packed_agree(accel: &Accel, shapes: &[Shape], vertices: &[Vec3A], rng: &mut R
             (None, None) => {}
             (Some(a), Some(b)) => {
                 hits += 1;
-                // At an exact tie (two triangles through a shared vertex at the same distance)
-                // either may win; otherwise it is the same hit, bit for bit.
+                // The same hit, bit for bit; at an exact tie (two triangles through a shared
+                // vertex at the same distance) the lower index, as brute force in index order.
                 assert_eq!(a.t, b.t, "ray {i}: t differs");
-                if a.prim == b.prim {
-                    assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
-                }
+                assert_eq!(a.prim, b.prim, "ray {i}: prim differs");
+                assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
             }
             _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
         }
