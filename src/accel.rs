@@ -740,8 +740,8 @@ fn take_nearest(best: &mut Option<(ShapeHit, u32, u32)>, tmax: &mut f32, h: Shap
 /// picked once per ray, around the whole traversal, so that the triangle tests inline into the
 /// leaf loop. A leaf's packs are tested four triangles (then four spheres) at once with the interval as it stands;
 /// the lanes that hit are then taken in lane order, each checked again against the interval as
-/// the nearer ones shrink it, so the nearest hit (and, at an exact tie, the first) is the one
-/// testing the triangles one by one in that order finds.
+/// the nearer ones shrink it, so the nearest hit is the one testing the triangles one by one
+/// finds, and at an exact tie the lowest caller index ([`take_nearest`]).
 fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     accel: &Accel,
     ray: &Ray,
@@ -870,7 +870,7 @@ mod tests {
     use crate::geometry::{Cone, Sphere, Triangle};
 
     /// The layout for scenes too large for the packs answers every query as the packed one:
-    /// the same hits, bit for bit (the same primitive but at exact ties), the same blockers.
+    /// the same hits, bit for bit (the same primitive at exact ties too), the same blockers.
     #[test]
     fn unpacked_layout_answers_as_the_packed_one() {
         let mut rng = crate::test_rng::Rng(0x9e37_79b9);
@@ -901,10 +901,9 @@ mod tests {
             assert_eq!(a.map(|h| h.t.to_bits()), b.map(|h| h.t.to_bits()), "ray {i}");
             if let (Some(a), Some(b)) = (a, b) {
                 hits += 1;
-                if a.prim == b.prim {
-                    assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
-                    assert_eq!(packed.shape_at(&a), unpacked.shape_at(&b), "ray {i}");
-                }
+                assert_eq!(a.prim, b.prim, "ray {i}");
+                assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
+                assert_eq!(packed.shape_at(&a), unpacked.shape_at(&b), "ray {i}");
             }
             let blockers = |acc: &Accel| {
                 let mut seen = Vec::new();

@@ -11,9 +11,9 @@
 //!
 //! The arithmetic is the BVH4's lane for lane (the same slab test, the same near and far planes,
 //! no fused multiply-add), so both trees find the same children with the same entry distances.
-//! Their nodes group the children differently, so near-to-far order can differ between them, and
-//! with it the winner of an exact tie (two primitives at the same distance): the one way an image
-//! can differ between a CPU with AVX and one without.
+//! Their nodes group the children differently, so near-to-far order can differ between them;
+//! `accel` gives an exact tie (two primitives at the same distance) to the lower index whatever
+//! the order, so both trees find the same hits.
 
 use crate::bvh4::{collapse, push_children, BinaryNode, TraversalRay, LEAF};
 use glam::Vec3A;
