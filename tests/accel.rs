@@ -23,6 +23,22 @@ fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
         .collect()
 }
 
+/// The BVH's hit `a` of ray `i` is brute force's `b`, bit for bit: the same `t`, the same
+/// barycentrics, and the same primitive, at an exact tie (two shapes through one point at the same
+/// distance) too, where the lowest index wins as brute force in index order finds. Whether it hit.
+fn same_hit(i: usize, a: Option<glint::accel::Hit>, b: Option<glint::accel::Hit>) -> bool {
+    match (a, b) {
+        (None, None) => false,
+        (Some(a), Some(b)) => {
+            assert_eq!(a.t, b.t, "ray {i}: t differs");
+            assert_eq!(a.prim, b.prim, "ray {i}: prim differs");
+            assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}: barycentrics differ");
+            true
+        }
+        _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
+    }
+}
+
 #[test]
 fn bvh_agrees_with_brute_force() {
     let mut rng = Rng(0x9E3779B97F4A7C15);
@@ -47,17 +63,7 @@ fn agrees_with_brute_force(accel: &Accel, shapes: &[Shape], rng: &mut Rng) {
         }
         let a = accel.closest_hit(&ray);
         let b = brute_force_closest(shapes, &ray);
-        match (a, b) {
-            (None, None) => {}
-            (Some(a), Some(b)) => {
-                hits += 1;
-                assert_eq!(a.t, b.t, "ray {i}: t differs");
-                // At an exact tie the lowest index wins, as brute force in index order finds.
-                assert_eq!(a.prim, b.prim, "ray {i}: prim differs");
-                assert_eq!((a.b1, a.b2), (b.b1, b.b2));
-            }
-            _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
-        }
+        hits += same_hit(i, a, b) as usize;
         assert_eq!(accel.occluded(&ray), b.is_some(), "ray {i}: occluded disagrees");
     }
     assert!(hits > 5000, "too few hits ({hits}) to mean anything");
@@ -427,18 +433,7 @@ fn packed_agree(accel: &Accel, shapes: &[Shape], vertices: &[Vec3A], rng: &mut R
         }
         let a = accel.closest_hit(&ray);
         let b = brute_force_closest(shapes, &ray);
-        match (a, b) {
-            (None, None) => {}
-            (Some(a), Some(b)) => {
-                hits += 1;
-                // The same hit, bit for bit; at an exact tie (two triangles through a shared
-                // vertex at the same distance) the lower index, as brute force in index order.
-                assert_eq!(a.t, b.t, "ray {i}: t differs");
-                assert_eq!(a.prim, b.prim, "ray {i}: prim differs");
-                assert_eq!((a.b1, a.b2), (b.b1, b.b2), "ray {i}");
-            }
-            _ => panic!("ray {i}: BVH {a:?} vs brute force {b:?}"),
-        }
+        hits += same_hit(i, a, b) as usize;
         let w = glint::geometry::WatertightRay::new(ray.dir);
         let mut want: Vec<u32> =
             (0..shapes.len() as u32).filter(|&k| shapes[k as usize].intersect(&ray, &w).is_some()).collect();
