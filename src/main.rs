@@ -270,7 +270,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         restrict_paths: args.restrict_paths,
     };
     if let Some(t) = args.threads {
-        // One pool of --threads workers for the whole run, parsing and writing included.
+        // Parsing, the BVH build and the PNG conversion keep to --threads too (the render
+        // starts a pool of that size of its own).
         render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
     }
     let (mut scene, times) = load(&args.scene, &opts)?;

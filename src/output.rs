@@ -404,8 +404,8 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
 
 /// The 8-bit sRGB RGB bytes a PNG of the film shows.
 ///
-/// Rows are converted in parallel (each row's bytes depend on its pixels alone): done on one
-/// thread, the conversion was most of a small scene's write phase (tetra: about 3 of 5-6 ms).
+/// Rows are converted in parallel (each row's bytes depend on its pixels alone): measured,
+/// tetra's write phase 5.3 → 5.1 ms at 2 threads (median of 7); the deflate after it is serial.
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let scale = png.exposure.exp2();
     let code = |c: f32| srgb8_fast(png.tonemap.apply(c * scale));

@@ -224,11 +224,10 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
         ),
         bytes,
     )?;
-    let work = || match img.sampling {
+    let (mut film, counts) = pool.install(|| match img.sampling {
         Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
         Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress, win),
-    };
-    let (mut film, counts) = pool.install(work);
+    });
     film.layers = layout;
     film.origin = (win.x0, win.y0);
     film.display = (img.width, img.height);
