@@ -25,7 +25,7 @@ pub struct BinaryNode {
 /// A child code: a node index, or `LEAF | leaf index`.
 pub(crate) const LEAF: u32 = 1 << 31;
 /// An empty child slot.
-const EMPTY: u32 = u32::MAX;
+pub(crate) const EMPTY: u32 = u32::MAX;
 
 /// Four children: their boxes by axis, lane k for child k, and what each is.
 #[derive(Clone, Copy, Debug)]
@@ -60,31 +60,33 @@ pub struct TraversalRay {
     pub tmax: f32,
 }
 
-/// The ray as the slab test takes it: each component in four lanes, and for each axis the index
-/// in [`Node::planes`] of the plane the ray meets first (`min` when the direction is positive,
-/// `max` when negative), and of the plane it leaves by.
+/// The ray as the slab test takes it: each component in all lanes (`L`: `Vec4` here, eight AVX
+/// lanes in `bvh8`), and for each axis the index in a node's planes (`min x, min y, min z, max x,
+/// max y, max z`) of the plane the ray meets first (`min` when the direction is positive, `max`
+/// when negative), and of the plane it leaves by.
 ///
 /// Why it gives the same distances as sorting by `min`/`max` (bit for bit): `inv_dir` is never 0
 /// (accel clamps it to ±1e30 with the direction's sign) and rounding is monotone, so with
 /// `min ≤ max`, `(min - o)·inv ≤ (max - o)·inv` exactly when `inv > 0`. Embree's BVH4 traversal
 /// selects its planes the same way (Wald et al., "Embree", SIGGRAPH 2014, §4).
-struct Planes {
-    origin: [Vec4; 3],
-    inv_dir: [Vec4; 3],
-    near: [usize; 3],
-    far: [usize; 3],
+pub(crate) struct Planes<L> {
+    pub origin: [L; 3],
+    pub inv_dir: [L; 3],
+    pub near: [usize; 3],
+    pub far: [usize; 3],
 }
 
-impl Planes {
+impl<L> Planes<L> {
+    /// `splat` puts one value in every lane.
     #[inline(always)]
-    fn new(ray: &TraversalRay) -> Self {
+    pub fn new(ray: &TraversalRay, splat: impl Fn(f32) -> L) -> Self {
         let (o, inv) = (ray.origin, ray.inv_dir);
         // Axis `a`'s min plane is at `a`, its max at `a + 3`.
         let pick = |a: usize| if inv[a] < 0.0 { (a + 3, a) } else { (a, a + 3) };
         let (x, y, z) = (pick(0), pick(1), pick(2));
         Planes {
-            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            inv_dir: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            origin: [splat(o.x), splat(o.y), splat(o.z)],
+            inv_dir: [splat(inv.x), splat(inv.y), splat(inv.z)],
             near: [x.0, y.0, z.0],
             far: [x.1, y.1, z.1],
         }
@@ -114,10 +116,22 @@ pub struct Wide {
 }
 
 impl Wide {
-    /// Each node's children, in node order.
-    pub fn nodes(&self) -> impl Iterator<Item = &[WideChild]> {
-        let width = self.children.len() / self.counts.len().max(1);
-        self.children.chunks(width.max(1)).zip(&self.counts).map(|(c, &n)| &c[..n as usize])
+    /// Each node as `W` lanes, lane k for child k: its planes (`min x, min y, min z, max x,
+    /// max y, max z`; unused lanes 0), its child codes (`EMPTY` for unused lanes) and the mask of
+    /// lanes in use. `W` is the `width` it was collapsed to.
+    pub fn lanes<const W: usize>(&self) -> impl Iterator<Item = ([[f32; W]; 6], [u32; W], u32)> + '_ {
+        self.children.chunks(W).zip(&self.counts).map(|(slots, &n)| {
+            let (mut planes, mut child, mut valid) = ([[0.0f32; W]; 6], [EMPTY; W], 0);
+            for (lane, c) in slots[..n as usize].iter().enumerate() {
+                for axis in 0..3 {
+                    planes[axis][lane] = c.min[axis];
+                    planes[3 + axis][lane] = c.max[axis];
+                }
+                child[lane] = c.code;
+                valid |= 1 << lane;
+            }
+            (planes, child, valid)
+        })
     }
 }
 
@@ -138,7 +152,7 @@ pub fn collapse(nodes: &[BinaryNode], width: usize) -> Wide {
         let d = (n.max - n.min).max(Vec3A::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
     };
-    let empty = WideChild { min: Vec3A::ZERO, max: Vec3A::ZERO, code: u32::MAX };
+    let empty = WideChild { min: Vec3A::ZERO, max: Vec3A::ZERO, code: EMPTY };
     let add_node = |out: &mut Wide| {
         out.children.resize(out.children.len() + width, empty);
         out.counts.push(0);
@@ -236,27 +250,12 @@ impl Bvh4 {
             return (out, wide.leaves);
         }
         out.nodes = wide
-            .nodes()
-            .map(|w| {
-                let mut node = Self::empty_node();
-                for (lane, c) in w.iter().enumerate() {
-                    for axis in 0..3 {
-                        node.planes[axis][lane] = c.min[axis];
-                        node.planes[3 + axis][lane] = c.max[axis];
-                    }
-                    node.valid |= 1 << lane;
-                    node.child[lane] = c.code;
-                }
-                node
-            })
+            .lanes::<4>()
+            .map(|(planes, child, valid)| Node { planes: planes.map(Vec4::from_array), child, valid })
             .collect();
         // Each level leaves at most three siblings on the stack, plus the one popped.
         out.stack_need = 3 * wide.depth + 2;
         (out, wide.leaves)
-    }
-
-    fn empty_node() -> Node {
-        Node { planes: [Vec4::ZERO; 6], child: [EMPTY; 4], valid: 0 }
     }
 
     /// The bounds of everything in the tree.
@@ -278,7 +277,7 @@ impl Bvh4 {
     /// distances: obvhs's slab test (`Aabb::intersect_ray`) in four lanes, each axis's near and
     /// far plane taken by the sign of the ray's direction instead of sorted by `min`/`max`.
     #[inline(always)]
-    fn hit_children(node: &Node, ray: &Planes, tmax: f32) -> (u32, Vec4) {
+    fn hit_children(node: &Node, ray: &Planes<Vec4>, tmax: f32) -> (u32, Vec4) {
         let (o, inv, p) = (&ray.origin, &ray.inv_dir, &node.planes);
         let ([nx, ny, nz], [fx, fy, fz]) = (ray.near, ray.far);
         let tnx = (p[nx] - o[0]) * inv[0];
@@ -326,7 +325,7 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return false;
         }
-        let planes = Planes::new(ray);
+        let planes = Planes::new(ray, Vec4::splat);
         self.with_stack(|stack| {
             let mut top = 1;
             stack[0] = 0;
@@ -385,12 +384,28 @@ mod tests {
         nodes
     }
 
-    /// The binary leaves' `first`s that a traversal reached, sorted.
-    fn reached(ranges: &[(u32, u32)], walk: impl FnOnce(&mut dyn FnMut(u32))) -> Vec<u32> {
+    /// A tree over [`chain`]`(n)`, whose leaf ranges are `ranges`, walked along the chain: the
+    /// nearest-hit walk (`closest(visit)`) reaches every leaf in the order of x, near to far; the
+    /// any-hit walk (`any(visit)`) reaches every leaf when nothing stops it, and stops when leaf 7
+    /// answers true.
+    fn reaches_every_leaf(
+        n: u32,
+        ranges: &[(u32, u32)],
+        closest: impl Fn(&mut dyn FnMut(u32)),
+        any: impl Fn(&mut dyn FnMut(u32) -> bool) -> bool,
+    ) {
+        let all: Vec<u32> = (0..n).collect();
+        let mut order = Vec::new();
+        closest(&mut |leaf| order.push(ranges[leaf as usize].0));
+        assert_eq!(order, all, "nearest-hit walk");
         let mut seen = Vec::new();
-        walk(&mut |leaf| seen.push(ranges[leaf as usize].0));
+        assert!(!any(&mut |leaf| {
+            seen.push(ranges[leaf as usize].0);
+            false
+        }));
         seen.sort();
-        seen
+        assert_eq!(seen, all, "any-hit walk");
+        assert!(any(&mut |leaf| ranges[leaf as usize].0 == 7), "a leaf that stops the walk stops it");
     }
 
     #[test]
@@ -402,38 +417,13 @@ mod tests {
             inv_dir: Vec3A::new(1.0, 1e30, 1e30),
             tmax: 1e9,
         };
-        let all: Vec<u32> = (0..n).collect();
         let (b4, r4) = Bvh4::from_binary(&nodes);
         assert!(b4.stack_need > INLINE, "the chain must take the heap stack");
-        assert_eq!(reached(&r4, |f| b4.closest(&ray, |l, _| f(l))), all);
-        assert_eq!(
-            reached(&r4, |f| assert!(!b4.any(&ray, |l| {
-                f(l);
-                false
-            }))),
-            all
-        );
-        // Near to far: the leaves come in the order of x.
-        let mut order = Vec::new();
-        b4.closest(&ray, |l, _| order.push(r4[l as usize].0));
-        assert_eq!(order, all);
+        reaches_every_leaf(n, &r4, |f| b4.closest(&ray, |l, _| f(l)), |f| b4.any(&ray, f));
         #[cfg(target_arch = "x86_64")]
         if let Some((b8, r8)) = crate::bvh8::Bvh8::from_binary(&nodes) {
             assert!(b8.heap_stack(), "the chain must take the heap stack");
-            assert_eq!(reached(&r8, |f| b8.closest(&ray, |l, _| f(l))), all);
-            assert_eq!(
-                reached(&r8, |f| assert!(!b8.any(&ray, |l| {
-                    f(l);
-                    false
-                }))),
-                all
-            );
-            let mut order = Vec::new();
-            b8.closest(&ray, |l, _| order.push(r8[l as usize].0));
-            assert_eq!(order, all);
-            // A leaf that stops the any-hit walk stops it.
-            assert!(b8.any(&ray, |l| r8[l as usize].0 == 7));
+            reaches_every_leaf(n, &r8, |f| b8.closest(&ray, |l, _| f(l)), |f| b8.any(&ray, f));
         }
-        assert!(b4.any(&ray, |l| r4[l as usize].0 == 7));
     }
 }

@@ -15,12 +15,10 @@
 //! `accel` gives an exact tie (two primitives at the same distance) to the lower index whatever
 //! the order, so both trees find the same hits.
 
-use crate::bvh4::{collapse, push_children, BinaryNode, TraversalRay, LEAF};
+use crate::bvh4::{collapse, push_children, BinaryNode, Planes, TraversalRay, LEAF};
 use glam::Vec3A;
 use std::arch::x86_64::*;
 
-/// An empty child slot.
-const EMPTY: u32 = u32::MAX;
 /// Children a node holds.
 const WIDTH: usize = 8;
 
@@ -60,14 +58,6 @@ fn to_array(v: __m256) -> [f32; WIDTH] {
     unsafe { std::mem::transmute::<__m256, [f32; WIDTH]>(v) }
 }
 
-/// The ray as the slab test takes it (as `bvh4::Planes`, eight lanes).
-struct Planes {
-    origin: [__m256; 3],
-    inv_dir: [__m256; 3],
-    near: [usize; 3],
-    far: [usize; 3],
-}
-
 impl Bvh8 {
     /// Whether this CPU can run an 8-wide tree.
     pub fn supported() -> bool {
@@ -88,21 +78,8 @@ impl Bvh8 {
             return Some((out, wide.leaves));
         }
         out.nodes = wide
-            .nodes()
-            .map(|w| {
-                let mut planes = [[0.0f32; WIDTH]; 6];
-                let mut child = [EMPTY; WIDTH];
-                let mut valid = 0;
-                for (lane, c) in w.iter().enumerate() {
-                    for axis in 0..3 {
-                        planes[axis][lane] = c.min[axis];
-                        planes[3 + axis][lane] = c.max[axis];
-                    }
-                    child[lane] = c.code;
-                    valid |= 1 << lane;
-                }
-                Node { planes: planes.map(lanes), child, valid }
-            })
+            .lanes::<WIDTH>()
+            .map(|(planes, child, valid)| Node { planes: planes.map(lanes), child, valid })
             .collect();
         // Each level leaves at most seven siblings on the stack, plus the one popped.
         out.stack_need = (WIDTH - 1) * wide.depth + 2;
@@ -157,15 +134,7 @@ impl Bvh8 {
         if self.nodes.is_empty() && !self.root_leaf {
             return false;
         }
-        let (o, inv) = (ray.origin, ray.inv_dir);
-        let pick = |a: usize| if inv[a] < 0.0 { (a + 3, a) } else { (a, a + 3) };
-        let (x, y, z) = (pick(0), pick(1), pick(2));
-        let planes = Planes {
-            origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
-            inv_dir: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
-            near: [x.0, y.0, z.0],
-            far: [x.1, y.1, z.1],
-        };
+        let planes = Planes::new(ray, |v| _mm256_set1_ps(v));
         let mut inline = [0u32; INLINE];
         let mut heap = Vec::new();
         let stack: &mut [u32] = if self.stack_need <= INLINE {
