@@ -614,25 +614,18 @@ impl Accel {
         intersect: impl Fn(&Ray, &WatertightRay, usize) -> Option<(ShapeHit, u32)>,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        // (hit, triangle inside an instance, slot, caller index)
-        let mut best: Option<(ShapeHit, u32, u32, u32)> = None;
+        let mut best = None;
         bvh.closest(&Self::traversal_ray(ray), |leaf, tmax| {
             let l = self.leaves[leaf as usize];
             for k in l.others..l.others + l.n_others {
                 let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
-                // A hit lies inside (tmin, tmax), so at most as far as the best so far; at an
-                // exact tie the lower caller index wins (as in `take_nearest`).
                 if let Some((h, sub)) = intersect(&local, w, k as usize) {
-                    let id = self.other_ids[k as usize];
-                    if best.is_none_or(|(b, _, _, bid)| h.t < b.t || id < bid) {
-                        *tmax = h.t.next_up();
-                        best = Some((h, sub, OTHER | k, id));
-                    }
+                    let (slot, prim) = (OTHER | k, self.other_ids[k as usize]);
+                    take_nearest(&mut best, tmax, Hit { prim, sub, t: h.t, b1: h.b1, b2: h.b2, slot });
                 }
             }
         });
-        let (h, sub, slot, prim) = best?;
-        Some(Hit { prim, sub, t: h.t, b1: h.b1, b2: h.b2, slot })
+        best
     }
 
     /// True when anything lies along the ray within `(tmin, tmax)`. Stops at the first blocker.
@@ -720,20 +713,26 @@ fn lane_mask(p: u32, first: u32, tris: u32) -> u32 {
     }
 }
 
-/// Takes `h`, the hit of the primitive at `slot` (caller index `id`), as the nearest so far if it
-/// is nearer than `best`, or as near with a lower caller index: an exact tie (two primitives
-/// meeting at the same `t`, as a sphere and a cylinder at a joint, or fans through one vertex)
-/// goes to the lowest index, as brute force in caller order gives, whatever order the tree visits
-/// them in, so that the 8-wide and the 4-wide tree give the same image. The interval's end
-/// becomes the float just above `h.t`: a primitive found later at exactly `h.t` still passes the
-/// tests and is compared; anything farther does not.
+/// Takes `hit` as the nearest so far if it is nearer than `best`, or as near with a lower caller
+/// index (`prim`): an exact tie (two primitives meeting at the same `t`, as a sphere and a
+/// cylinder at a joint, or fans through one vertex) goes to the lowest index, as brute force in
+/// caller order gives, whatever order the tree visits them in, so that the 8-wide and the 4-wide
+/// tree give the same image. The interval's end becomes the float just above `hit.t`: a
+/// primitive found later at exactly `hit.t` still passes the tests and is compared; anything
+/// farther does not.
 #[inline(always)]
-fn take_nearest(best: &mut Option<(ShapeHit, u32, u32)>, tmax: &mut f32, h: ShapeHit, slot: u32, id: u32) {
-    // Every hit found lies within the interval, so `h.t <= best.t` here.
-    if best.is_none_or(|(b, _, bid)| h.t < b.t || id < bid) {
-        *best = Some((h, slot, id));
-        *tmax = h.t.next_up();
+fn take_nearest(best: &mut Option<Hit>, tmax: &mut f32, hit: Hit) {
+    // Every hit found lies within the interval, so `hit.t <= best.t` here.
+    if best.is_none_or(|b| hit.t < b.t || hit.prim < b.prim) {
+        *best = Some(hit);
+        *tmax = hit.t.next_up();
     }
+}
+
+/// A hit of the shape at `slot` (caller index `prim`) of this BVH, outside any instance.
+#[inline(always)]
+fn shape_hit(h: ShapeHit, slot: u32, prim: u32) -> Hit {
+    Hit { prim, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot }
 }
 
 /// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
@@ -748,7 +747,7 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     w: &WatertightRay,
 ) -> Option<Hit> {
     let bvh = accel.bvh.as_ref()?;
-    let mut best: Option<(ShapeHit, u32, u32)> = None;
+    let mut best: Option<Hit> = None;
     bvh.closest(&Accel::traversal_ray(ray), |leaf, tmax| {
         let l = accel.leaves[leaf as usize];
         for p in l.packs..l.packs + l.tris.div_ceil(4) {
@@ -770,7 +769,7 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                 };
                 if let Some(h) = h {
                     let slot = 4 * p + k as u32;
-                    take_nearest(&mut best, tmax, h, slot, accel.pack_ids[slot as usize]);
+                    take_nearest(&mut best, tmax, shape_hit(h, slot, accel.pack_ids[slot as usize]));
                 }
             }
         }
@@ -784,19 +783,19 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                 todo &= todo - 1;
                 if let Some(h) = lanes.accept(k, ray.tmin, *tmax) {
                     let slot = 4 * p + k as u32;
-                    take_nearest(&mut best, tmax, h, SPHERE | slot, accel.sphere_ids[slot as usize]);
+                    let prim = accel.sphere_ids[slot as usize];
+                    take_nearest(&mut best, tmax, shape_hit(h, SPHERE | slot, prim));
                 }
             }
         }
         for k in l.others..l.others + l.n_others {
             let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
             if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
-                take_nearest(&mut best, tmax, h, OTHER | k, accel.other_ids[k as usize]);
+                take_nearest(&mut best, tmax, shape_hit(h, OTHER | k, accel.other_ids[k as usize]));
             }
         }
     });
-    let (h, slot, prim) = best?;
-    Some(Hit { prim, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot })
+    best
 }
 
 /// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`):
