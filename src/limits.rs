@@ -15,8 +15,8 @@ const SHARE: f64 = 0.9;
 /// measured on a 1,002,528-triangle, 38 MB OBJ, 338 MiB peak, 9.4 bytes per byte of text.
 pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
 
-/// Bytes the film needs per pixel per float of its layers, over the whole job: the tiles as
-/// rendered, the film assembled from them, and the copy an output writer makes.
+/// Bytes the film needs per pixel per float of its layers, over the whole job: the corners as
+/// traced (corner sampling), the film, and the copy an output writer makes.
 pub const FILM_COPIES: u64 = 3;
 
 /// The bytes this process may still allocate, if anything says.

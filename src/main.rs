@@ -360,7 +360,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if interrupted {
         let (done, total) = (progress.done.load(Ordering::Relaxed), progress.total.load(Ordering::Relaxed));
         return Err(format!(
-            "glint: interrupted: wrote the {done} of {total} tiles that were done (alpha 0 where nothing was rendered)"
+            "glint: interrupted: wrote the {done} of {total} rows that were done (alpha 0 where nothing was rendered)"
         ));
     }
     Ok(())

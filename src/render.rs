@@ -16,9 +16,6 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
-/// Side of the square tiles handed to the workers.
-const TILE: u32 = 16;
-
 /// How to render: the image settings come from the scene; these are the run's own.
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
@@ -28,7 +25,7 @@ pub struct RenderOptions {
     pub progress: Option<Arc<Progress>>,
 }
 
-/// A render's progress, updated by the workers as each work item (a tile, or a row of corners)
+/// A render's progress, updated by the workers as each work item (a row of pixels, or of corners)
 /// finishes, and its cancellation: once `cancel` is set no new item starts, the ones in flight
 /// finish, and the items not rendered are left black with alpha 0.
 #[derive(Debug, Default)]
@@ -127,15 +124,14 @@ impl<'a> Worker<'a> {
         s
     }
 
-    /// Combines the sample rows gathered since the last call into `out`, and clears them.
-    fn finish_layers(&mut self, out: &mut Vec<f32>) {
+    /// Combines the sample rows gathered since the last call into `out` (one value per layer
+    /// value), and clears them.
+    fn finish_layers(&mut self, out: &mut [f32]) {
         if self.layout.is_empty() {
             return;
         }
-        let at = out.len();
-        out.resize(at + aov::width(self.layout), 0.0);
-        aov::combine(self.layout, &self.samples, &self.hits, &mut out[at..]);
-        for v in &mut out[at..] {
+        aov::combine(self.layout, &self.samples, &self.hits, out);
+        for v in out.iter_mut() {
             if v.is_nan() {
                 *v = 0.0;
             }
@@ -152,20 +148,26 @@ pub fn render_pixel(
     worker: &mut Worker,
     x: u32,
     y: u32,
-    layers: &mut Vec<f32>,
+    layers: &mut [f32],
 ) -> [f32; 4] {
     let img = &scene.image;
     let n = img.samples;
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
-    for s in 0..n {
-        let (ox, oy) = match img.sampling {
-            Sampling::Stratified => sample_offset(x, y, s, n),
-            Sampling::Centre | Sampling::Corners => (0.5, 0.5),
-        };
+    let mut trace = |ox: f32, oy: f32| {
         let sample = worker.sample(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
         sum += sample.color;
         hits += sample.hit as u32;
+    };
+    // Two loops, not a match per sample: the stratified grid's `ceil(√n)`, hoisted out of the
+    // loop, cost a libm call on every centre-sampled pixel too (a tenth of this function).
+    if img.sampling == Sampling::Stratified {
+        (0..n).for_each(|s| {
+            let (ox, oy) = sample_offset(x, y, s, n);
+            trace(ox, oy)
+        });
+    } else {
+        (0..n).for_each(|_| trace(0.5, 0.5));
     }
     worker.finish_layers(layers);
     finish_pixel(sum, hits, n, &mut worker.tracer.counts)
@@ -226,7 +228,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     )?;
     let (mut film, counts) = pool.install(|| match img.sampling {
         Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
-        Sampling::Centre | Sampling::Stratified => render_tiles(scene, &raster, &layout, progress, win),
+        Sampling::Centre | Sampling::Stratified => render_rows(scene, &raster, &layout, progress, win),
     });
     film.layers = layout;
     film.origin = (win.x0, win.y0);
@@ -234,94 +236,77 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     Ok((film, counts))
 }
 
-fn render_tiles(
+/// Centre or stratified sampling: one row of pixels per task, rendered straight into its row of
+/// the film.
+fn render_rows(
     scene: &Scene,
     raster: &Raster,
     layout: &[LayerSpec],
     progress: &Option<Arc<Progress>>,
     win: Window,
 ) -> (Film, RayCounts) {
-    // Tiles cover the window; every pixel is computed from its full-image coordinates alone, so
-    // a region render is bit for bit the same window of a full render.
+    // Every pixel is computed from its full-image coordinates alone, so a region render is bit
+    // for bit the same window of a full render.
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let lw = aov::width(layout);
-    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     if let Some(p) = progress {
-        p.total.store((tx * ty) as u64, Ordering::Relaxed);
+        p.total.store(h as u64, Ordering::Relaxed);
     }
-    type TileOut = (Vec<[f32; 4]>, Vec<f32>, RayCounts);
-    // One tile per task, for the same reason as the rows of `render_corners`.
-    let tiles: Vec<TileOut> = (0..tx * ty)
-        .into_par_iter()
-        .with_max_len(1)
-        .map_init(
-            || Worker::new(scene, layout),
-            |worker, t| {
-                worker.tracer.counts = RayCounts::default();
-                let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-                let n = (((x0 + TILE).min(w) - x0) * ((y0 + TILE).min(h) - y0)) as usize;
-                if Progress::cancelled(progress) {
-                    return (vec![[0.0; 4]; n], vec![0.0; n * lw], RayCounts::default());
-                }
-                let mut px = Vec::with_capacity(n);
-                let mut layers = Vec::with_capacity(n * lw);
-                for y in y0..(y0 + TILE).min(h) {
-                    for x in x0..(x0 + TILE).min(w) {
-                        px.push(render_pixel(scene, raster, worker, win.x0 + x, win.y0 + y, &mut layers));
-                    }
-                }
-                Progress::finished(progress, &worker.tracer.counts);
-                (px, layers, worker.tracer.counts)
-            },
-        )
-        .collect();
-    // Copied into the film a band of tile rows at a time, the bands in parallel (one thread
-    // copying every tile took 1-2 ms of a 512 x 512 render).
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0; w as usize * h as usize * lw];
-    let band = (TILE * w) as usize;
-    let copy_band = |ty: usize, pixels: &mut [[f32; 4]], layer_data: &mut [f32]| {
-        for tx_i in 0..tx as usize {
-            let (px, layers, _) = &tiles[ty * tx as usize + tx_i];
-            let x0 = tx_i as u32 * TILE;
-            let tw = ((x0 + TILE).min(w) - x0) as usize;
-            for (r, row) in px.chunks(tw).enumerate() {
-                let at = r * w as usize + x0 as usize;
-                pixels[at..at + tw].copy_from_slice(row);
-                if lw > 0 {
-                    let from = r * tw * lw;
-                    layer_data[at * lw..(at + tw) * lw].copy_from_slice(&layers[from..from + tw * lw]);
-                }
-            }
+    // Rows rather than the 16 × 16 tiles this used to render: a tile went to a buffer of its own
+    // and was then copied into the film, so every pixel's memory was touched (and page-faulted in)
+    // twice, and the copy and the faults were a quarter of the render's time outside the tracer
+    // (tetra's 512 × 512 render with one light on one thread). Rows cost-balance as well.
+    let init = || Worker::new(scene, layout);
+    let rows = map_runs(&mut film, w as usize, lw, init, |worker, y, pixels, layers| {
+        worker.tracer.counts = RayCounts::default();
+        if Progress::cancelled(progress) {
+            return RayCounts::default(); // left black, alpha 0
         }
-    };
-    map_runs(&mut film, band, lw, copy_band);
+        let y = win.y0 + y as u32;
+        for (x, pixel) in pixels.iter_mut().enumerate() {
+            let at = x * lw;
+            *pixel = render_pixel(scene, raster, worker, win.x0 + x as u32, y, &mut layers[at..at + lw]);
+        }
+        Progress::finished(progress, &worker.tracer.counts);
+        worker.tracer.counts
+    });
     let mut counts = RayCounts::default();
-    for (_, _, c) in &tiles {
+    for c in &rows {
         counts.add(c);
     }
     (film, counts)
 }
 
-/// `f(k, pixels, layers)` for each run `k` of `n` pixels of the film (the last may be shorter)
-/// with its `lw` layer values a pixel, one task a run, the runs in parallel; the results in run
+/// `f(state, k, pixels, layers)` for each run `k` of `n` pixels of the film (the last may be
+/// shorter) with its `lw` layer values a pixel, one task a run, the runs in parallel, `state`
+/// made by `init` for each task and reused where rayon runs tasks in one job; the results in run
 /// order. Without layers each run gets an empty slice (chunks of an empty layer buffer would be
 /// none at all).
-fn map_runs<R: Send>(
+fn map_runs<T, R: Send>(
     film: &mut Film,
     n: usize,
     lw: usize,
-    f: impl Fn(usize, &mut [[f32; 4]], &mut [f32]) -> R + Sync + Send,
+    init: impl Fn() -> T + Sync + Send,
+    f: impl Fn(&mut T, usize, &mut [[f32; 4]], &mut [f32]) -> R + Sync + Send,
 ) -> Vec<R> {
+    // One run per task: rayon's adaptive splitting of a range gave long runs of rows to each
+    // thread, and the rows of a scene differ in cost (sky above, mountains below): mount_std
+    // measured 1.68x on 2 threads with it, 1.9-2.0x with single-row tasks.
     let runs = film.pixels.par_chunks_mut(n).with_max_len(1).enumerate();
     if lw == 0 {
-        runs.map(|(k, pixels)| f(k, pixels, &mut [])).collect()
+        runs.map_init(init, |t, (k, pixels)| f(t, k, pixels, &mut [])).collect()
     } else {
         runs.zip(film.layer_data.par_chunks_mut(n * lw))
-            .map(|((k, pixels), layers)| f(k, pixels, layers))
+            .map_init(init, |t, ((k, pixels), layers)| f(t, k, pixels, layers))
             .collect()
     }
 }
+
+/// A traced corner: its colour, and 1 in the last place where the eye ray hit (0 where it
+/// missed). 16 bytes, half a `Sample`: the corners of a 512 × 512 render are 4.2 MB.
+type Corner = [f32; 4];
 
 /// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
 /// of its four corners.
@@ -333,42 +318,38 @@ fn render_corners(
     win: Window,
 ) -> (Film, RayCounts) {
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
-    let lw = aov::width(layout);
+    let (cw, lw) = (w as usize + 1, aov::width(layout));
     if let Some(p) = progress {
         p.total.store(h as u64 + 1, Ordering::Relaxed);
     }
-    type RowOut = (Vec<Sample>, Vec<f32>, RayCounts);
-    // One row per task: rayon's adaptive splitting of a range gave long runs of rows to each
-    // thread, and the rows of a scene differ in cost (sky above, mountains below): mount_std
-    // measured 1.68x on 2 threads with it, 1.9-2.0x with single-row tasks.
-    let rows: Vec<RowOut> = (0..h + 1)
-        .into_par_iter()
+    // The rows of corners in one buffer, one row per task (as `map_runs`, for the same reason);
+    // a row's layer values come back with its counts.
+    let mut corners: Vec<Corner> = vec![[0.0; 4]; cw * (h as usize + 1)];
+    let rows: Vec<(Vec<f32>, RayCounts)> = corners
+        .par_chunks_mut(cw)
         .with_max_len(1)
+        .enumerate()
         .map_init(
             || Worker::new(scene, layout),
-            |worker, y| {
+            |worker, (y, row)| {
                 worker.tracer.counts = RayCounts::default();
                 worker.samples.clear();
                 worker.hits.clear();
                 if Progress::cancelled(progress) {
-                    let miss = Sample { color: Rgb::ZERO, hit: false };
-                    return (
-                        vec![miss; w as usize + 1],
-                        vec![0.0; (w as usize + 1) * lw],
-                        RayCounts::default(),
-                    );
+                    return (vec![0.0; cw * lw], RayCounts::default()); // misses, black
                 }
-                let (cy, x0) = ((win.y0 + y) as f32, win.x0);
-                let row = (0..=w)
-                    .map(|x| worker.sample(scene.camera.primary_ray(raster, (x0 + x) as f32, cy)))
-                    .collect();
+                let (cy, x0) = ((win.y0 + y as u32) as f32, win.x0);
+                for (x, corner) in row.iter_mut().enumerate() {
+                    let s = worker.sample(scene.camera.primary_ray(raster, (x0 + x as u32) as f32, cy));
+                    *corner = [s.color.x, s.color.y, s.color.z, if s.hit { 1.0 } else { 0.0 }];
+                }
                 Progress::finished(progress, &worker.tracer.counts);
-                (row, std::mem::take(&mut worker.samples), worker.tracer.counts)
+                (std::mem::take(&mut worker.samples), worker.tracer.counts)
             },
         )
         .collect();
     let mut counts = RayCounts::default();
-    for (_, _, c) in &rows {
+    for (_, c) in &rows {
         counts.add(c);
     }
     // Each pixel row from the two rows of corners around it, written in place into the film,
@@ -377,27 +358,27 @@ fn render_corners(
     // threads).
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0f32; w as usize * h as usize * lw];
-    let pixel_row = |y: usize, pixels: &mut [[f32; 4]], layers: &mut [f32]| {
+    let scratch = || vec![0.0f32; 4 * lw];
+    let pixel_row = |corner_values: &mut Vec<f32>, y: usize, pixels: &mut [[f32; 4]], layers: &mut [f32]| {
         let mut c = RayCounts::default();
-        let mut corner_values = vec![0.0f32; 4 * lw];
         for (x, pixel) in pixels.iter_mut().enumerate() {
             let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
-            let corners = at.map(|(cy, cx)| rows[cy].0[cx]);
-            let sum = corners.iter().map(|s| s.color).sum::<Rgb>();
-            let hits = corners.iter().filter(|s| s.hit).count() as u32;
-            *pixel = finish_pixel(sum, hits, 4, &mut c);
+            let four = at.map(|(cy, cx)| corners[cy * cw + cx]);
+            let sum = four.iter().map(|k| Rgb::new(k[0], k[1], k[2])).sum::<Rgb>();
+            let hit = four.map(|k| k[3] != 0.0);
+            *pixel = finish_pixel(sum, hit.iter().filter(|&&h| h).count() as u32, 4, &mut c);
             if lw > 0 {
                 for (k, &(cy, cx)) in at.iter().enumerate() {
-                    corner_values[k * lw..(k + 1) * lw].copy_from_slice(&rows[cy].1[cx * lw..(cx + 1) * lw]);
+                    corner_values[k * lw..(k + 1) * lw].copy_from_slice(&rows[cy].0[cx * lw..(cx + 1) * lw]);
                 }
                 let out = &mut layers[x * lw..(x + 1) * lw];
-                aov::combine(layout, &corner_values, &corners.map(|s| s.hit), out);
+                aov::combine(layout, corner_values, &hit, out);
                 out.iter_mut().filter(|v| v.is_nan()).for_each(|v| *v = 0.0);
             }
         }
         c
     };
-    for c in &map_runs(&mut film, w as usize, lw, pixel_row) {
+    for c in &map_runs(&mut film, w as usize, lw, scratch, pixel_row) {
         counts.add(c);
     }
     (film, counts)
