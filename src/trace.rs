@@ -41,17 +41,38 @@ impl RayCounts {
 }
 
 /// A ray waiting to be traced: its depth and the weight of its contribution to the pixel.
+///
+/// 64 bytes without a byte of padding (the ray's fields unpacked, the enums two bytes each):
+/// holding a `Ray`, with its 8 bytes of padding and byte-sized enums after it, the struct was
+/// copied in unaligned, overlapping pieces, and the load after every pop stalled on them (perf:
+/// a tenth of mount's `trace` on one instruction).
 #[derive(Clone, Copy, Debug)]
+#[repr(C)]
 struct Pending {
-    ray: Ray,
-    depth: u32,
+    origin: Vec3A,
+    dir: Vec3A,
     weight: Rgb,
+    tmin: f32,
+    tmax: f32,
+    depth: u32,
     kind: RayKind,
     /// Which ray of the primary hit this one descends from, for the term layers.
     branch: Branch,
 }
 
+impl Pending {
+    fn new(ray: Ray, weight: Rgb, depth: u32, kind: RayKind, branch: Branch) -> Self {
+        let Ray { origin, dir, tmin, tmax } = ray;
+        Pending { origin, dir, weight, tmin, tmax, depth, kind, branch }
+    }
+
+    fn ray(&self) -> Ray {
+        Ray { origin: self.origin, dir: self.dir, tmin: self.tmin, tmax: self.tmax }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u16)]
 enum Branch {
     Primary,
     Reflected,
@@ -59,6 +80,7 @@ enum Branch {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u16)]
 enum RayKind {
     Primary,
     Reflected,
@@ -153,13 +175,7 @@ impl<'a> Tracer<'a> {
         // The eye ray is taken as it is, not through the stack: popping the item just pushed
         // stalled on the store (measured: a quarter of this function's time in a render without
         // secondary rays, at the load after `pop`).
-        let mut first = Some(Pending {
-            ray,
-            depth: 0,
-            weight: Rgb::ONE,
-            kind: RayKind::Primary,
-            branch: Branch::Primary,
-        });
+        let mut first = Some(Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary));
         while let Some(p) = first.take().or_else(|| self.stack.pop()) {
             match p.kind {
                 RayKind::Primary => self.counts.primary += 1,
@@ -200,7 +216,7 @@ impl<'a> Tracer<'a> {
     /// spawns; `None` when the ray hits nothing.
     fn shade(&mut self, p: &Pending, mut terms: Option<&mut Terms>) -> Option<Rgb> {
         let scene = self.scene;
-        let ray = &p.ray;
+        let ray = &p.ray();
         let hit = scene.accel.closest_hit(ray)?;
         let s = scene.surface(&hit, ray);
         let m = &scene.materials[s.material as usize];
@@ -311,7 +327,7 @@ impl<'a> Tracer<'a> {
         // one whose weight has underflowed to zero: it cannot add anything, and without this a ray
         // trapped inside a glass sphere (10% reflected at each hit) would bounce on to max_depth.
         if ray.is_valid() && weight.is_finite() && !is_black(weight) {
-            self.stack.push(Pending { ray, depth, weight, kind, branch });
+            self.stack.push(Pending::new(ray, weight, depth, kind, branch));
         }
     }
 
