@@ -217,6 +217,26 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         }
         return;
     }
+    // One or two children (most nodes a ray enters) without the sort's scratch array; the same
+    // order as the sort below gives them.
+    let first = bits.trailing_zeros() as usize;
+    let rest = bits & bits.wrapping_sub(1);
+    if rest == 0 {
+        if bits != 0 {
+            stack[*top] = child[first];
+            *top += 1;
+        }
+        return;
+    }
+    if rest & (rest - 1) == 0 {
+        let second = rest.trailing_zeros() as usize;
+        // The nearer is pushed last, to be popped first; at equal distances the later lane.
+        let (a, b) = if near[first] < near[second] { (second, first) } else { (first, second) };
+        stack[*top] = child[a];
+        stack[*top + 1] = child[b];
+        *top += 2;
+        return;
+    }
     let mut order = [(0.0f32, 0u32); W];
     let mut n = 0;
     while bits != 0 {
