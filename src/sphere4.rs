@@ -12,6 +12,7 @@
 //! them exactly as the scalar test did one after another.
 
 use crate::geometry::{Ray, ShapeHit, Sphere};
+use crate::tri4::lane as lane_of;
 use glam::{Vec3A, Vec4};
 
 /// Four spheres: centre coordinates and radii, lane `k` for sphere `k`, and which are seen from
@@ -50,9 +51,9 @@ impl Sphere4 {
     /// The sphere of lane `lane` (0..4), exactly as it was given.
     pub fn sphere(&self, lane: usize) -> Sphere {
         Sphere {
-            center: Vec3A::new(self.c[0][lane], self.c[1][lane], self.c[2][lane]),
-            radius: self.r[lane],
-            inside_only: self.inside_only[lane] != 0.0,
+            center: Vec3A::new(lane_of(self.c[0], lane), lane_of(self.c[1], lane), lane_of(self.c[2], lane)),
+            radius: lane_of(self.r, lane),
+            inside_only: lane_of(self.inside_only, lane) != 0.0,
         }
     }
 
@@ -94,7 +95,7 @@ impl Lanes {
     /// inside the one the test was given: the scalar test's answer for that interval.
     #[inline(always)]
     pub fn accept(&self, lane: usize, tmin: f32, tmax: f32) -> Option<ShapeHit> {
-        let t = self.t[lane];
+        let t = lane_of(self.t, lane);
         (t > tmin && t < tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
     }
 }

@@ -18,6 +18,14 @@
 use crate::geometry::{woop, Ray, ShapeHit, Triangle, WatertightRay, INTERVAL_SLACK};
 use glam::{Vec3, Vec4};
 
+/// Lane `k` of `v`. Read through an array: glam's `Vec4` index by a variable is a `match`, which
+/// compiled to a jump table, an indirect branch that mispredicts (valgrind's branch simulation:
+/// a fifth of them, in the reads of the hit lane and of the triangle rebuilt for shading).
+#[inline(always)]
+pub(crate) fn lane(v: Vec4, k: usize) -> f32 {
+    v.to_array()[k]
+}
+
 /// Four triangles: `p[vertex][axis]`, lane `k` for triangle `k`. Unused lanes hold zeros and are
 /// masked off by the caller's lane count. 144 bytes, 36 a triangle, as the scalar triangle's.
 #[derive(Clone, Copy, Debug)]
@@ -58,7 +66,7 @@ impl Tri4 {
     pub fn triangle(&self, lane: usize) -> Triangle {
         let v = |vertex: usize| {
             let q = &self.p[vertex];
-            Vec3::new(q[0][lane], q[1][lane], q[2][lane])
+            Vec3::new(self::lane(q[0], lane), self::lane(q[1], lane), self::lane(q[2], lane))
         };
         Triangle { p: [v(0), v(1), v(2)] }
     }
@@ -133,7 +141,7 @@ impl Lanes {
     /// values, so the answer is the scalar test's for that interval.
     #[inline(always)]
     pub fn accept(&self, lane: usize, tmin: f32, tmax: f32) -> Option<ShapeHit> {
-        let (ts, det) = (self.t_scaled[lane], self.det[lane]);
+        let (ts, det) = (self::lane(self.t_scaled, lane), self::lane(self.det, lane));
         let (lo, hi) = (tmin * det * (1.0 - INTERVAL_SLACK), tmax * det * (1.0 + INTERVAL_SLACK));
         if det > 0.0 {
             if ts <= lo || ts >= hi {
@@ -142,14 +150,14 @@ impl Lanes {
         } else if ts >= lo || ts <= hi {
             return None;
         }
-        let t = self.t[lane];
-        (t > tmin && t < tmax).then_some(ShapeHit { t, b1: self.b1[lane], b2: self.b2[lane] })
+        let t = self::lane(self.t, lane);
+        (t > tmin && t < tmax).then_some(self.hit(lane))
     }
 
     /// The hit of lane `lane` as the test found it (a lane of `hits`).
     #[inline(always)]
     pub fn hit(&self, lane: usize) -> ShapeHit {
-        ShapeHit { t: self.t[lane], b1: self.b1[lane], b2: self.b2[lane] }
+        ShapeHit { t: self::lane(self.t, lane), b1: self::lane(self.b1, lane), b2: self::lane(self.b2, lane) }
     }
 }
 
