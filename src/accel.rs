@@ -561,6 +561,7 @@ impl Accel {
     /// `(bound - origin)·8.4e6`, so that an axis-aligned ray starting a micrometre inside a box's
     /// face would give up on it after a few units. A reciprocal clamped at ±1e30 keeps the slabs
     /// exact and never makes `0·inf = NaN`.
+    #[inline(always)]
     fn traversal_ray(ray: &Ray) -> TraversalRay {
         // The reciprocals in one vector division (each lane exactly the scalar `1.0 / d`).
         let q = Vec3A::ONE / ray.dir;

@@ -67,7 +67,10 @@ pub fn sample_random(x: u32, y: u32, s: u32, dim: u32) -> f32 {
 /// Where stratified sample `s` of `n` falls inside pixel `(x, y)`, as an offset in [0, 1)² from its
 /// top-left corner: on a grid of `cols = ceil(√n)` by `rows = ceil(n / cols)` cells, sample `s` in
 /// cell `(s mod cols, s div cols)`, jittered inside it.
-#[inline]
+///
+/// Never inlined: inlined into the pixel loop, its `ceil(√n)` was hoisted out of the loop and
+/// paid by every centre-sampled pixel too (a libm call, a tenth of `render_pixel`).
+#[inline(never)]
 pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
     let cols = (n as f64).sqrt().ceil() as u32;
     let rows = n.div_ceil(cols);
@@ -154,20 +157,14 @@ pub fn render_pixel(
     let n = img.samples;
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
-    let mut trace = |ox: f32, oy: f32| {
+    for s in 0..n {
+        let (ox, oy) = match img.sampling {
+            Sampling::Stratified => sample_offset(x, y, s, n),
+            Sampling::Centre | Sampling::Corners => (0.5, 0.5),
+        };
         let sample = worker.sample(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
         sum += sample.color;
         hits += sample.hit as u32;
-    };
-    // Two loops, not a match per sample: the stratified grid's `ceil(√n)`, hoisted out of the
-    // loop, cost a libm call on every centre-sampled pixel too (a tenth of this function).
-    if img.sampling == Sampling::Stratified {
-        (0..n).for_each(|s| {
-            let (ox, oy) = sample_offset(x, y, s, n);
-            trace(ox, oy)
-        });
-    } else {
-        (0..n).for_each(|_| trace(0.5, 0.5));
     }
     worker.finish_layers(layers);
     finish_pixel(sum, hits, n, &mut worker.tracer.counts)

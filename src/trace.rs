@@ -168,36 +168,30 @@ impl<'a> Tracer<'a> {
         if !ray.is_valid() {
             return Sample { color: Rgb::ZERO, hit: false };
         }
-        let mut color = Rgb::ZERO;
-        let mut primary_hit = false;
-        let mut branches = [Rgb::ZERO; 2];
+        let background = self.scene.image.background;
         self.stack.clear();
-        // The eye ray is taken as it is, not through the stack: popping the item just pushed
-        // stalled on the store (measured: a quarter of this function's time in a render without
-        // secondary rays, at the load after `pop`).
-        let mut first = Some(Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary));
-        while let Some(p) = first.take().or_else(|| self.stack.pop()) {
+        // The eye ray is shaded first and apart, not through the stack: popping the item just
+        // pushed stalled on the store (measured: a quarter of this function's time in a render
+        // without secondary rays, at the load after `pop`), and an eye ray that misses, most of
+        // them in many scenes, is done without the loop.
+        self.counts.primary += 1;
+        let eye = Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary);
+        let Some(local) = self.shade(&eye, terms.as_deref_mut()) else {
+            if let Some(t) = terms {
+                t.background = background;
+            }
+            return Sample { color: Rgb::ZERO + eye.weight * background, hit: false };
+        };
+        self.counts.primary_hits += 1;
+        let mut color = Rgb::ZERO + eye.weight * local;
+        let mut branches = [Rgb::ZERO; 2];
+        while let Some(p) = self.stack.pop() {
             match p.kind {
-                RayKind::Primary => self.counts.primary += 1,
                 RayKind::Reflected => self.counts.reflected += 1,
                 RayKind::Refracted => self.counts.refracted += 1,
+                RayKind::Primary => unreachable!("eye rays are never pushed"),
             }
-            let record = if p.kind == RayKind::Primary { terms.as_deref_mut() } else { None };
-            let c = match self.shade(&p, record) {
-                Some(local) => {
-                    if p.kind == RayKind::Primary {
-                        primary_hit = true;
-                        self.counts.primary_hits += 1;
-                    }
-                    p.weight * local
-                }
-                None => {
-                    if let (RayKind::Primary, Some(t)) = (p.kind, terms.as_deref_mut()) {
-                        t.background = self.scene.image.background;
-                    }
-                    p.weight * self.scene.image.background
-                }
-            };
+            let c = p.weight * self.shade(&p, None).unwrap_or(background);
             color += c;
             match p.branch {
                 Branch::Primary => {}
@@ -209,7 +203,7 @@ impl<'a> Tracer<'a> {
             t.reflected = branches[0];
             t.refracted = branches[1];
         }
-        Sample { color, hit: primary_hit }
+        Sample { color, hit: true }
     }
 
     /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
