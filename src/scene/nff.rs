@@ -30,10 +30,11 @@ struct Token<'a> {
     at: usize,
 }
 
-fn tokenize(text: &str) -> Vec<Token<'_>> {
-    let mut out = Vec::new();
+/// The token that starts at or after byte `from` of `text`: tokens are runs of anything but
+/// whitespace, and `#` starts a comment to the end of its line.
+fn token_at(text: &str, from: usize) -> Option<Token<'_>> {
     let bytes = text.as_bytes();
-    let mut i = 0;
+    let mut i = from;
     while i < bytes.len() {
         let c = bytes[i];
         if c == b'#' {
@@ -48,19 +49,22 @@ fn tokenize(text: &str) -> Vec<Token<'_>> {
                 i += 1;
             }
             // Token boundaries are ASCII, so the slice is on character boundaries.
-            out.push(Token { text: &text[start..i], at: start });
+            return Some(Token { text: &text[start..i], at: start });
         }
     }
-    out
+    None
 }
 
 /// The largest vertex count accepted for one polygon (the SPD's largest has 144).
 const MAX_POLYGON_VERTICES: usize = crate::polygon::MAX_VERTICES;
 
+/// Reads the tokens as it goes. A list of them all, made first, took 24 bytes a token (4.4 MB
+/// for teapot_12's 184,475, grown by doubling), and its page faults and copies were a quarter of
+/// the parse: teapot_12's parse phase 13.0 -> 9.3 ms without it (interleaved medians of 15).
 struct Parser<'a> {
     src: &'a Source<'a>,
-    tokens: Vec<Token<'a>>,
-    pos: usize,
+    /// Where the next token is looked for.
+    at: usize,
 }
 
 impl<'a> Parser<'a> {
@@ -76,13 +80,18 @@ impl<'a> Parser<'a> {
     }
 
     fn next(&mut self, what: &str) -> Result<Token<'a>, SceneError> {
-        let t = self.tokens.get(self.pos).copied().ok_or_else(|| self.err_eof(what))?;
-        self.pos += 1;
+        let t = self.peek().ok_or_else(|| self.err_eof(what))?;
+        self.bump(t);
         Ok(t)
     }
 
     fn peek(&self) -> Option<Token<'a>> {
-        self.tokens.get(self.pos).copied()
+        token_at(self.src.text, self.at)
+    }
+
+    /// Moves past `t`, the token `peek` gave.
+    fn bump(&mut self, t: Token<'a>) {
+        self.at = t.at + t.text.len();
     }
 
     /// A finite number.
@@ -128,7 +137,7 @@ struct View {
 
 /// Reads an NFF text into a scene builder (the BVH is built by `finish`).
 pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
-    let mut p = Parser { src, tokens: tokenize(src.text), pos: 0 };
+    let mut p = Parser { src, at: 0 };
     let mut view: Option<(View, Token)> = None;
     let mut background = Rgb::ZERO;
     let mut lights: Vec<(Vec3A, Rgb)> = Vec::new();
@@ -145,7 +154,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
     let mut objects: Vec<Object> = Vec::new();
 
     while let Some(t) = p.peek() {
-        p.pos += 1;
+        p.bump(t);
         match t.text {
             "v" => {
                 if view.is_some() {
@@ -170,7 +179,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                         "resolution" => 5,
                         _ => break,
                     };
-                    p.pos += 1;
+                    p.bump(k);
                     if seen[slot] {
                         return Err(p.err_at(k, format!("`{}` given twice in the view", k.text)));
                     }
