@@ -237,6 +237,38 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         *top += 2;
         return;
     }
+    // Three or four (most of the rest): a sorting network of selects, no loop whose length the
+    // branch predictor has to guess (the insertion sort's compare mispredicted about once a call).
+    let rest2 = rest & (rest - 1);
+    let third = rest2.trailing_zeros() as usize;
+    let rest3 = rest2 & (rest2 - 1);
+    if rest3 & rest3.wrapping_sub(1) == 0 {
+        let second = rest.trailing_zeros() as usize;
+        let mut o = [(near[first], child[first]), (near[second], child[second]), (near[third], child[third])];
+        if rest3 == 0 {
+            // Far to near: the nearest last.
+            cmp_swap(&mut o, 0, 1);
+            cmp_swap(&mut o, 1, 2);
+            cmp_swap(&mut o, 0, 1);
+            for (k, &(_, c)) in o.iter().enumerate() {
+                stack[*top + k] = c;
+            }
+            *top += 3;
+        } else {
+            let fourth = rest3.trailing_zeros() as usize;
+            let mut o = [o[0], o[1], o[2], (near[fourth], child[fourth])];
+            cmp_swap(&mut o, 0, 1);
+            cmp_swap(&mut o, 2, 3);
+            cmp_swap(&mut o, 0, 2);
+            cmp_swap(&mut o, 1, 3);
+            cmp_swap(&mut o, 1, 2);
+            for (k, &(_, c)) in o.iter().enumerate() {
+                stack[*top + k] = c;
+            }
+            *top += 4;
+        }
+        return;
+    }
     let mut order = [(0.0f32, 0u32); W];
     let mut n = 0;
     while bits != 0 {
@@ -255,6 +287,15 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         stack[*top] = c;
         *top += 1;
     }
+}
+
+/// Orders entries `a < b` of `o` far to near (larger entry distance first), with selects.
+#[inline(always)]
+fn cmp_swap<const N: usize>(o: &mut [(f32, u32); N], a: usize, b: usize) {
+    let (x, y) = (o[a], o[b]);
+    let swap = x.0 < y.0;
+    o[a] = if swap { y } else { x };
+    o[b] = if swap { x } else { y };
 }
 
 impl Bvh4 {
