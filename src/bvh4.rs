@@ -30,7 +30,7 @@ pub(crate) const EMPTY: u32 = u32::MAX;
 /// Four children: their boxes by axis, lane k for child k, and what each is.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-struct Node {
+pub(crate) struct Node {
     /// The planes `min x, min y, min z, max x, max y, max z`, in that order, so that a ray picks
     /// its near and far plane on each axis by index (see [`Planes`]).
     planes: [Vec4; 6],
@@ -39,16 +39,64 @@ struct Node {
     valid: u32,
 }
 
-/// The 4-wide BVH: inner nodes; leaves by number.
-#[derive(Clone, Debug, Default)]
-pub struct Bvh4 {
-    nodes: Vec<Node>,
+/// A wide BVH: its inner nodes `N` (each the boxes of four or eight children, by lane) and what
+/// traversal needs beside them; leaves by number. [`Bvh4`] here and `bvh8::Bvh8` are this over
+/// their own node types, each with its own traversal.
+#[derive(Clone, Debug)]
+pub(crate) struct WideTree<N> {
+    pub(crate) nodes: Vec<N>,
     /// A root that is itself a leaf (leaf 0; a tiny scene): traversal goes straight to it.
-    root_leaf: bool,
+    pub(crate) root_leaf: bool,
     min: Vec3A,
     max: Vec3A,
     /// Stack entries the deepest path can need.
-    stack_need: usize,
+    pub(crate) stack_need: usize,
+}
+
+/// The 4-wide BVH.
+pub(crate) type Bvh4 = WideTree<Node>;
+
+impl<N> Default for WideTree<N> {
+    fn default() -> Self {
+        WideTree { nodes: Vec::new(), root_leaf: false, min: Vec3A::ZERO, max: Vec3A::ZERO, stack_need: 0 }
+    }
+}
+
+impl<N> WideTree<N> {
+    /// Collapses `nodes` (the root at 0) to `W` children a node ([`collapse`]), each node made
+    /// from its lanes ([`Wide::lanes`]) by `node`. Returns the tree and, for each leaf by number,
+    /// its binary leaf's `(first, count)`.
+    pub(crate) fn collapsed<const W: usize>(
+        nodes: &[BinaryNode],
+        node: impl Fn(([[f32; W]; 6], [u32; W], u32)) -> N,
+    ) -> (Self, Vec<(u32, u32)>) {
+        let Some(root) = nodes.first() else { return (Self::default(), Vec::new()) };
+        let wide = collapse(nodes, W);
+        let mut out = WideTree { min: root.min, max: root.max, ..Self::default() };
+        if root.count > 0 {
+            out.root_leaf = true;
+            return (out, wide.leaves);
+        }
+        out.nodes = wide.lanes::<W>().map(node).collect();
+        // Each level leaves at most `W - 1` siblings on the stack, plus the one popped.
+        out.stack_need = (W - 1) * wide.depth + 2;
+        (out, wide.leaves)
+    }
+
+    /// The bounds of everything in the tree.
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        (self.min, self.max)
+    }
+
+    /// Wide nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<N>()
+    }
 }
 
 /// The ray as traversal uses it: origin, reciprocal direction (as `accel` clamps it) and the
@@ -299,39 +347,14 @@ fn cmp_swap<const N: usize>(o: &mut [(f32, u32); N], a: usize, b: usize) {
 }
 
 impl Bvh4 {
-    /// Collapses `nodes` (the root at 0): each node takes the children of its largest inner
-    /// children until it has four, the classic collapse of a BVH2 into a BVH4. Returns the tree
-    /// and, for each leaf by number, its binary leaf's `(first, count)`.
+    /// Collapses `nodes` (the root at 0) to four children a node, the classic collapse of a BVH2
+    /// into a BVH4 ([`WideTree::collapsed`]).
     pub fn from_binary(nodes: &[BinaryNode]) -> (Bvh4, Vec<(u32, u32)>) {
-        let Some(root) = nodes.first() else { return (Bvh4::default(), Vec::new()) };
-        let wide = collapse(nodes, 4);
-        let mut out = Bvh4 { min: root.min, max: root.max, ..Default::default() };
-        if root.count > 0 {
-            out.root_leaf = true;
-            return (out, wide.leaves);
-        }
-        out.nodes = wide
-            .lanes::<4>()
-            .map(|(planes, child, valid)| Node { planes: planes.map(Vec4::from_array), child, valid })
-            .collect();
-        // Each level leaves at most three siblings on the stack, plus the one popped.
-        out.stack_need = 3 * wide.depth + 2;
-        (out, wide.leaves)
-    }
-
-    /// The bounds of everything in the tree.
-    pub fn bounds(&self) -> (Vec3A, Vec3A) {
-        (self.min, self.max)
-    }
-
-    /// Wide nodes.
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
-    }
-
-    /// Bytes held.
-    pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node>()
+        Self::collapsed::<4>(nodes, |(planes, child, valid)| Node {
+            planes: planes.map(Vec4::from_array),
+            child,
+            valid,
+        })
     }
 
     /// The children of `node` the ray enters before `tmax`, as a bit mask, with their entry

@@ -15,8 +15,7 @@
 //! `accel` gives an exact tie (two primitives at the same distance) to the lower index whatever
 //! the order, so both trees find the same hits.
 
-use crate::bvh4::{collapse, push_children, BinaryNode, Planes, TraversalRay, LEAF};
-use glam::Vec3A;
+use crate::bvh4::{push_children, BinaryNode, Planes, TraversalRay, WideTree, LEAF};
 use std::arch::x86_64::*;
 
 /// Children a node holds.
@@ -26,22 +25,15 @@ const WIDTH: usize = 8;
 /// child k, and what each is.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
-struct Node {
+pub(crate) struct Node {
     planes: [__m256; 6],
     child: [u32; WIDTH],
     /// Bit k set when child k exists.
     valid: u32,
 }
 
-/// The 8-wide BVH: inner nodes; leaves by number, as `Bvh4` numbers them.
-#[derive(Clone, Debug, Default)]
-pub struct Bvh8 {
-    nodes: Vec<Node>,
-    root_leaf: bool,
-    min: Vec3A,
-    max: Vec3A,
-    stack_need: usize,
-}
+/// The 8-wide BVH; leaves by number, as `Bvh4` numbers them.
+pub(crate) type Bvh8 = WideTree<Node>;
 
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 96;
@@ -70,38 +62,17 @@ impl Bvh8 {
         if !Self::supported() {
             return None;
         }
-        let Some(root) = nodes.first() else { return Some((Bvh8::default(), Vec::new())) };
-        let wide = collapse(nodes, WIDTH);
-        let mut out = Bvh8 { min: root.min, max: root.max, ..Default::default() };
-        if root.count > 0 {
-            out.root_leaf = true;
-            return Some((out, wide.leaves));
-        }
-        out.nodes = wide
-            .lanes::<WIDTH>()
-            .map(|(planes, child, valid)| Node { planes: planes.map(lanes), child, valid })
-            .collect();
-        // Each level leaves at most seven siblings on the stack, plus the one popped.
-        out.stack_need = (WIDTH - 1) * wide.depth + 2;
-        Some((out, wide.leaves))
+        Some(Self::collapsed::<WIDTH>(nodes, |(planes, child, valid)| Node {
+            planes: planes.map(lanes),
+            child,
+            valid,
+        }))
     }
 
     /// Whether traversal takes its stack from the heap (a test hook).
     #[cfg(test)]
     pub(crate) fn heap_stack(&self) -> bool {
         self.stack_need > INLINE
-    }
-
-    pub fn bounds(&self) -> (Vec3A, Vec3A) {
-        (self.min, self.max)
-    }
-
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
-    }
-
-    pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node>()
     }
 
     /// Nearest-hit traversal, as `Bvh4::closest`.
