@@ -267,6 +267,7 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     }
     // One or two children (most nodes a ray enters) without the sort's scratch array; the same
     // order as the sort below gives them.
+    let entry = |lane: usize| (near[lane], child[lane]);
     let first = bits.trailing_zeros() as usize;
     let rest = bits & bits.wrapping_sub(1);
     if rest == 0 {
@@ -276,8 +277,9 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         }
         return;
     }
-    if rest & (rest - 1) == 0 {
-        let second = rest.trailing_zeros() as usize;
+    let second = rest.trailing_zeros() as usize;
+    let rest2 = rest & (rest - 1);
+    if rest2 == 0 {
         // The nearer is pushed last, to be popped first; at equal distances the later lane.
         let (a, b) = if near[first] < near[second] { (second, first) } else { (first, second) };
         stack[*top] = child[a];
@@ -287,34 +289,24 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     }
     // Three or four (most of the rest): a sorting network of selects, no loop whose length the
     // branch predictor has to guess (the insertion sort's compare mispredicted about once a call).
-    let rest2 = rest & (rest - 1);
     let third = rest2.trailing_zeros() as usize;
     let rest3 = rest2 & (rest2 - 1);
-    if rest3 & rest3.wrapping_sub(1) == 0 {
-        let second = rest.trailing_zeros() as usize;
-        let mut o = [(near[first], child[first]), (near[second], child[second]), (near[third], child[third])];
-        if rest3 == 0 {
-            // Far to near: the nearest last.
-            cmp_swap(&mut o, 0, 1);
-            cmp_swap(&mut o, 1, 2);
-            cmp_swap(&mut o, 0, 1);
-            for (k, &(_, c)) in o.iter().enumerate() {
-                stack[*top + k] = c;
-            }
-            *top += 3;
-        } else {
-            let fourth = rest3.trailing_zeros() as usize;
-            let mut o = [o[0], o[1], o[2], (near[fourth], child[fourth])];
-            cmp_swap(&mut o, 0, 1);
-            cmp_swap(&mut o, 2, 3);
-            cmp_swap(&mut o, 0, 2);
-            cmp_swap(&mut o, 1, 3);
-            cmp_swap(&mut o, 1, 2);
-            for (k, &(_, c)) in o.iter().enumerate() {
-                stack[*top + k] = c;
-            }
-            *top += 4;
-        }
+    if rest3 == 0 {
+        let mut o = [entry(first), entry(second), entry(third)];
+        cmp_swap(&mut o, 0, 1);
+        cmp_swap(&mut o, 1, 2);
+        cmp_swap(&mut o, 0, 1);
+        push_ordered(&o, stack, top);
+        return;
+    }
+    if rest3 & (rest3 - 1) == 0 {
+        let mut o = [entry(first), entry(second), entry(third), entry(rest3.trailing_zeros() as usize)];
+        cmp_swap(&mut o, 0, 1);
+        cmp_swap(&mut o, 2, 3);
+        cmp_swap(&mut o, 0, 2);
+        cmp_swap(&mut o, 1, 3);
+        cmp_swap(&mut o, 1, 2);
+        push_ordered(&o, stack, top);
         return;
     }
     let mut order = [(0.0f32, 0u32); W];
@@ -322,7 +314,7 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     while bits != 0 {
         let lane = bits.trailing_zeros() as usize;
         bits &= bits - 1;
-        let entry = (near[lane], child[lane]);
+        let entry = entry(lane);
         let mut i = n;
         while i > 0 && order[i - 1].0 < entry.0 {
             order[i] = order[i - 1];
@@ -331,10 +323,16 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         order[i] = entry;
         n += 1;
     }
-    for &(_, c) in &order[..n] {
-        stack[*top] = c;
-        *top += 1;
+    push_ordered(&order[..n], stack, top);
+}
+
+/// Pushes the children of `o` (ordered far to near: the nearest last, to be popped first).
+#[inline(always)]
+fn push_ordered(o: &[(f32, u32)], stack: &mut [u32], top: &mut usize) {
+    for (k, &(_, c)) in o.iter().enumerate() {
+        stack[*top + k] = c;
     }
+    *top += o.len();
 }
 
 /// Orders entries `a < b` of `o` far to near (larger entry distance first), with selects.
