@@ -7,8 +7,9 @@
 //!
 //! Layers, bottom up: [`color`], [`geometry`] (shapes and their intersections), [`camera`],
 //! [`material`], [`light`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own
-//! traverses it with AVX, a 4-wide one where the CPU has no AVX) and [`shade`] (the model, pure); [`scene`] (the render model and its readers); [`trace`]
-//! (the recursion), [`render`] (the parallel loop), [`film`], and [`output`] (EXR and PNG).
+//! traverses it with AVX, a 4-wide one where the CPU has no AVX) and [`shade`] (the model,
+//! pure); [`scene`] (the render model and its readers); [`trace`] (the recursion), [`render`]
+//! (the parallel loop), [`film`], and [`output`] (EXR and PNG).
 //!
 //! ```no_run
 //! use glint::{output, render, scene};

@@ -253,8 +253,8 @@ fn render_rows(
     film.layer_data = vec![0.0; w as usize * h as usize * lw];
     // Rows rather than the 16 × 16 tiles this used to render: a tile went to a buffer of its own
     // and was then copied into the film, so every pixel's memory was touched (and page-faulted in)
-    // twice, and the copy and the faults were a quarter of the render's time outside the tracer
-    // (tetra's 512 × 512 render with one light on one thread). Rows cost-balance as well.
+    // twice (with the corners' change, tetra's render phase at 2 threads 24.5 → 22.1 ms). Rows
+    // cost-balance as well.
     let init = || Worker::new(scene, layout);
     let rows = map_runs(&mut film, w as usize, lw, init, |worker, y, pixels, layers| {
         worker.tracer.counts = RayCounts::default();
