@@ -5,7 +5,10 @@
 //! minutes apart, and its ratio moved by up to 0.5 between runs.
 //!
 //! Steps:
-//! - `traversal`: the precomputed eye rays' closest hits and the shadow rays' occlusion;
+//! - `traversal`: the precomputed eye rays' closest hits and the shadow rays' occlusion, one ray
+//!   at a time;
+//! - `packets`: the same, the eye rays eight at a time (`Accel::closest_hits`), as the render
+//!   traces them: the bare traversal the render's own is measured against;
 //! - `eye_rays`: the eye rays alone, each made from the camera as it is traced (its share of
 //!   the traversal, and what making it adds);
 //! - then each a superset of the one before: `tracer`, `Tracer::trace_primary` on each eye ray
@@ -17,6 +20,7 @@
 //! where `../shared` is present. Prints the median and the minimum of 25 rounds, and each over
 //! the traversal's.
 
+use glint::accel::PACKET;
 use glint::render::{render, render_pixel, RenderOptions, Worker};
 use glint::scene::{load_file, Sampling, Scene};
 use glint::trace::Tracer;
@@ -50,11 +54,26 @@ fn measure(name: &str, s: &Scene) {
     let one = RenderOptions { threads: Some(1), ..Default::default() };
     let eye = |x: u32, y: u32| s.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5);
     let pixels = (0..SIDE).flat_map(|y| (0..SIDE).map(move |x| (x, y)));
-    let steps: [Step; 5] = [
+    let steps: [Step; 6] = [
         (
             "traversal",
             Box::new(|| {
                 let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();
+                (hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()) as f32
+            }),
+        ),
+        (
+            "packets",
+            Box::new(|| {
+                let hits: usize = primary
+                    .chunks(PACKET)
+                    .map(|c| {
+                        let mut rays = [c[0]; PACKET];
+                        rays[..c.len()].copy_from_slice(c);
+                        let found = s.accel.closest_hits(&rays, (1u32 << c.len()) - 1);
+                        found.iter().filter(|h| h.is_some()).count()
+                    })
+                    .sum();
                 (hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()) as f32
             }),
         ),

@@ -606,6 +606,43 @@ impl Accel {
         }
     }
 
+    /// [`Accel::closest_hit`] of each of up to [`PACKET`] rays (ray `r` where bit `r` of `active`
+    /// is set; the others get `None`), traced together where they can be
+    /// ([`Accel::closest_packet`]), else one at a time. Each answer is the one `closest_hit`
+    /// gives the ray alone.
+    pub fn closest_hits(&self, rays: &[Ray; PACKET], active: u32) -> [Option<Hit>; PACKET] {
+        // A lone ray is faster alone: the packet's set-up is for eight.
+        let packet = if active.count_ones() > 1 { self.closest_packet(rays, active) } else { None };
+        packet.unwrap_or_else(|| {
+            std::array::from_fn(|r| if active & (1 << r) != 0 { self.closest_hit(&rays[r]) } else { None })
+        })
+    }
+
+    /// The rays of [`Accel::closest_hits`] traced as one packet: rays from neighbouring pixels
+    /// enter mostly the same nodes, and a packet fetches and orders each node once for all of
+    /// them. `None` where they cannot go together: rays whose directions differ in sign or in
+    /// the axis order of Woop's shear, an instanced scene, a tree that is not 8-wide.
+    pub fn closest_packet(&self, rays: &[Ray; PACKET], active: u32) -> Option<[Option<Hit>; PACKET]> {
+        if !self.placed.is_empty() || active == 0 {
+            return None;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            let ws = rays.map(|r| WatertightRay::new(r.dir));
+            let tr = rays.map(|r| Self::traversal_ray(&r));
+            // The planes each ray meets first follow its reciprocals' signs (`Planes::new`).
+            let key = |r: usize| (tr[r].inv_dir.cmplt(Vec3A::ZERO).bitmask(), ws[r].kx, ws[r].ky);
+            let first = active.trailing_zeros() as usize;
+            if (0..PACKET).any(|r| active & (1 << r) != 0 && key(r) != key(first)) {
+                return None;
+            }
+            let w = ws[first];
+            by_axis_order!(w, closest_packet_in_order, self, rays, &tr, &ws, active)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        None
+    }
+
     /// Over shapes and instances (`items`): `intersect(ray, w, k)` tests item `k`.
     #[inline(always)]
     fn closest_with(
@@ -736,6 +773,10 @@ fn shape_hit(h: ShapeHit, slot: u32, prim: u32) -> Hit {
     Hit { prim, sub: NO_SUB, t: h.t, b1: h.b1, b2: h.b2, slot }
 }
 
+/// Rays [`Accel::closest_hits`] takes at once (a bit each in the traversal's masks; eight fit
+/// one AVX register of `u32` masks per node).
+pub const PACKET: usize = 8;
+
 /// [`Accel::closest_hit`] over shapes alone, for one axis order of Woop's shear: the order is
 /// picked once per ray, around the whole traversal, so that the triangle tests inline into the
 /// leaf loop. A leaf's packs are tested four triangles (then four spheres) at once with the interval as it stands;
@@ -750,53 +791,85 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     let bvh = accel.bvh.as_ref()?;
     let mut best: Option<Hit> = None;
     bvh.closest(&Accel::traversal_ray(ray), |leaf, tmax| {
-        let l = accel.leaves[leaf as usize];
-        for p in l.packs..l.packs + l.tris.div_ceil(4) {
-            let pack = &accel.packs[p as usize];
-            let entry = *tmax;
-            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: entry };
-            let lanes = pack.intersect::<KX, KY, KZ>(&local, w, lane_mask(p, l.packs, l.tris));
-            let mut todo = lanes.hits | lanes.edge;
-            while todo != 0 {
-                let k = todo.trailing_zeros() as usize;
-                todo &= todo - 1;
-                let h = if lanes.edge & (1 << k) != 0 {
-                    let now = Ray { tmax: *tmax, ..local };
-                    pack.intersect_lane::<KX, KY, KZ>(k, &now, w)
-                } else if *tmax == entry {
-                    Some(lanes.hit(k))
-                } else {
-                    lanes.accept(k, ray.tmin, *tmax)
-                };
-                if let Some(h) = h {
-                    let slot = 4 * p + k as u32;
-                    take_nearest(&mut best, tmax, shape_hit(h, slot, accel.pack_ids[slot as usize]));
-                }
-            }
-        }
-        for p in l.spheres..l.spheres + l.n_spheres.div_ceil(4) {
-            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
-            let lanes =
-                accel.sphere_packs[p as usize].intersect(&local, lane_mask(p, l.spheres, l.n_spheres));
-            let mut todo = lanes.hits;
-            while todo != 0 {
-                let k = todo.trailing_zeros() as usize;
-                todo &= todo - 1;
-                if let Some(h) = lanes.accept(k, ray.tmin, *tmax) {
-                    let slot = 4 * p + k as u32;
-                    let prim = accel.sphere_ids[slot as usize];
-                    take_nearest(&mut best, tmax, shape_hit(h, SPHERE | slot, prim));
-                }
-            }
-        }
-        for k in l.others..l.others + l.n_others {
-            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
-            if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
-                take_nearest(&mut best, tmax, shape_hit(h, OTHER | k, accel.other_ids[k as usize]));
-            }
-        }
+        closest_in_leaf::<KX, KY, KZ>(accel, ray, w, leaf, tmax, &mut best)
     });
     best
+}
+
+/// `closest_shape_in_order` for a packet of rays that share their axis order and their
+/// directions' signs, through `Bvh8::closest_packet`: each ray's leaves tested as it alone tests
+/// them. `None` where the tree is not 8-wide.
+#[cfg(target_arch = "x86_64")]
+fn closest_packet_in_order<const KX: usize, const KY: usize, const KZ: usize>(
+    accel: &Accel,
+    rays: &[Ray; PACKET],
+    tr: &[TraversalRay; PACKET],
+    ws: &[WatertightRay; PACKET],
+    active: u32,
+) -> Option<[Option<Hit>; PACKET]> {
+    let Some(Tree::Eight(bvh)) = accel.bvh.as_ref() else { return None };
+    let mut best = [None; PACKET];
+    bvh.closest_packet(tr, active, |r, leaf, tmax| {
+        closest_in_leaf::<KX, KY, KZ>(accel, &rays[r], &ws[r], leaf, tmax, &mut best[r])
+    });
+    Some(best)
+}
+
+/// The leaf visitor of nearest-hit traversal: `leaf`'s shapes tested against `ray` within
+/// `(tmin, *tmax)`, the nearest kept in `best` (and `*tmax` narrowed to it).
+#[inline(always)]
+fn closest_in_leaf<const KX: usize, const KY: usize, const KZ: usize>(
+    accel: &Accel,
+    ray: &Ray,
+    w: &WatertightRay,
+    leaf: u32,
+    tmax: &mut f32,
+    best: &mut Option<Hit>,
+) {
+    let l = accel.leaves[leaf as usize];
+    for p in l.packs..l.packs + l.tris.div_ceil(4) {
+        let pack = &accel.packs[p as usize];
+        let entry = *tmax;
+        let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: entry };
+        let lanes = pack.intersect::<KX, KY, KZ>(&local, w, lane_mask(p, l.packs, l.tris));
+        let mut todo = lanes.hits | lanes.edge;
+        while todo != 0 {
+            let k = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let h = if lanes.edge & (1 << k) != 0 {
+                let now = Ray { tmax: *tmax, ..local };
+                pack.intersect_lane::<KX, KY, KZ>(k, &now, w)
+            } else if *tmax == entry {
+                Some(lanes.hit(k))
+            } else {
+                lanes.accept(k, ray.tmin, *tmax)
+            };
+            if let Some(h) = h {
+                let slot = 4 * p + k as u32;
+                take_nearest(best, tmax, shape_hit(h, slot, accel.pack_ids[slot as usize]));
+            }
+        }
+    }
+    for p in l.spheres..l.spheres + l.n_spheres.div_ceil(4) {
+        let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+        let lanes = accel.sphere_packs[p as usize].intersect(&local, lane_mask(p, l.spheres, l.n_spheres));
+        let mut todo = lanes.hits;
+        while todo != 0 {
+            let k = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            if let Some(h) = lanes.accept(k, ray.tmin, *tmax) {
+                let slot = 4 * p + k as u32;
+                let prim = accel.sphere_ids[slot as usize];
+                take_nearest(best, tmax, shape_hit(h, SPHERE | slot, prim));
+            }
+        }
+    }
+    for k in l.others..l.others + l.n_others {
+        let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+        if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
+            take_nearest(best, tmax, shape_hit(h, OTHER | k, accel.other_ids[k as usize]));
+        }
+    }
 }
 
 /// [`Accel::occluded_by_at`] over shapes alone, for one axis order (as `closest_shape_in_order`):

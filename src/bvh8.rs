@@ -15,6 +15,7 @@
 //! `accel` gives an exact tie (two primitives at the same distance) to the lower index whatever
 //! the order, so both trees find the same hits.
 
+use crate::accel::PACKET;
 use crate::bvh4::{push_children, BinaryNode, Planes, TraversalRay, WideTree, LEAF};
 use std::arch::x86_64::*;
 
@@ -151,5 +152,126 @@ impl Bvh8 {
             push_children::<NEAREST, WIDTH>(bits, &to_array(near), &node.child, stack, &mut top);
         }
         false
+    }
+
+    /// Nearest-hit traversal of up to [`PACKET`] rays together (bit `r` of `active` for ray `r`):
+    /// each node is fetched, and its children ordered, once for all the rays that entered it,
+    /// and a child is taken by exactly the rays whose own slab test enters it before their own
+    /// `tmax`, with `walk`'s arithmetic lane for lane. `leaf(r, leaf, tmax)` is ray `r`'s leaf
+    /// visitor, as in `closest`. The rays must meet the same planes first (their directions'
+    /// signs alike): the caller checks.
+    ///
+    /// Each ray visits a subset of what it would alone, in another order; `accel`'s nearest hit
+    /// does not depend on the order (an exact tie goes to the lower index), so each ray finds the
+    /// hit it finds alone.
+    #[inline(always)]
+    pub fn closest_packet(
+        &self,
+        rays: &[TraversalRay; PACKET],
+        active: u32,
+        leaf: impl FnMut(usize, u32, &mut f32),
+    ) {
+        // SAFETY: as in `closest`.
+        unsafe { self.walk_packet(rays, active, leaf) }
+    }
+
+    /// `closest_packet`'s traversal.
+    #[target_feature(enable = "avx")]
+    fn walk_packet(
+        &self,
+        rays: &[TraversalRay; PACKET],
+        active: u32,
+        mut leaf: impl FnMut(usize, u32, &mut f32),
+    ) {
+        if (self.nodes.is_empty() && !self.root_leaf) || active == 0 {
+            return;
+        }
+        let mut tmax = rays.map(|r| r.tmax);
+        let planes = rays.map(|r| Planes::new(&r, |v| _mm256_set1_ps(v)));
+        let ([nx, ny, nz], [fx, fy, fz]) = (planes[0].near, planes[0].far);
+        // Entries: a node or leaf code and the rays that entered it.
+        let mut inline = [(0u32, 0u32); INLINE];
+        let mut heap = Vec::new();
+        let stack: &mut [(u32, u32)] = if self.stack_need <= INLINE {
+            &mut inline
+        } else {
+            heap.resize(self.stack_need, (0, 0));
+            &mut heap
+        };
+        let mut top = 1;
+        stack[0] = (if self.root_leaf { LEAF } else { 0 }, active);
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        while top > 0 {
+            top -= 1;
+            let (code, mask) = stack[top];
+            if code & LEAF != 0 {
+                let mut m = mask;
+                while m != 0 {
+                    let r = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    leaf(r, code & !LEAF, &mut tmax[r]);
+                }
+                continue;
+            }
+            let node = &self.nodes[code as usize];
+            let p = &node.planes;
+            // Lane c: the rays that enter child c (bit r for ray r), any ray's entry, and the
+            // nearest entry among them (the order key).
+            let mut rays_in = _mm256_setzero_ps();
+            let mut any = _mm256_setzero_ps();
+            let mut key = inf;
+            let mut m = mask;
+            while m != 0 {
+                let r = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let (o, inv) = (&planes[r].origin, &planes[r].inv_dir);
+                let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
+                let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
+                let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
+                let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
+                let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
+                let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
+                let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
+                let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
+                let hit = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
+                        _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
+                    ),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps(tmax[r])),
+                );
+                let bit = _mm256_castsi256_ps(_mm256_set1_epi32(1 << r));
+                rays_in = _mm256_or_ps(rays_in, _mm256_and_ps(hit, bit));
+                any = _mm256_or_ps(any, hit);
+                key = _mm256_min_ps(key, _mm256_blendv_ps(inf, near, hit));
+            }
+            let mut bits = _mm256_movemask_ps(any) as u32 & node.valid;
+            if bits == 0 {
+                continue;
+            }
+            // SAFETY: 32 bytes of plain data either way, as in `lanes`.
+            let masks = unsafe { std::mem::transmute::<__m256, [u32; WIDTH]>(rays_in) };
+            let keys = to_array(key);
+            // Far to near onto the stack (the nearest popped first): an insertion sort of at most
+            // eight, its cost shared by the packet's rays.
+            let mut order = [(0.0f32, 0u32, 0u32); WIDTH];
+            let mut n = 0;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let e = (keys[lane], node.child[lane], masks[lane]);
+                let mut i = n;
+                while i > 0 && order[i - 1].0 < e.0 {
+                    order[i] = order[i - 1];
+                    i -= 1;
+                }
+                order[i] = e;
+                n += 1;
+            }
+            for &(_, child, rays) in &order[..n] {
+                stack[top] = (child, rays);
+                top += 1;
+            }
+        }
     }
 }

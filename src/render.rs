@@ -5,6 +5,7 @@
 //! index, never from a thread), and work items are gathered in order, so the image and the ray
 //! counts are bit-for-bit the same whatever the number of threads.
 
+use crate::accel::{Hit, PACKET};
 use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
@@ -114,12 +115,13 @@ impl<'a> Worker<'a> {
         }
     }
 
-    /// Traces one eye ray; with layers, appends its values to the pixel's sample rows.
-    fn sample(&mut self, ray: Ray) -> Sample {
+    /// Traces one eye ray, its nearest hit `hit` found already (in a packet); with layers,
+    /// appends its values to the pixel's sample rows (for `finish_layers`).
+    fn sample_hit(&mut self, ray: Ray, hit: Option<Hit>) -> Sample {
         if self.layout.is_empty() {
-            return self.tracer.trace_primary(ray);
+            return self.tracer.trace_primary_hit(ray, hit, None);
         }
-        let s = self.tracer.trace_primary_terms(ray, &mut self.terms);
+        let s = self.tracer.trace_primary_hit(ray, hit, Some(&mut self.terms));
         let at = self.samples.len();
         self.samples.resize(at + aov::width(self.layout), 0.0);
         aov::sample_values(self.layout, &self.terms, &mut self.samples[at..]);
@@ -144,6 +146,21 @@ impl<'a> Worker<'a> {
     }
 }
 
+/// The first `n` (at most [`PACKET`]) of a row's eye rays, `eye(i)`, and their nearest hits,
+/// found together ([`crate::accel::Accel::closest_hits`]): measured (`benches/framework.rs`,
+/// 512² centre rays, 1 thread, three runs), the eye rays' traversal took 0.64-0.84 of the time
+/// they take one by one on tetra, mount and the bunny. Lanes past `n`, and non-finite rays (which
+/// `Tracer` never traces), are left out of the packet.
+#[inline]
+fn packet(scene: &Scene, n: usize, eye: impl Fn(usize) -> Ray) -> ([Ray; PACKET], [Option<Hit>; PACKET]) {
+    let mut rays = [eye(0); PACKET];
+    for (i, r) in rays.iter_mut().enumerate().take(n).skip(1) {
+        *r = eye(i);
+    }
+    let active = (0..n).filter(|&i| rays[i].is_valid()).fold(0u32, |m, i| m | 1 << i);
+    (rays, scene.accel.closest_hits(&rays, active))
+}
+
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
 pub fn render_pixel(
     scene: &Scene,
@@ -157,14 +174,29 @@ pub fn render_pixel(
     let n = img.samples;
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
-    for s in 0..n {
+    let eye = |s: u32| {
         let (ox, oy) = match img.sampling {
             Sampling::Stratified => sample_offset(x, y, s, n),
             Sampling::Centre | Sampling::Corners => (0.5, 0.5),
         };
-        let sample = worker.sample(scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy));
-        sum += sample.color;
-        hits += sample.hit as u32;
+        scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy)
+    };
+    if n == 1 {
+        // Alone: through a packet of one, the framework bench's pixel loop took 1.5 times as long.
+        let ray = eye(0);
+        let sample = worker.sample_hit(ray, ray.is_valid().then(|| scene.accel.closest_hit(&ray)).flatten());
+        worker.finish_layers(layers);
+        return finish_pixel(sample.color, sample.hit as u32, 1, &mut worker.tracer.counts);
+    }
+    // The pixel's samples, a packet at a time, in order.
+    for s0 in (0..n).step_by(PACKET) {
+        let m = (n - s0).min(PACKET as u32) as usize;
+        let (rays, found) = packet(scene, m, |i| eye(s0 + i as u32));
+        for (&ray, &hit) in rays.iter().zip(&found).take(m) {
+            let sample = worker.sample_hit(ray, hit);
+            sum += sample.color;
+            hits += sample.hit as u32;
+        }
     }
     worker.finish_layers(layers);
     finish_pixel(sum, hits, n, &mut worker.tracer.counts)
@@ -262,9 +294,24 @@ fn render_rows(
             return RayCounts::default(); // left black, alpha 0
         }
         let y = win.y0 + y as u32;
-        for (x, pixel) in pixels.iter_mut().enumerate() {
-            let at = x * lw;
-            *pixel = render_pixel(scene, raster, worker, win.x0 + x as u32, y, &mut layers[at..at + lw]);
+        if matches!(scene.image.sampling, Sampling::Centre) && scene.image.samples == 1 {
+            // One sample a pixel: the eye rays of neighbouring pixels make the packets.
+            let cy = y as f32 + 0.5;
+            let eye = |x: usize| scene.camera.primary_ray(raster, (win.x0 + x as u32) as f32 + 0.5, cy);
+            for (k, run) in pixels.chunks_mut(PACKET).enumerate() {
+                let (rays, found) = packet(scene, run.len(), |i| eye(k * PACKET + i));
+                for (i, pixel) in run.iter_mut().enumerate() {
+                    let at = (k * PACKET + i) * lw;
+                    let sample = worker.sample_hit(rays[i], found[i]);
+                    worker.finish_layers(&mut layers[at..at + lw]);
+                    *pixel = finish_pixel(sample.color, sample.hit as u32, 1, &mut worker.tracer.counts);
+                }
+            }
+        } else {
+            for (x, pixel) in pixels.iter_mut().enumerate() {
+                let at = x * lw;
+                *pixel = render_pixel(scene, raster, worker, win.x0 + x as u32, y, &mut layers[at..at + lw]);
+            }
         }
         Progress::finished(progress, &worker.tracer.counts);
         worker.tracer.counts
@@ -336,9 +383,13 @@ fn render_corners(
                     return (vec![0.0; cw * lw], RayCounts::default()); // misses, black
                 }
                 let (cy, x0) = ((win.y0 + y as u32) as f32, win.x0);
-                for (x, corner) in row.iter_mut().enumerate() {
-                    let s = worker.sample(scene.camera.primary_ray(raster, (x0 + x as u32) as f32, cy));
-                    *corner = [s.color.x, s.color.y, s.color.z, if s.hit { 1.0 } else { 0.0 }];
+                let eye = |x: usize| scene.camera.primary_ray(raster, (x0 + x as u32) as f32, cy);
+                for (k, corners) in row.chunks_mut(PACKET).enumerate() {
+                    let (rays, hits) = packet(scene, corners.len(), |i| eye(k * PACKET + i));
+                    for (i, corner) in corners.iter_mut().enumerate() {
+                        let s = worker.sample_hit(rays[i], hits[i]);
+                        *corner = [s.color.x, s.color.y, s.color.z, if s.hit { 1.0 } else { 0.0 }];
+                    }
                 }
                 Progress::finished(progress, &worker.tracer.counts);
                 (std::mem::take(&mut worker.samples), worker.tracer.counts)

@@ -6,7 +6,7 @@
 //! path: the call stack stays flat whatever `max_depth` is, and the pending list never holds more
 //! than `max_depth + 1` rays (depth first, at most one sibling waiting per level).
 
-use crate::accel::{Occluder, Visit};
+use crate::accel::{Hit, Occluder, Visit};
 use crate::color::{is_black, Rgb};
 use crate::geometry::{offset_ray_origin, Ray};
 use crate::scene::Scene;
@@ -154,16 +154,30 @@ impl<'a> Tracer<'a> {
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
     pub fn trace_primary(&mut self, ray: Ray) -> Sample {
-        self.trace(ray, None)
+        self.trace(ray, None, None)
     }
 
     /// As `trace_primary`, and the terms of the model at the primary hit recorded in `terms`.
     pub fn trace_primary_terms(&mut self, ray: Ray, terms: &mut Terms) -> Sample {
         terms.reset(self.scene.lights.len());
-        self.trace(ray, Some(terms))
+        self.trace(ray, None, Some(terms))
     }
 
-    fn trace(&mut self, ray: Ray, mut terms: Option<&mut Terms>) -> Sample {
+    /// As `trace_primary`, the eye ray's nearest hit found already: `hit` must be what
+    /// `scene.accel.closest_hit(&ray)` gives (found with other eye rays in a packet,
+    /// [`crate::accel::Accel::closest_hits`]).
+    pub fn trace_primary_hit(&mut self, ray: Ray, hit: Option<Hit>, terms: Option<&mut Terms>) -> Sample {
+        match terms {
+            Some(t) => {
+                t.reset(self.scene.lights.len());
+                self.trace(ray, Some(hit), Some(t))
+            }
+            None => self.trace(ray, Some(hit), None),
+        }
+    }
+
+    /// The eye ray's tree; `found`, where given, its nearest hit.
+    fn trace(&mut self, ray: Ray, found: Option<Option<Hit>>, mut terms: Option<&mut Terms>) -> Sample {
         // A non-finite eye ray (only degenerate input makes one) is never traced: it sees nothing.
         if !ray.is_valid() {
             return Sample { color: Rgb::ZERO, hit: false };
@@ -176,7 +190,8 @@ impl<'a> Tracer<'a> {
         // them in many scenes, is done without the loop.
         self.counts.primary += 1;
         let eye = Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary);
-        let Some(local) = self.shade(&eye, terms.as_deref_mut()) else {
+        let hit = found.unwrap_or_else(|| self.scene.accel.closest_hit(&eye.ray()));
+        let Some(local) = hit.map(|hit| self.shade_hit(&eye, &hit, terms.as_deref_mut())) else {
             if let Some(t) = terms {
                 t.background = background;
             }
@@ -208,10 +223,17 @@ impl<'a> Tracer<'a> {
 
     /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
     /// spawns; `None` when the ray hits nothing.
-    fn shade(&mut self, p: &Pending, mut terms: Option<&mut Terms>) -> Option<Rgb> {
+    fn shade(&mut self, p: &Pending, terms: Option<&mut Terms>) -> Option<Rgb> {
+        let hit = self.scene.accel.closest_hit(&p.ray())?;
+        Some(self.shade_hit(p, &hit, terms))
+    }
+
+    /// `shade` at the ray's nearest hit `hit`.
+    #[inline(always)]
+    fn shade_hit(&mut self, p: &Pending, hit: &Hit, mut terms: Option<&mut Terms>) -> Rgb {
         let scene = self.scene;
         let ray = &p.ray();
-        let hit = scene.accel.closest_hit(ray)?;
+        let hit = *hit;
         let s = scene.surface(&hit, ray);
         let m = &scene.materials[s.material as usize];
 
@@ -230,7 +252,7 @@ impl<'a> Tracer<'a> {
                 t.n = n;
                 t.albedo = kd;
             }
-            return Some(kd);
+            return kd;
         }
 
         let mut local = shade::ambient(ka, scene.ambient);
@@ -302,7 +324,7 @@ impl<'a> Tracer<'a> {
                 );
             }
         }
-        Some(local)
+        local
     }
 
     #[allow(clippy::too_many_arguments)]

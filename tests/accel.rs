@@ -448,3 +448,73 @@ fn packed_agree(accel: &Accel, shapes: &[Shape], vertices: &[Vec3A], rng: &mut R
     }
     assert!(hits > 3000, "too few hits ({hits}) to mean anything");
 }
+
+/// Eye rays traced eight at a time (`closest_hits`, a packet through the 8-wide tree) find what
+/// brute force finds for each ray alone, bit for bit: rays from one eye through neighbouring
+/// points of a grid, some with a finite `tmax` of their own, some lanes left out (and a NaN ray
+/// in one of them), over triangles, spheres and cones; and rays of mixed directions, which
+/// cannot go as one packet and are traced one by one.
+#[test]
+fn packets_agree_with_brute_force() {
+    use glint::accel::PACKET;
+    use glint::geometry::Cone;
+    let mut rng = Rng(0xD1B54A32D192ED03);
+    let mut shapes = random_shapes(&mut rng, 2400);
+    for _ in 0..300 {
+        let base = rng.point(20.0);
+        let apex = base + rng.point(2.0);
+        if let Some(c) = Cone::new(base, rng.range(0.0, 0.8), apex, rng.range(0.05, 0.8), false) {
+            shapes.push(Shape::Cone(c));
+        }
+    }
+    let accel = Accel::build_width(&shapes, Width::Widest);
+    let (mut hits, mut packets, mut alone) = (0, 0, 0);
+    for i in 0..6_000 {
+        let eye = rng.point(35.0);
+        let aim = rng.point(12.0);
+        let (du, dv) = (rng.point(0.05), rng.point(0.05));
+        let coherent = i % 4 != 0;
+        let mut rays: [Ray; PACKET] = std::array::from_fn(|k| {
+            let d = if coherent { aim + du * k as f32 + dv * (k % 3) as f32 - eye } else { rng.dir() };
+            Ray::new(eye, d.normalize())
+        });
+        for (k, r) in rays.iter_mut().enumerate() {
+            if (i + k) % 7 == 0 {
+                r.tmax = rng.range(1.0, 60.0);
+            }
+        }
+        // Lanes out of the packet: every ninth packet drops two, one of them a NaN ray.
+        let mut active = (1u32 << PACKET) - 1;
+        if i % 9 == 0 {
+            active &= !0b1001_0000;
+            rays[4].dir = Vec3A::NAN;
+        }
+        let got = accel.closest_hits(&rays, active);
+        match accel.closest_packet(&rays, active) {
+            Some(p) => {
+                packets += 1;
+                assert_eq!(format!("{p:?}"), format!("{got:?}"), "packet {i}: closest_hits differs");
+            }
+            None => alone += 1,
+        }
+        for k in 0..PACKET {
+            if active & (1 << k) == 0 {
+                assert!(got[k].is_none(), "packet {i}: lane {k} was left out but answered");
+                continue;
+            }
+            let want = brute_force_closest(&shapes, &rays[k]);
+            hits += same_hit(i * PACKET + k, got[k], want) as usize;
+            assert_eq!(
+                format!("{:?}", got[k]),
+                format!("{:?}", accel.closest_hit(&rays[k])),
+                "packet {i} lane {k}"
+            );
+        }
+    }
+    assert!(hits > 8_000, "too few hits ({hits}) to mean anything");
+    // The packet path ran where the CPU has an 8-wide tree; mixed directions went one by one.
+    if accel.node_width() == 8 {
+        assert!(packets > 3_000, "only {packets} packets traced together");
+    }
+    assert!(alone > 1_000, "only {alone} packets traced one ray at a time");
+}
