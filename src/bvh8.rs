@@ -188,7 +188,10 @@ impl Bvh8 {
         }
         let mut tmax = rays.map(|r| r.tmax);
         let planes = rays.map(|r| Planes::new(&r, |v| _mm256_set1_ps(v)));
-        let ([nx, ny, nz], [fx, fy, fz]) = (planes[0].near, planes[0].far);
+        // The planes the rays meet first, alike for all the active ones (the caller's check);
+        // the lanes left out may hold anything.
+        let first = &planes[active.trailing_zeros() as usize];
+        let ([nx, ny, nz], [fx, fy, fz]) = (first.near, first.far);
         // Entries: a node or leaf code and the rays that entered it.
         let mut inline = [(0u32, 0u32); INLINE];
         let mut heap = Vec::new();

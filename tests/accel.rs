@@ -483,11 +483,16 @@ fn packets_agree_with_brute_force() {
                 r.tmax = rng.range(1.0, 60.0);
             }
         }
-        // Lanes out of the packet: every ninth packet drops two, one of them a NaN ray.
+        // Lanes out of the packet: every ninth packet drops two, one of them a NaN ray; every
+        // eleventh drops the first, its ray turned round (the lanes left out may hold anything).
         let mut active = (1u32 << PACKET) - 1;
         if i % 9 == 0 {
             active &= !0b1001_0000;
             rays[4].dir = Vec3A::NAN;
+        }
+        if i % 11 == 0 {
+            active &= !1;
+            rays[0].dir = -rays[0].dir;
         }
         let got = accel.closest_hits(&rays, active);
         match accel.closest_packet(&rays, active) {
