@@ -9,18 +9,18 @@
 //!   at a time;
 //! - `packets`: the same, the eye rays eight at a time (`Accel::closest_hits`), as the render
 //!   traces them: the bare traversal the render's own is measured against;
-//! - `eye_rays`: the eye rays alone, each made from the camera as it is traced (its share of
-//!   the traversal, and what making it adds);
+//! - `eye_rays`: the eye rays alone, one at a time, each made from the camera as it is traced
+//!   (its share of the traversal, and what making it adds);
 //! - then each a superset of the one before: `tracer`, `Tracer::trace_primary` on each eye ray
 //!   (making it, tracing it, shading the hit, its shadow ray);
-//! - `pixels`: `render_pixel` on each pixel, into nothing;
-//! - `render`: `render::render` on one thread (the film, its rows as tasks).
+//! - `pixels`: `render_pixel` on each pixel, into nothing (one eye ray a pixel: one at a time);
+//! - `render`: `render::render` on one thread (the film, its rows as tasks, the eye rays in
+//!   packets).
 //!
 //! `cargo bench --bench framework [-- scene...]`; scenes: the bunny, and tetra_std and mount_std
 //! where `../shared` is present. Prints the median and the minimum of 25 rounds, and each over
-//! the traversal's.
+//! the traversal's (the median also over `packets`').
 
-use glint::accel::PACKET;
 use glint::render::{render, render_pixel, RenderOptions, Worker};
 use glint::scene::{load_file, Sampling, Scene};
 use glint::trace::Tracer;
@@ -28,7 +28,7 @@ use std::time::Instant;
 
 #[path = "common/mod.rs"]
 mod common;
-use common::{primary_rays, repo, shadow_rays};
+use common::{hits_in_packets, primary_rays, repo, shadow_rays};
 
 const ROUNDS: usize = 25;
 
@@ -65,16 +65,7 @@ fn measure(name: &str, s: &Scene) {
         (
             "packets",
             Box::new(|| {
-                let hits: usize = primary
-                    .chunks(PACKET)
-                    .map(|c| {
-                        let mut rays = [c[0]; PACKET];
-                        rays[..c.len()].copy_from_slice(c);
-                        let found = s.accel.closest_hits(&rays, (1u32 << c.len()) - 1);
-                        found.iter().filter(|h| h.is_some()).count()
-                    })
-                    .sum();
-                (hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()) as f32
+                (hits_in_packets(s, &primary) + shadow.iter().filter(|r| s.accel.occluded(r)).count()) as f32
             }),
         ),
         (
@@ -110,12 +101,16 @@ fn measure(name: &str, s: &Scene) {
     for t in &mut times {
         t.sort_by(f64::total_cmp);
     }
+    // Ratios over the traversal one ray at a time, and over it with the eye rays in packets
+    // (the render's own way, so the framework cost proper).
     let (base_med, base_min) = (times[0][ROUNDS / 2], times[0][0]);
+    let packet_med = times[1][ROUNDS / 2];
     for ((step, _), t) in steps.iter().zip(&times) {
         let (med, min) = (t[ROUNDS / 2], t[0]);
         println!(
-            "{name:<10} {step:<10} median {med:7.2} ms ({:.2}x)  min {min:7.2} ms ({:.2}x)",
+            "{name:<10} {step:<10} median {med:7.2} ms ({:.2}x, {:.2}x of packets)  min {min:7.2} ms ({:.2}x)",
             med / base_med,
+            med / packet_med,
             min / base_min
         );
     }

@@ -15,7 +15,7 @@ use std::time::Duration;
 
 #[path = "common/mod.rs"]
 mod common;
-use common::{largest_shared_mesh, million, primary_rays, repo, shadow_rays};
+use common::{hits_in_packets, largest_shared_mesh, million, primary_rays, repo, shadow_rays};
 
 /// The SPD standard scenes, where `../shared` is present.
 const SPD: [&str; 7] = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"];
@@ -99,6 +99,9 @@ fn suite(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("primary_closest", &case.name), |b| {
             b.iter(|| primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count())
         });
+        g.bench_function(BenchmarkId::new("primary_closest_packets", &case.name), |b| {
+            b.iter(|| hits_in_packets(s, &primary))
+        });
         g.bench_function(BenchmarkId::new("primary_occluded", &case.name), |b| {
             b.iter(|| primary.iter().filter(|r| s.accel.occluded(r)).count())
         });
@@ -143,6 +146,10 @@ fn suite(c: &mut Criterion) {
                 let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();
                 hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()
             })
+        });
+        // The eye rays as the render traces them, eight at a time.
+        g.bench_function(BenchmarkId::new("traversal_packets_same_rays", &case.name), |b| {
+            b.iter(|| hits_in_packets(s, &primary) + shadow.iter().filter(|r| s.accel.occluded(r)).count())
         });
         (case.scene.image, case.scene.lights) = saved;
     }

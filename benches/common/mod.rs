@@ -75,3 +75,17 @@ pub fn shadow_rays(scene: &Scene, primary: &[Ray]) -> Vec<Ray> {
         })
         .collect()
 }
+
+/// How many of `rays` hit something, their nearest hits found [`PACKET`] consecutive rays at a
+/// time (`Accel::closest_hits`), as the render traces its eye rays.
+pub fn hits_in_packets(scene: &Scene, rays: &[Ray]) -> usize {
+    use glint::accel::PACKET;
+    rays.chunks(PACKET)
+        .map(|c| {
+            let mut packet = [c[0]; PACKET];
+            packet[..c.len()].copy_from_slice(c);
+            let found = scene.accel.closest_hits(&packet, (1u32 << c.len()) - 1);
+            found.iter().filter(|h| h.is_some()).count()
+        })
+        .sum()
+}
