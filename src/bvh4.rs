@@ -310,19 +310,7 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
         return;
     }
     let mut order = [(0.0f32, 0u32); W];
-    let mut n = 0;
-    while bits != 0 {
-        let lane = bits.trailing_zeros() as usize;
-        bits &= bits - 1;
-        let entry = entry(lane);
-        let mut i = n;
-        while i > 0 && order[i - 1].0 < entry.0 {
-            order[i] = order[i - 1];
-            i -= 1;
-        }
-        order[i] = entry;
-        n += 1;
-    }
+    let n = far_to_near(bits, entry, &mut order);
     push_ordered(&order[..n], stack, top);
 }
 
@@ -333,6 +321,31 @@ fn push_ordered(o: &[(f32, u32)], stack: &mut [u32], top: &mut usize) {
         stack[*top + k] = c;
     }
     *top += o.len();
+}
+
+/// The lanes set in `bits`, as `entry(lane)` gives them (`(entry distance, what)`), into `order`
+/// far to near (larger distance first; equal distances in lane order): an insertion
+/// sort. Returns how many there are.
+#[inline(always)]
+pub(crate) fn far_to_near<T: Copy, const W: usize>(
+    mut bits: u32,
+    entry: impl Fn(usize) -> (f32, T),
+    order: &mut [(f32, T); W],
+) -> usize {
+    let mut n = 0;
+    while bits != 0 {
+        let lane = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let e = entry(lane);
+        let mut i = n;
+        while i > 0 && order[i - 1].0 < e.0 {
+            order[i] = order[i - 1];
+            i -= 1;
+        }
+        order[i] = e;
+        n += 1;
+    }
+    n
 }
 
 /// Orders entries `a < b` of `o` far to near (larger entry distance first), with selects.

@@ -16,7 +16,7 @@
 //! the order, so both trees find the same hits.
 
 use crate::accel::PACKET;
-use crate::bvh4::{push_children, BinaryNode, Planes, TraversalRay, WideTree, LEAF};
+use crate::bvh4::{far_to_near, push_children, BinaryNode, Planes, TraversalRay, WideTree, LEAF};
 use std::arch::x86_64::*;
 
 /// Children a node holds.
@@ -38,6 +38,33 @@ pub(crate) type Bvh8 = WideTree<Node>;
 
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 96;
+
+/// The slab test of one ray against a node's eight boxes (`$p`, by plane; `$ray` the ray's
+/// `Planes`, `$planes` its near and far plane indices): each child's entry distance, and the lanes whose box the ray enters before `$tmax`
+/// (all bits set). The arithmetic of `Bvh4::hit_children` lane for lane: the near and far plane
+/// of each axis picked by the ray's direction, no fused multiply-add. A macro, so that it is
+/// written in the AVX traversal loops themselves: as a function (with `#[target_feature]` and
+/// `#[inline]`) it stayed a call per node (gears' whole render 3.81G → 4.10G instructions).
+macro_rules! slab {
+    ($p:expr, $ray:expr, $planes:expr, $tmax:expr) => {{
+        let (p, ray) = ($p, $ray);
+        let (o, inv) = (&ray.origin, &ray.inv_dir);
+        let ([nx, ny, nz], [fx, fy, fz]) = $planes;
+        let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
+        let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
+        let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
+        let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
+        let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
+        let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
+        let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
+        let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
+        let enter = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
+            _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
+        );
+        (near, _mm256_and_ps(enter, _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps($tmax))))
+    }};
+}
 
 /// Eight lanes from an array. SAFETY of the transmute: `__m256` is 32 bytes of plain data, as is
 /// `[f32; 8]`, and every bit pattern is valid for both.
@@ -129,25 +156,8 @@ impl Bvh8 {
                 continue;
             }
             let node = &self.nodes[code as usize];
-            // The children the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes,
-            // written out here (as a function of its own it was not inlined: a call per node).
-            let (o, inv, p) = (&planes.origin, &planes.inv_dir, &node.planes);
-            let ([nx, ny, nz], [fx, fy, fz]) = (planes.near, planes.far);
-            let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
-            let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
-            let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
-            let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
-            let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
-            let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
-            let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
-            let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
-            let hit = _mm256_and_ps(
-                _mm256_and_ps(
-                    _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
-                    _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
-                ),
-                _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps(tmax)),
-            );
+            // The children the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes.
+            let (near, hit) = slab!(&node.planes, &planes, (planes.near, planes.far), tmax);
             let bits = _mm256_movemask_ps(hit) as u32 & node.valid;
             push_children::<NEAREST, WIDTH>(bits, &to_array(near), &node.child, stack, &mut top);
         }
@@ -191,7 +201,7 @@ impl Bvh8 {
         // The planes the rays meet first, alike for all the active ones (the caller's check);
         // the lanes left out may hold anything.
         let first = &planes[active.trailing_zeros() as usize];
-        let ([nx, ny, nz], [fx, fy, fz]) = (first.near, first.far);
+        let near_far = (first.near, first.far);
         // Entries: a node or leaf code and the rays that entered it.
         let mut inline = [(0u32, 0u32); INLINE];
         let mut heap = Vec::new();
@@ -227,28 +237,13 @@ impl Bvh8 {
             while m != 0 {
                 let r = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let (o, inv) = (&planes[r].origin, &planes[r].inv_dir);
-                let tnx = _mm256_mul_ps(_mm256_sub_ps(p[nx], o[0]), inv[0]);
-                let tfx = _mm256_mul_ps(_mm256_sub_ps(p[fx], o[0]), inv[0]);
-                let tny = _mm256_mul_ps(_mm256_sub_ps(p[ny], o[1]), inv[1]);
-                let tfy = _mm256_mul_ps(_mm256_sub_ps(p[fy], o[1]), inv[1]);
-                let tnz = _mm256_mul_ps(_mm256_sub_ps(p[nz], o[2]), inv[2]);
-                let tfz = _mm256_mul_ps(_mm256_sub_ps(p[fz], o[2]), inv[2]);
-                let near = _mm256_max_ps(_mm256_max_ps(tnx, tny), tnz);
-                let far = _mm256_min_ps(_mm256_min_ps(tfx, tfy), tfz);
-                let hit = _mm256_and_ps(
-                    _mm256_and_ps(
-                        _mm256_cmp_ps::<_CMP_GE_OQ>(far, near),
-                        _mm256_cmp_ps::<_CMP_GE_OQ>(far, _mm256_setzero_ps()),
-                    ),
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(near, _mm256_set1_ps(tmax[r])),
-                );
+                let (near, hit) = slab!(p, &planes[r], near_far, tmax[r]);
                 let bit = _mm256_castsi256_ps(_mm256_set1_epi32(1 << r));
                 rays_in = _mm256_or_ps(rays_in, _mm256_and_ps(hit, bit));
                 any = _mm256_or_ps(any, hit);
                 key = _mm256_min_ps(key, _mm256_blendv_ps(inf, near, hit));
             }
-            let mut bits = _mm256_movemask_ps(any) as u32 & node.valid;
+            let bits = _mm256_movemask_ps(any) as u32 & node.valid;
             if bits == 0 {
                 continue;
             }
@@ -257,22 +252,10 @@ impl Bvh8 {
             let keys = to_array(key);
             // Far to near onto the stack (the nearest popped first): an insertion sort of at most
             // eight, its cost shared by the packet's rays.
-            let mut order = [(0.0f32, 0u32, 0u32); WIDTH];
-            let mut n = 0;
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let e = (keys[lane], node.child[lane], masks[lane]);
-                let mut i = n;
-                while i > 0 && order[i - 1].0 < e.0 {
-                    order[i] = order[i - 1];
-                    i -= 1;
-                }
-                order[i] = e;
-                n += 1;
-            }
-            for &(_, child, rays) in &order[..n] {
-                stack[top] = (child, rays);
+            let mut order = [(0.0f32, (0u32, 0u32)); WIDTH];
+            let n = far_to_near(bits, |lane| (keys[lane], (node.child[lane], masks[lane])), &mut order);
+            for &(_, entry) in &order[..n] {
+                stack[top] = entry;
                 top += 1;
             }
         }
