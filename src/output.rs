@@ -54,17 +54,7 @@ pub fn srgb8(c: f32) -> u8 {
 /// scene's whole process.
 #[inline]
 pub fn srgb8_fast(c: f32) -> u8 {
-    let t = srgb8_table();
-    // Above 1 (infinity too) is 1, below the sentinel; NaN stays NaN.
-    let c = if c > 1.0 { 1.0 } else { c };
-    // `c·4096` is exact (a power of two); the cast floors, saturates (negative and NaN to 0).
-    let bucket = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS);
-    let mut k = t.start[bucket] as usize;
-    // NaN compares false everywhere: code 0, as `srgb8` gives.
-    while c >= t.first[k] {
-        k += 1;
-    }
-    k as u8
+    srgb8_table().code(c)
 }
 
 /// Buckets of [0, 1] in [`srgb8_fast`]'s table.
@@ -75,6 +65,23 @@ struct Srgb8Table {
     first: [f32; 256],
     /// The code of each bucket's start `b / 4096` (the last, 1.0 itself: 255).
     start: [u8; SRGB_BUCKETS + 1],
+}
+
+impl Srgb8Table {
+    /// [`srgb8_fast`] with the table in hand.
+    #[inline]
+    fn code(&self, c: f32) -> u8 {
+        // Above 1 (infinity too) is 1, below the sentinel; NaN stays NaN.
+        let c = if c > 1.0 { 1.0 } else { c };
+        // `c·4096` is exact (a power of two); the cast floors, saturates (negative and NaN to 0).
+        let bucket = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS);
+        let mut k = self.start[bucket] as usize;
+        // NaN compares false everywhere: code 0, as `srgb8` gives.
+        while c >= self.first[k] {
+            k += 1;
+        }
+        k as u8
+    }
 }
 
 /// The thresholds found once by bisection on `srgb8` itself over the f32 values in [0, 1], so
@@ -422,6 +429,29 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let width = film.width as usize;
     let mut out = vec![0u8; width * film.height as usize * channels];
     if out.is_empty() {
+        return Ok(out);
+    }
+    if spec.is_none() && png.alpha_background.is_none() {
+        // The beauty as RGB, the common case, straight through the film's rows. A pixel of the
+        // same value as the one before it (the background, most of many images) takes that one's
+        // codes, compared bit for bit. Measured, the write phase at 2 threads (interleaved
+        // medians of 15): tetra 5.0 → 3.2 ms, teapot_12 4.7 → 3.9, mount 4.6 → 4.0, balls (no
+        // background) 5.0 → 4.5, the default scene 6.0 → 4.5 (of 11).
+        let table = srgb8_table();
+        let code = |c: f32| table.code(png.tonemap.apply(c * scale));
+        let rows = out.par_chunks_mut(width * 3).zip(film.pixels.par_chunks(width));
+        rows.for_each(|(bytes, pixels)| {
+            let mut last: Option<([u32; 3], [u8; 3])> = None;
+            for (px, p) in bytes.chunks_exact_mut(3).zip(pixels) {
+                let bits = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+                let codes = match last {
+                    Some((b, k)) if b == bits => k,
+                    _ => [code(p[0]), code(p[1]), code(p[2])],
+                };
+                last = Some((bits, codes));
+                px.copy_from_slice(&codes);
+            }
+        });
         return Ok(out);
     }
     let row = |y: usize, bytes: &mut [u8]| {

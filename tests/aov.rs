@@ -224,3 +224,44 @@ fn png_alpha_is_straight() {
     assert_eq!(b.len(), 6);
     assert_eq!(b[0], glint::output::srgb8(0.5));
 }
+
+/// The PNG's codes, pixel by pixel, are the formula's (`srgb8` of the tone-mapped, exposed value)
+/// over rows where values repeat (a pixel equal to the one before takes its codes), change by
+/// one unit in the last place, or are not finite.
+#[test]
+fn png_codes_follow_the_formula_through_runs_of_equal_values() {
+    use glint::output::{png_bytes, srgb8, PngOptions, Tonemap};
+    let (w, h) = (37u32, 5u32);
+    let mut film = glint::Film::new(w, h);
+    let specials = [f32::NAN, f32::INFINITY, -1.0, 0.0, -0.0, 1.0, 0.0031308];
+    // Each channel in runs of equal values of its own length (2, 3, 5 pixels), so that neighbours
+    // often differ in one channel alone; now and then a value one unit in the last place above
+    // its run's, or one that is not finite or not in [0, 1].
+    let channel = |i: usize, run: usize, k: usize| {
+        let base = ((i / run) as f32 * 0.029 + k as f32 * 0.31).fract();
+        let v = if i % 7 == 3 { f32::from_bits(base.to_bits() + 1) } else { base };
+        if (i + k).is_multiple_of(11) {
+            specials[(i / 11 + k) % specials.len()]
+        } else {
+            v
+        }
+    };
+    for (i, p) in film.pixels.iter_mut().enumerate() {
+        *p = [channel(i, 2, 0), channel(i, 3, 1), channel(i, 5, 2), 1.0];
+    }
+    for opts in [
+        PngOptions::default(),
+        PngOptions { exposure: 0.7, tonemap: Tonemap::Reinhard, ..Default::default() },
+        PngOptions { tonemap: Tonemap::Aces, ..Default::default() },
+    ] {
+        let scale = opts.exposure.exp2();
+        let bytes = png_bytes(&film, &opts).unwrap();
+        assert_eq!(bytes.len(), (w * h * 3) as usize);
+        for (i, p) in film.pixels.iter().enumerate() {
+            for k in 0..3 {
+                let want = srgb8(opts.tonemap.apply(p[k] * scale));
+                assert_eq!(bytes[3 * i + k], want, "pixel {i} channel {k} value {}", p[k]);
+            }
+        }
+    }
+}
