@@ -89,27 +89,50 @@ impl Srgb8Table {
 fn srgb8_table() -> &'static Srgb8Table {
     static T: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
     T.get_or_init(|| {
+        let one = 1.0f32.to_bits();
         let mut first = [f32::INFINITY; 256];
         for (k, slot) in first.iter_mut().enumerate().take(255) {
             let code = k as u8 + 1;
-            // Bisect on the bit patterns: non-negative floats order as their bits do.
-            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
-            while lo < hi {
+            // Bisect on the bit patterns (non-negative floats order as their bits do) for the
+            // smallest value not `below`: first within 256 units in the last place of where the
+            // inverse transfer function puts the rounding point, else over all of [0, 1]. Over
+            // all of it every threshold took 30 steps, and the table 0.23 ms of every PNG write.
+            let below = |bits: u32| srgb8(f32::from_bits(bits)) < code;
+            let guess = (srgb_decode((k as f64 + 0.5) / 255.0) as f32).to_bits().min(one);
+            let near = (guess.saturating_sub(256), (guess + 256).min(one));
+            let (mut lo, mut hi) = if below(near.0) && !below(near.1) { near } else { (0, one) };
+            while hi - lo > 1 {
                 let mid = lo + (hi - lo) / 2;
-                if srgb8(f32::from_bits(mid)) >= code {
-                    hi = mid;
+                if below(mid) {
+                    lo = mid;
                 } else {
-                    lo = mid + 1;
+                    hi = mid;
                 }
             }
-            *slot = f32::from_bits(lo);
+            *slot = f32::from_bits(hi);
         }
+        // A bucket's start code is the number of thresholds at or below it (`srgb8` rises
+        // monotonically, tested).
         let mut start = [0u8; SRGB_BUCKETS + 1];
+        let mut k = 0;
         for (b, s) in start.iter_mut().enumerate() {
-            *s = srgb8(b as f32 / SRGB_BUCKETS as f32);
+            let x = b as f32 / SRGB_BUCKETS as f32;
+            while k < 255 && first[k] <= x {
+                k += 1;
+            }
+            *s = k as u8;
         }
         Srgb8Table { first, start }
     })
+}
+
+/// The inverse of [`srgb_encode`], in double precision: encoded [0, 1] to linear [0, 1].
+fn srgb_decode(e: f64) -> f64 {
+    if e <= 0.04045 {
+        e / 12.92
+    } else {
+        ((e + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 /// How linear values are mapped for display (PNG only; EXR stays linear and unscaled).
