@@ -55,6 +55,51 @@ fn token_at(text: &str, from: usize) -> Option<Token<'_>> {
     None
 }
 
+/// `text.parse::<f32>()`, the same value bit for bit, with Clinger's fast path first for the
+/// plain decimals NFF files are made of (`-0.902861`): where the digits, the point taken out, make
+/// an integer `m ≤ 2^24` and there are `k ≤ 10` digits after the point, `m` and `10^k` are exact
+/// in single precision and one correctly rounded division gives the correctly rounded value
+/// (W. D. Clinger, "How to read floating point numbers accurately", PLDI 1990; std's own fast
+/// path, reached after its own checks). Anything else (exponents, more digits, words) goes to
+/// std. Measured: float parsing was a third of teapot_12's parse phase.
+fn parse_f32(text: &str) -> Result<f32, std::num::ParseFloatError> {
+    match fast_decimal(text.as_bytes()) {
+        Some(v) => Ok(v),
+        None => text.parse::<f32>(),
+    }
+}
+
+/// [`parse_f32`]'s fast path: `None` where it does not apply.
+#[inline]
+fn fast_decimal(b: &[u8]) -> Option<f32> {
+    const POW10: [f32; 11] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+    let (negative, digits) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        b'+' => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let (mut m, mut after, mut point, mut any) = (0u32, 0usize, false, false);
+    for &c in digits {
+        if c.is_ascii_digit() {
+            m = m * 10 + (c - b'0') as u32;
+            if m > 1 << 24 {
+                return None;
+            }
+            after += point as usize;
+            any = true;
+        } else if c == b'.' && !point {
+            point = true;
+        } else {
+            return None;
+        }
+    }
+    if !any || after >= POW10.len() {
+        return None;
+    }
+    let v = m as f32 / POW10[after];
+    Some(if negative { -v } else { v })
+}
+
 /// The largest vertex count accepted for one polygon (the SPD's largest has 144).
 const MAX_POLYGON_VERTICES: usize = crate::polygon::MAX_VERTICES;
 
@@ -97,7 +142,7 @@ impl<'a> Parser<'a> {
     /// A finite number.
     fn num(&mut self, what: &str) -> Result<(f32, Token<'a>), SceneError> {
         let t = self.next(what)?;
-        match t.text.parse::<f32>() {
+        match parse_f32(t.text) {
             Ok(v) if v.is_finite() => Ok((v, t)),
             Ok(v) => Err(self.err_at(t, format!("{what} must be a finite number, not {v}"))),
             Err(_) => Err(self.err_at(t, format!("expected {what} (a number), found `{}`", t.text))),
@@ -121,7 +166,7 @@ impl<'a> Parser<'a> {
     }
 
     fn next_is_number(&self) -> bool {
-        self.peek().is_some_and(|t| t.text.parse::<f32>().is_ok())
+        self.peek().is_some_and(|t| parse_f32(t.text).is_ok())
     }
 }
 
@@ -396,4 +441,67 @@ fn rgb(p: &mut Parser, what: &str) -> Result<Rgb, SceneError> {
         return Err(p.err_at(t, format!("{what} must not be negative")));
     }
     Ok(Rgb::from(v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast path gives std's value bit for bit, or leaves the text to std: random decimals of
+    /// every shape the fast path takes or refuses (signs, leading zeros, up to 12 digits either
+    /// side of the point, a bare point, exponents), and words.
+    #[test]
+    fn numbers_are_read_as_std_reads_them() {
+        let mut rng = crate::test_rng::Rng(0x853C49E6748FEA9B);
+        let digits = |n: usize, rng: &mut crate::test_rng::Rng| -> String {
+            (0..n).map(|_| char::from(b'0' + (rng.f() * 10.0) as u8 % 10)).collect()
+        };
+        let mut fast = 0;
+        for i in 0..200_000 {
+            let sign = ["", "-", "+"][i % 3];
+            let int = digits((rng.f() * 9.0) as usize, &mut rng);
+            let frac = digits((rng.f() * 13.0) as usize, &mut rng);
+            let mut text = match i % 4 {
+                0 => format!("{sign}{int}"),
+                _ => format!("{sign}{int}.{frac}"),
+            };
+            if i % 17 == 0 {
+                text.push_str(&format!("e{}", (rng.f() * 20.0) as i32 - 10));
+            }
+            let want = text.parse::<f32>();
+            let got = parse_f32(&text);
+            assert_eq!(got.clone().map(f32::to_bits), want.clone().map(f32::to_bits), "{text:?}");
+            assert_eq!(got.is_err(), want.is_err(), "{text:?}");
+            fast += fast_decimal(text.as_bytes()).is_some() as usize;
+        }
+        assert!(fast > 80_000, "the fast path took only {fast}");
+        for text in [
+            "",
+            "-",
+            "+",
+            ".",
+            "-.",
+            "1..2",
+            "1.2.3",
+            "nan",
+            "inf",
+            "-0",
+            "-0.0",
+            "0.",
+            ".5",
+            "16777216",
+            "16777217",
+            "1677721.7",
+            "0.0000000001",
+            "0.00000000001",
+            "3.4028235e38",
+            "1e40",
+            "0x10",
+            "1_000",
+        ] {
+            let (got, want) = (parse_f32(text), text.parse::<f32>());
+            assert_eq!(got.clone().map(f32::to_bits), want.clone().map(f32::to_bits), "{text:?}");
+            assert_eq!(got.is_err(), want.is_err(), "{text:?}");
+        }
+    }
 }
