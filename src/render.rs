@@ -129,6 +129,14 @@ impl<'a> Worker<'a> {
         s
     }
 
+    /// A pixel of one sample, the eye ray `ray` with its nearest hit `hit`; its layer values go to
+    /// `layers`.
+    fn one_sample_pixel(&mut self, ray: Ray, hit: Option<Hit>, layers: &mut [f32]) -> [f32; 4] {
+        let sample = self.sample_hit(ray, hit);
+        self.finish_layers(layers);
+        finish_pixel(sample.color, sample.hit as u32, 1, &mut self.tracer.counts)
+    }
+
     /// Combines the sample rows gathered since the last call into `out` (one value per layer
     /// value), and clears them.
     fn finish_layers(&mut self, out: &mut [f32]) {
@@ -182,11 +190,15 @@ pub fn render_pixel(
         scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy)
     };
     if n == 1 {
-        // Alone: through a packet of one, the framework bench's pixel loop took 1.5 times as long.
+        // Alone, not through `packet`: making and handing back eight lanes of rays and hits for
+        // one took the framework bench's pixel loop from 28 to 39 ms on tetra (1.4 times as
+        // long), even with the one ray traced alone inside.
         let ray = eye(0);
-        let sample = worker.sample_hit(ray, ray.is_valid().then(|| scene.accel.closest_hit(&ray)).flatten());
-        worker.finish_layers(layers);
-        return finish_pixel(sample.color, sample.hit as u32, 1, &mut worker.tracer.counts);
+        return worker.one_sample_pixel(
+            ray,
+            ray.is_valid().then(|| scene.accel.closest_hit(&ray)).flatten(),
+            layers,
+        );
     }
     // The pixel's samples, a packet at a time, in order.
     for s0 in (0..n).step_by(PACKET) {
@@ -302,9 +314,7 @@ fn render_rows(
                 let (rays, found) = packet(scene, run.len(), |i| eye(k * PACKET + i));
                 for (i, pixel) in run.iter_mut().enumerate() {
                     let at = (k * PACKET + i) * lw;
-                    let sample = worker.sample_hit(rays[i], found[i]);
-                    worker.finish_layers(&mut layers[at..at + lw]);
-                    *pixel = finish_pixel(sample.color, sample.hit as u32, 1, &mut worker.tracer.counts);
+                    *pixel = worker.one_sample_pixel(rays[i], found[i], &mut layers[at..at + lw]);
                 }
             }
         } else {

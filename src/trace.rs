@@ -154,30 +154,18 @@ impl<'a> Tracer<'a> {
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
     pub fn trace_primary(&mut self, ray: Ray) -> Sample {
-        self.trace(ray, None, None)
-    }
-
-    /// As `trace_primary`, and the terms of the model at the primary hit recorded in `terms`.
-    pub fn trace_primary_terms(&mut self, ray: Ray, terms: &mut Terms) -> Sample {
-        terms.reset(self.scene.lights.len());
-        self.trace(ray, None, Some(terms))
+        let hit = if ray.is_valid() { self.scene.accel.closest_hit(&ray) } else { None };
+        self.trace_primary_hit(ray, hit, None)
     }
 
     /// As `trace_primary`, the eye ray's nearest hit found already: `hit` must be what
     /// `scene.accel.closest_hit(&ray)` gives (found with other eye rays in a packet,
-    /// [`crate::accel::Accel::closest_hits`]).
-    pub fn trace_primary_hit(&mut self, ray: Ray, hit: Option<Hit>, terms: Option<&mut Terms>) -> Sample {
-        match terms {
-            Some(t) => {
-                t.reset(self.scene.lights.len());
-                self.trace(ray, Some(hit), Some(t))
-            }
-            None => self.trace(ray, Some(hit), None),
+    /// [`crate::accel::Accel::closest_hits`]); with `terms`, the terms of the model at the primary
+    /// hit are recorded there.
+    pub fn trace_primary_hit(&mut self, ray: Ray, hit: Option<Hit>, mut terms: Option<&mut Terms>) -> Sample {
+        if let Some(t) = terms.as_deref_mut() {
+            t.reset(self.scene.lights.len());
         }
-    }
-
-    /// The eye ray's tree; `found`, where given, its nearest hit.
-    fn trace(&mut self, ray: Ray, found: Option<Option<Hit>>, mut terms: Option<&mut Terms>) -> Sample {
         // A non-finite eye ray (only degenerate input makes one) is never traced: it sees nothing.
         if !ray.is_valid() {
             return Sample { color: Rgb::ZERO, hit: false };
@@ -190,7 +178,6 @@ impl<'a> Tracer<'a> {
         // them in many scenes, is done without the loop.
         self.counts.primary += 1;
         let eye = Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary);
-        let hit = found.unwrap_or_else(|| self.scene.accel.closest_hit(&eye.ray()));
         let Some(local) = hit.map(|hit| self.shade_hit(&eye, &hit, terms.as_deref_mut())) else {
             if let Some(t) = terms {
                 t.background = background;
