@@ -314,9 +314,9 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     push_ordered(&order[..n], stack, top);
 }
 
-/// Pushes the children of `o` (ordered far to near: the nearest last, to be popped first).
+/// Pushes the stack entries of `o` (ordered far to near: the nearest last, to be popped first).
 #[inline(always)]
-fn push_ordered(o: &[(f32, u32)], stack: &mut [u32], top: &mut usize) {
+pub(crate) fn push_ordered<T: Copy>(o: &[(f32, T)], stack: &mut [T], top: &mut usize) {
     for (k, &(_, c)) in o.iter().enumerate() {
         stack[*top + k] = c;
     }

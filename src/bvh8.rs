@@ -16,7 +16,9 @@
 //! the order, so both trees find the same hits.
 
 use crate::accel::PACKET;
-use crate::bvh4::{far_to_near, push_children, BinaryNode, Planes, TraversalRay, WideTree, LEAF};
+use crate::bvh4::{
+    far_to_near, push_children, push_ordered, BinaryNode, Planes, TraversalRay, WideTree, LEAF,
+};
 use std::arch::x86_64::*;
 
 /// Children a node holds.
@@ -40,8 +42,8 @@ pub(crate) type Bvh8 = WideTree<Node>;
 const INLINE: usize = 96;
 
 /// The slab test of one ray against a node's eight boxes (`$p`, by plane; `$ray` the ray's
-/// `Planes`, `$planes` its near and far plane indices): each child's entry distance, and the lanes whose box the ray enters before `$tmax`
-/// (all bits set). The arithmetic of `Bvh4::hit_children` lane for lane: the near and far plane
+/// `Planes`, `$planes` its near and far plane indices): each child's entry distance, and the
+/// lanes whose box the ray enters before `$tmax` (all bits set). The arithmetic of `Bvh4::hit_children` lane for lane: the near and far plane
 /// of each axis picked by the ray's direction, no fused multiply-add. A macro, so that it is
 /// written in the AVX traversal loops themselves: as a function (with `#[target_feature]` and
 /// `#[inline]`) it stayed a call per node (gears' whole render 3.81G → 4.10G instructions).
@@ -254,10 +256,7 @@ impl Bvh8 {
             // eight, its cost shared by the packet's rays.
             let mut order = [(0.0f32, (0u32, 0u32)); WIDTH];
             let n = far_to_near(bits, |lane| (keys[lane], (node.child[lane], masks[lane])), &mut order);
-            for &(_, entry) in &order[..n] {
-                stack[top] = entry;
-                top += 1;
-            }
+            push_ordered(&order[..n], stack, &mut top);
         }
     }
 }
