@@ -438,7 +438,8 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
 /// tetra's write phase 5.3 → 5.1 ms at 2 threads (median of 7); the deflate after it is serial.
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let scale = png.exposure.exp2();
-    let code = |c: f32| srgb8_fast(png.tonemap.apply(c * scale));
+    let table = srgb8_table();
+    let code = |c: f32| table.code(png.tonemap.apply(c * scale));
     let spec = match &png.layer {
         None => None,
         Some(name) => Some(
@@ -459,9 +460,9 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
         // same value as the one before it (the background, most of many images) takes that one's
         // codes, compared bit for bit. Measured, the write phase at 2 threads (interleaved
         // medians of 15): tetra 5.0 → 3.2 ms, teapot_12 4.7 → 3.9, mount 4.6 → 4.0, balls (no
-        // background) 5.0 → 4.5, the default scene 6.0 → 4.5 (of 11).
-        let table = srgb8_table();
-        let code = |c: f32| table.code(png.tonemap.apply(c * scale));
+        // background) 5.0 → 4.5, the default scene 6.0 → 4.5 (of 11); the same copy of codes in
+        // the general loop below instead, with its per-pixel layer and alpha checks, gave back
+        // half of it (tetra 3.0 → 3.5 ms).
         let rows = out.par_chunks_mut(width * 3).zip(film.pixels.par_chunks(width));
         rows.for_each(|(bytes, pixels)| {
             let mut last: Option<([u32; 3], [u8; 3])> = None;
