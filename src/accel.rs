@@ -315,8 +315,26 @@ impl Accel {
         // The per-primitive passes run in parallel (order kept): for a 1M-triangle mesh they took
         // 0.08 s on one thread, beside 0.4 s of BVH build.
         let shape_bounds: Vec<(Vec3A, Vec3A)> = map_all(shapes, Shape::bounds);
+        // A long thin cone is cut along its axis into pieces, each its own item with its own
+        // tighter box (`Cone::piece_count`). `cuts[j]` is item `j`'s piece and piece count,
+        // kept only once some cone is cut (empty: every item whole).
+        let mut cuts: Vec<(u8, u8)> = Vec::new();
         for (i, b) in shape_bounds.into_iter().enumerate() {
-            if finite(&b) {
+            if !finite(&b) {
+                continue;
+            }
+            let cone = match shapes[i] {
+                Shape::Cone(c) => Some((c, c.piece_count())).filter(|&(_, k)| k > 1),
+                _ => None,
+            };
+            if let Some((c, k)) = cone {
+                cuts.resize(callers.len(), (0, 1));
+                for p in 0..k {
+                    callers.push(i as u32);
+                    bounds.push(c.piece(p, k).bounds());
+                    cuts.push((p, k));
+                }
+            } else {
                 callers.push(i as u32);
                 bounds.push(b);
             }
@@ -326,6 +344,9 @@ impl Accel {
                 callers.push((shapes.len() + k as usize) as u32);
                 bounds.push(b);
             }
+        }
+        if !cuts.is_empty() {
+            cuts.resize(callers.len(), (0, 1));
         }
         if bounds.is_empty() {
             return Accel { meshes, placed, ..Default::default() };
@@ -346,6 +367,16 @@ impl Accel {
         );
         drop(bounded);
         let ids: Vec<u32> = map_all(&bvh.primitive_indices, |&i| callers[i as usize]);
+        let cuts: Vec<(u8, u8)> =
+            if cuts.is_empty() { cuts } else { map_all(&bvh.primitive_indices, |&i| cuts[i as usize]) };
+        // The shape at BVH position `j`: the caller's, or its piece.
+        let shape_of = |j: usize| {
+            let shape = shapes[ids[j] as usize];
+            match (shape, cuts.get(j)) {
+                (Shape::Cone(c), Some(&(p, k))) if k > 1 => Shape::Cone(c.piece(p, k)),
+                _ => shape,
+            }
+        };
         let binary: Vec<BinaryNode> = bvh
             .nodes
             .iter()
@@ -377,15 +408,17 @@ impl Accel {
                 })
                 .collect();
         };
+        let positions: Vec<usize> = (0..ids.len()).collect();
         if out.placed.is_empty() && ids.len() < packed_max {
-            out.fill_packed(shapes, &ids, &ranges);
+            out.fill_packed(&shape_of, &ids, &ranges);
         } else if out.placed.is_empty() {
-            out.others = map_all(&ids, |&c| shapes[c as usize]);
+            out.others = map_all(&positions, |&j| shape_of(j));
             out.other_ids = ids;
             unpacked(&mut out.leaves);
         } else {
-            let item = |c: u32| if c < n { Item::Shape(shapes[c as usize]) } else { Item::Instance(c - n) };
-            out.items = map_all(&ids, |&c| item(c));
+            let item =
+                |j: usize| if ids[j] < n { Item::Shape(shape_of(j)) } else { Item::Instance(ids[j] - n) };
+            out.items = map_all(&positions, |&j| item(j));
             out.other_ids = ids;
             unpacked(&mut out.leaves);
         }
@@ -395,7 +428,12 @@ impl Accel {
     /// Lays out the leaves' shapes (`ids` in BVH order, `ranges` each leaf's part of it): a
     /// leaf's triangles four to a pack, in their BVH order, then its other shapes. Runs of leaves
     /// are laid out in parallel for a large mesh and joined in order.
-    fn fill_packed(&mut self, shapes: &[Shape], ids: &[u32], ranges: &[(u32, u32)]) {
+    fn fill_packed(
+        &mut self,
+        shape_of: &(impl Fn(usize) -> Shape + Sync),
+        ids: &[u32],
+        ranges: &[(u32, u32)],
+    ) {
         #[derive(Default)]
         struct Part {
             leaves: Vec<Leaf>,
@@ -421,8 +459,9 @@ impl Accel {
                     others: part.others.len() as u32,
                     n_others: 0,
                 };
-                for &c in &ids[first as usize..(first + count) as usize] {
-                    match shapes[c as usize] {
+                let span = first as usize..(first + count) as usize;
+                for (j, &c) in span.clone().zip(&ids[span]) {
+                    match shape_of(j) {
                         Shape::Triangle(t) => tris.push((c, t)),
                         Shape::Sphere(sp) => spheres.push((c, sp)),
                         other => {
@@ -521,7 +560,13 @@ impl Accel {
     fn shapes_with_ids(&self) -> impl Iterator<Item = (u32, Shape)> + '_ {
         [(&self.pack_ids, 0), (&self.sphere_ids, SPHERE), (&self.other_ids, OTHER)].into_iter().flat_map(
             move |(ids, kind)| {
-                ids.iter().enumerate().filter_map(move |(k, &id)| Some((id, self.shape_in(kind | k as u32)?)))
+                ids.iter().enumerate().filter_map(move |(k, &id)| match self.shape_in(kind | k as u32)? {
+                    // A cone cut into pieces is the caller's one shape: its first piece stands
+                    // for it, whole.
+                    Shape::Cone(c) if c.piece > 0 => None,
+                    Shape::Cone(c) => Some((id, Shape::Cone(c.whole()))),
+                    s => Some((id, s)),
+                })
             },
         )
     }

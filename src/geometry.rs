@@ -56,7 +56,18 @@ pub struct Cone {
     pub apex_radius: f32,
     /// Only the inside is visible (NFF's negative radii).
     pub inside_only: bool,
+    /// Which of the cone's `pieces` BVH items this one is (see [`Cone::piece_count`]): 0 of 1 for
+    /// the whole cone, as [`Cone::new`] makes it.
+    pub(crate) piece: u8,
+    pub(crate) pieces: u8,
 }
+
+/// The most pieces a cone is cut into for the BVH ([`Cone::piece_count`]).
+pub const MAX_PIECES: u8 = 8;
+/// What a piece costs beside its box's surface area, as a share of the whole cone's box area: the
+/// item the BVH holds and the test a ray makes of it. Measured on the SPD rings and tree (see
+/// `piece_count`).
+pub const PIECE_COST: f32 = 0.2;
 
 /// A triangle by its three vertices; the outward (geometric) normal is `(p1 - p0) × (p2 - p0)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,7 +172,56 @@ impl Cone {
         let ok = height > 0.0 && height.is_finite() && base_radius >= 0.0 && apex_radius >= 0.0;
         let ok = ok && (base_radius > 0.0 || apex_radius > 0.0);
         let (base, axis) = (Vec3::from(base), Vec3::from(d / height));
-        ok.then_some(Cone { base, axis, height, base_radius, apex_radius, inside_only })
+        ok.then_some(Cone { base, axis, height, base_radius, apex_radius, inside_only, piece: 0, pieces: 1 })
+    }
+
+    /// The whole cone this one is a piece of (itself when whole).
+    pub fn whole(&self) -> Cone {
+        Cone { piece: 0, pieces: 1, ..*self }
+    }
+
+    /// Into how many pieces along its axis the BVH cuts this cone: the count, up to
+    /// [`MAX_PIECES`], whose boxes cost least, a piece costing its box's surface area (what the
+    /// surface area heuristic takes as the chance that a ray enters the box) plus a fixed
+    /// [`PIECE_COST`] of the whole cone's. A thin cylinder lying diagonally fills a small part of
+    /// its box, so that most rays that enter the box miss it; the pieces' boxes hug it closer.
+    /// Ernst and Greiner, "Early Split Clipping for Bounding Volume Hierarchies" (2007), cut
+    /// triangles' boxes the same way.
+    ///
+    /// Measured (cachegrind, whole render at 1 thread, the cost 0.2 against no cut): the SPD rings
+    /// 4.077G → 3.715G instructions, 26.1M → 23.8M mispredicts; its render at 1 thread 0.591 →
+    /// 0.556 s (interleaved medians of 15); the tree within 0.2%. A cost of 0.08 or 0.15 cut the
+    /// rings as well but the tree's cones too finely (+1.7%, +0.7%); 0.3 left the rings nearly
+    /// whole.
+    pub fn piece_count(&self) -> u8 {
+        let area = |b: (Vec3A, Vec3A)| {
+            let e = (b.1 - b.0).max(Vec3A::ZERO);
+            e.x * e.y + e.y * e.z + e.z * e.x
+        };
+        let whole = area(self.whole().bounds());
+        if !(whole > 0.0 && whole.is_finite()) {
+            return 1;
+        }
+        let cost = |k: u8| (0..k).map(|i| area(self.piece(i, k).bounds()) + PIECE_COST * whole).sum::<f32>();
+        let mut best = (1, cost(1));
+        for k in 2..=MAX_PIECES {
+            let c = cost(k);
+            if c < best.1 {
+                best = (k, c);
+            }
+        }
+        best.0
+    }
+
+    /// Piece `piece` of `pieces` of this cone's whole.
+    pub(crate) fn piece(&self, piece: u8, pieces: u8) -> Cone {
+        Cone { piece, pieces, ..*self }
+    }
+
+    /// The axial range `[s0, s1]` of this piece: its equal part of the height.
+    fn window(&self) -> (f64, f64) {
+        let (h, n) = (self.height as f64, self.pieces as f64);
+        (h * self.piece as f64 / n, h * (self.piece as f64 + 1.0) / n)
     }
 
     /// The slope `k = (apex_radius - base_radius) / height`: `r(s) = base_radius + k·s`.
@@ -258,6 +318,17 @@ impl Cone {
                     continue;
                 }
             }
+            // This is the whole cone's hit. A piece reports it only when it lies in the piece's
+            // own part of the axis, half open but for the last: every piece computes the same `s`
+            // from the same numbers, so exactly one of them reports it, as the whole cone would
+            // (and a cone that a shadow ray crosses twice still blocks it once).
+            if self.pieces > 1 {
+                let (s0, s1) = self.window();
+                let last = self.piece + 1 == self.pieces;
+                if (self.piece > 0 && s < s0) || (!last && s >= s1) {
+                    return None;
+                }
+            }
             return Some(ShapeHit { t: tf, b1: 0.0, b2: 0.0 });
         }
         None
@@ -293,13 +364,25 @@ impl Cone {
 
     /// Bounds: the union of the boxes of the two end circles; a circle of radius `r` around an
     /// axis `a` extends `r·√(1 - a_i²)` along axis `i`.
+    ///
+    /// A piece's are those of its part of the axis, widened at each cut by a thousandth of the
+    /// piece's length so that rounding leaves no gap between neighbours.
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
         let (base, axis) = (Vec3A::from(self.base), Vec3A::from(self.axis));
         let e = (Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt);
         let e = Vec3A::from_array(e);
-        let apex = base + self.height * axis;
-        let (b0, b1) = (base - e * self.base_radius, base + e * self.base_radius);
-        let (a0, a1) = (apex - e * self.apex_radius, apex + e * self.apex_radius);
+        let (s0, s1, r0, r1) = if self.pieces > 1 {
+            let (s0, s1) = self.window();
+            let margin = (s1 - s0) * 1e-3;
+            let (s0, s1) = ((s0 - margin).max(0.0), (s1 + margin).min(self.height as f64));
+            let r = |s: f64| (self.base_radius as f64 + self.slope() * s) as f32;
+            (s0 as f32, s1 as f32, r(s0), r(s1))
+        } else {
+            (0.0, self.height, self.base_radius, self.apex_radius)
+        };
+        let (p0, p1) = (base + s0 * axis, base + s1 * axis);
+        let (b0, b1) = (p0 - e * r0, p0 + e * r0);
+        let (a0, a1) = (p1 - e * r1, p1 + e * r1);
         (b0.min(a0), b1.max(a1))
     }
 }

@@ -207,3 +207,68 @@ fn spawned_rays_leave_the_outside_of_a_cone() {
     }
     assert!(checked > 1000, "{checked}");
 }
+
+/// Thin cones lying every way, as the SPD rings' segments do: the BVH cuts the long diagonal ones
+/// into pieces, each with its own box. Every query must still answer as for the whole cones: the
+/// nearest hit as a brute-force test of every whole cone finds it, bit for bit, and a shadow ray
+/// shown each cone it crosses exactly once (a piece reports a hit only within its own part of
+/// the axis), whether the ray starts off the cones or on one of them.
+#[test]
+fn cones_cut_for_the_bvh_answer_as_whole_ones() {
+    use glint::accel::{brute_force_closest, Visit, Width};
+    let mut rng = Rng(29);
+    let mut shapes = Vec::new();
+    while shapes.len() < 300 {
+        let base = rng.v(10.0);
+        let apex = base + rng.v(4.0);
+        let r0 = 0.05 + 0.1 * rng.f();
+        let r1 = if shapes.len() % 3 == 0 { 0.0 } else { r0 * rng.f() };
+        let inside = shapes.len() % 7 == 0;
+        if let Some(c) = Cone::new(base.as_vec3a(), r0 as f32, apex.as_vec3a(), r1 as f32, inside) {
+            shapes.push(Shape::Cone(c));
+        }
+    }
+    let cut = shapes.iter().filter(|s| matches!(s, Shape::Cone(c) if c.piece_count() > 1)).count();
+    assert!(cut > 100, "only {cut} of 300 cones cut");
+    let axis_aligned = Cone::new(Vec3A::ZERO, 0.1, vec3a(0.0, 0.0, 5.0), 0.1, false).unwrap();
+    assert_eq!(axis_aligned.piece_count(), 1, "a cylinder along an axis fills its box");
+    for width in [Width::Widest, Width::Four] {
+        let accel = Accel::build_width(&shapes, width);
+        let listed: Vec<Shape> = accel.shapes().into_iter().map(|(_, s)| s).collect();
+        assert_eq!(listed, shapes, "each cone listed once, whole");
+        let (mut hits, mut crossings) = (0, 0);
+        for i in 0..20_000 {
+            let o = if i % 2 == 0 {
+                rng.v(14.0).as_vec3a()
+            } else {
+                // From a point on a cone's surface, as a spawned ray starts.
+                let Shape::Cone(c) = shapes[i % shapes.len()] else { unreachable!() };
+                let on = c.base + c.axis * (c.height * rng.f() as f32);
+                let (p, n) = c.surface_at(Vec3A::from(on) + rng.v(1.0).as_vec3a());
+                offset_ray_origin(p, n)
+            };
+            let d = (rng.v(10.0).as_vec3a() - o).normalize();
+            let tmax = if i % 3 == 0 { (rng.f() * 20.0) as f32 } else { f32::INFINITY };
+            let ray = Ray::segment(o, d, tmax);
+            let got = accel.closest_hit(&ray).map(|h| (h.prim, h.t));
+            let want = brute_force_closest(&shapes, &ray).map(|h| (h.prim, h.t));
+            assert_eq!(got, want, "ray {i}");
+            hits += got.is_some() as usize;
+            let mut shown = Vec::new();
+            accel.occluded_by(&ray, |prim, _| {
+                shown.push(prim);
+                Visit::Continue
+            });
+            shown.sort_unstable();
+            let crossed: Vec<u32> = (0..shapes.len() as u32)
+                .filter(|&k| {
+                    let Shape::Cone(c) = shapes[k as usize] else { unreachable!() };
+                    c.intersect(&ray).is_some()
+                })
+                .collect();
+            assert_eq!(shown, crossed, "ray {i}: each crossed cone shown once");
+            crossings += crossed.len();
+        }
+        assert!(hits > 3000 && crossings > hits, "{hits} hits, {crossings} crossings");
+    }
+}
