@@ -13,6 +13,7 @@ use crate::film::Film;
 use crate::geometry::Ray;
 use crate::scene::{Sampling, Scene, Window};
 use crate::trace::{RayCounts, Sample, Terms, Tracer};
+use glam::Vec4;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -419,6 +420,25 @@ fn render_corners(
     let scratch = || vec![0.0f32; 4 * lw];
     let pixel_row = |corner_values: &mut Vec<f32>, y: usize, pixels: &mut [[f32; 4]], layers: &mut [f32]| {
         let mut c = RayCounts::default();
+        if lw == 0 {
+            // No layer, the common case: the four corners summed as four lanes, the colour and
+            // the hit flag (1 or 0, so that its sum is the count of hits), in the order and with
+            // the operations of `finish_pixel` below, without its gathers and bounds checks
+            // (measured: tetra's pixel rows 40.7M → 10.3M instructions, its whole run 351M → 321M).
+            let (top, bottom) = (&corners[y * cw..(y + 1) * cw], &corners[(y + 1) * cw..(y + 2) * cw]);
+            for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
+                let sum =
+                    Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
+                let mean = sum / 4.0;
+                *pixel = if mean.truncate().is_finite() {
+                    mean.to_array()
+                } else {
+                    c.nonfinite_pixels += 1;
+                    [0.0, 0.0, 0.0, mean.w]
+                };
+            }
+            return c;
+        }
         for (x, pixel) in pixels.iter_mut().enumerate() {
             let at = [(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)];
             let four = at.map(|(cy, cx)| corners[cy * cw + cx]);

@@ -67,22 +67,37 @@ fn cli_max_depth_is_capped_with_a_warning() {
 }
 
 /// A light whose intensity is infinite (only a program can make one: the readers refuse it)
-/// makes every lit pixel infinite: those are written black and counted, as pbrt-v4 does.
+/// makes every lit pixel infinite: those are written black and counted, as pbrt-v4 does; with
+/// each pixel the mean of its corners too (the SPD procedure), also where the quad covers only
+/// the right two columns of corners: the pixels with a corner on it are black, the others keep
+/// the background.
 #[test]
 fn non_finite_pixels_are_black_and_counted() {
-    let text = format!(
-        "[image]\nwidth = 4\nheight = 4\n{CAMERA}[material.m]\nkd = [0.5, 0.5, 0.5]\n\
-         [[directional_light]]\ndirection = [0, 0, -1]\nintensity = [1, 1, 1]\n\
-         [[quad]]\ncorner = [-10, -10, -5]\nedge1 = [20, 0, 0]\nedge2 = [0, 20, 0]\nmaterial = \"m\"\n"
-    );
-    let mut s = load(&text).unwrap();
-    if let glint::light::Light::Directional { intensity, .. } = &mut s.lights[0] {
-        *intensity = glint::color::Rgb::splat(f32::INFINITY);
+    for (sampling, quad_x, bad) in [("centre", -10.0, 16), ("corners", -10.0, 16), ("corners", 0.2, 8)] {
+        let text = format!(
+            "[image]\nwidth = 4\nheight = 4\nsampling = \"{sampling}\"\nbackground = [0.25, 0.5, 1]\n\
+             {CAMERA}[material.m]\nkd = [0.5, 0.5, 0.5]\n\
+             [[directional_light]]\ndirection = [0, 0, -1]\nintensity = [1, 1, 1]\n\
+             [[quad]]\ncorner = [{quad_x}, -10, -5]\nedge1 = [20, 0, 0]\nedge2 = [0, 20, 0]\nmaterial = \"m\"\n"
+        );
+        let mut s = load(&text).unwrap();
+        if let glint::light::Light::Directional { intensity, .. } = &mut s.lights[0] {
+            *intensity = glint::color::Rgb::splat(f32::INFINITY);
+        }
+        let (film, counts) = render(&s, &RenderOptions::default()).unwrap();
+        assert_eq!(counts.nonfinite_pixels, bad, "{sampling}, quad from x = {quad_x}");
+        assert!(film.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
+        let black = film.pixels.iter().filter(|p| p[0] == 0.0 && p[1] == 0.0 && p[2] == 0.0).count();
+        assert_eq!(black, bad as usize, "{sampling}, quad from x = {quad_x}");
+        let sky = film.pixels.iter().filter(|p| *p == &[0.25, 0.5, 1.0, 0.0]).count();
+        assert_eq!(sky, 16 - bad as usize, "{sampling}, quad from x = {quad_x}");
+        if bad == 8 {
+            // Alpha is the share of corners that hit: pixel column 2 has one column of its
+            // corners on the quad.
+            let alpha: Vec<f32> = film.pixels[..4].iter().map(|p| p[3]).collect();
+            assert_eq!(alpha, [0.0, 0.0, 0.5, 1.0]);
+        }
     }
-    let (film, counts) = render(&s, &RenderOptions::default()).unwrap();
-    assert_eq!(counts.nonfinite_pixels, 16);
-    assert!(film.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
-    assert!(film.pixels.iter().all(|p| p[0] == 0.0 && p[1] == 0.0 && p[2] == 0.0));
 }
 
 /// Degenerate input that reaches the tracer (a NaN vertex, a NaN sphere, a zero-length light
