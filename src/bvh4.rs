@@ -141,6 +141,30 @@ impl<L> Planes<L> {
     }
 }
 
+/// The loop of both single-ray walks (`Bvh4::walk`, `Bvh8::walk`): pop a code from `$stack`
+/// (`$top` entries); a leaf goes to `$leaf`, whose `true` ends the walk with `true`; a node of
+/// `$nodes` is bound to `$node` for `$visit`, which pushes the children the ray enters. A macro
+/// rather than a function taking closures: `Bvh8::walk` is compiled for AVX, and a closure
+/// defined in it is not (nor inlined into it).
+macro_rules! pop_and_visit {
+    ($nodes:expr, $stack:expr, $top:ident, $tmax:ident, $leaf:ident, |$node:ident| $visit:expr) => {{
+        while $top > 0 {
+            $top -= 1;
+            let code = $stack[$top];
+            if code & LEAF != 0 {
+                if $leaf(code & !LEAF, &mut $tmax) {
+                    return true;
+                }
+                continue;
+            }
+            let $node = &$nodes[code as usize];
+            $visit
+        }
+        false
+    }};
+}
+pub(crate) use pop_and_visit;
+
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 48;
 
@@ -424,21 +448,11 @@ impl Bvh4 {
         self.with_stack(|stack| {
             let mut top = 1;
             stack[0] = 0;
-            while top > 0 {
-                top -= 1;
-                let code = stack[top];
-                if code & LEAF != 0 {
-                    if leaf(code & !LEAF, &mut tmax) {
-                        return true;
-                    }
-                    continue;
-                }
-                let node = &self.nodes[code as usize];
+            pop_and_visit!(self.nodes, stack, top, tmax, leaf, |node| {
                 let (bits, near) = Self::hit_children(node, &planes, tmax);
                 // The distances are read from an array: a `Vec4` indexed by lane is a jump table.
                 push_children::<NEAREST, 4>(bits, &near.to_array(), &node.child, stack, &mut top);
-            }
-            false
+            })
         })
     }
 

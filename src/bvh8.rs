@@ -17,7 +17,7 @@
 
 use crate::accel::PACKET;
 use crate::bvh4::{
-    far_to_near, push_children, push_ordered, BinaryNode, Planes, TraversalRay, WideTree, LEAF,
+    far_to_near, pop_and_visit, push_children, push_ordered, BinaryNode, Planes, TraversalRay, WideTree, LEAF,
 };
 use std::arch::x86_64::*;
 
@@ -148,22 +148,12 @@ impl Bvh8 {
         // which lets it inline here (called from two, it stayed a call per leaf).
         let mut top = 1;
         stack[0] = if self.root_leaf { LEAF } else { 0 };
-        while top > 0 {
-            top -= 1;
-            let code = stack[top];
-            if code & LEAF != 0 {
-                if leaf(code & !LEAF, &mut tmax) {
-                    return true;
-                }
-                continue;
-            }
-            let node = &self.nodes[code as usize];
+        pop_and_visit!(self.nodes, stack, top, tmax, leaf, |node| {
             // The children the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes.
             let (near, hit) = slab!(&node.planes, &planes, (planes.near, planes.far), tmax);
             let bits = _mm256_movemask_ps(hit) as u32 & node.valid;
             push_children::<NEAREST, WIDTH>(bits, &to_array(near), &node.child, stack, &mut top);
-        }
-        false
+        })
     }
 
     /// Nearest-hit traversal of up to [`PACKET`] rays together (bit `r` of `active` for ray `r`):
