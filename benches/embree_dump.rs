@@ -4,7 +4,11 @@
 //! ratios come from one run on one machine. glint's figures are for its default tree (8-wide
 //! where the CPU has AVX) and for the portable 4-wide one.
 //!
-//!   cargo bench --bench embree_dump -- <dir>
+//!   cargo bench --bench embree_dump -- <dir> [scene ...]
+//!
+//! With scene names (`tetra_std`, `teapot_12`, `gears_std`, `balls_std`, `bunny`, `grid_1m`) only
+//! those are written and measured: `benches/embree.sh` runs one scene at a time, each straight
+//! before Embree's run of it, so that the host's drift falls on both alike.
 //!
 //! Format (little endian): b"GLNTRAYS", then counts and f32 records: triangles (9 floats),
 //! spheres (centre, radius), primary rays (origin, direction), shadow rays (origin, direction,
@@ -66,20 +70,26 @@ fn mrays(rays: &[Ray], f: impl Fn(&Ray) -> bool) -> f64 {
 }
 
 fn main() {
-    let Some(dir) = std::env::args().skip(1).find(|a| !a.starts_with("--")) else {
-        eprintln!("usage: cargo bench --bench embree_dump -- <dir>");
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let Some((dir, only)) = args.split_first() else {
+        eprintln!("usage: cargo bench --bench embree_dump -- <dir> [scene ...]");
         std::process::exit(2);
     };
     let dir = std::path::PathBuf::from(dir);
+    let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     let mut scenes: Vec<(String, Scene)> = Vec::new();
-    for s in ["tetra_std", "teapot_12", "gears_std", "balls_std"] {
+    for s in ["tetra_std", "teapot_12", "gears_std", "balls_std"].into_iter().filter(|s| wanted(s)) {
         match load_file(&common::repo(&format!("../shared/scenes/spd/{s}.nff"))) {
             Ok((scene, _)) => scenes.push((s.to_string(), scene)),
             Err(e) => eprintln!("skipped {s}: {e}"),
         }
     }
-    scenes.push(("bunny".into(), load_file(&common::repo("scenes/bunny.toml")).unwrap().0));
-    scenes.push(("grid_1m".into(), common::million()));
+    if wanted("bunny") {
+        scenes.push(("bunny".into(), load_file(&common::repo("scenes/bunny.toml")).unwrap().0));
+    }
+    if wanted("grid_1m") {
+        scenes.push(("grid_1m".into(), common::million()));
+    }
     println!(
         "scene primary_closest_Mrays shadow_occluded_Mrays primary_rays shadow_rays \
          primary_4wide shadow_4wide node_width (glint, 1 thread)"
