@@ -193,16 +193,31 @@ impl Cone {
     /// 0.556 s (interleaved medians of 15); the tree within 0.2%. A cost of 0.08 or 0.15 cut the
     /// rings as well but the tree's cones too finely (+1.7%, +0.7%); 0.3 left the rings nearly
     /// whole.
+    ///
+    /// The boxes are weighed as `bounds` makes them, less its thousandth at each cut: the box of
+    /// the end circles of radius `r0` and `r1` a length `l` apart along the axis `a` extends
+    /// `max(e r0, l a + e r1) - min(-e r0, l a - e r1)` along each axis (`e` as in `bounds`, `a`
+    /// taken positive), with no square root per piece (evaluated through `bounds`, the 36 boxes of
+    /// the SPD rings' 4,200 cones were 13.4M instructions, a third of the BVH build).
     pub fn piece_count(&self) -> u8 {
-        let area = |b: (Vec3A, Vec3A)| {
-            let e = (b.1 - b.0).max(Vec3A::ZERO);
-            e.x * e.y + e.y * e.z + e.z * e.x
+        let axis = Vec3A::from(self.axis);
+        let e = Vec3A::from_array((Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt));
+        let a = axis.abs();
+        let area = |l: f32, r0: f32, r1: f32| {
+            let ext = (e * r0).max(l * a + e * r1) - (-e * r0).min(l * a - e * r1);
+            ext.x * ext.y + ext.y * ext.z + ext.z * ext.x
         };
-        let whole = area(self.whole().bounds());
+        let (h, r0) = (self.height, self.base_radius);
+        let slope = (self.apex_radius - r0) / h;
+        let whole = area(h, r0, self.apex_radius);
         if !(whole > 0.0 && whole.is_finite()) {
             return 1;
         }
-        let cost = |k: u8| (0..k).map(|i| area(self.piece(i, k).bounds()) + PIECE_COST * whole).sum::<f32>();
+        let cost = |k: u8| {
+            let l = h / k as f32;
+            let r = |i: u8| r0 + slope * (l * i as f32);
+            (0..k).map(|i| area(l, r(i), r(i + 1)) + PIECE_COST * whole).sum::<f32>()
+        };
         let mut best = (1, cost(1));
         for k in 2..=MAX_PIECES {
             let c = cost(k);
