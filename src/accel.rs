@@ -113,10 +113,15 @@ impl Boundable for BoundedShape {
 /// some microseconds however small the pass (measured: a 4-primitive build took 21 µs with its
 /// passes parallel, 1.7 µs without).
 fn map_all<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> Vec<U> {
-    if items.len() < PAR_MIN {
-        items.iter().map(f).collect()
+    map_indices(items.len(), |i| f(&items[i]))
+}
+
+/// `f` of every index below `n`, in order, as [`map_all`].
+fn map_indices<U: Send>(n: usize, f: impl Fn(usize) -> U + Sync + Send) -> Vec<U> {
+    if n < PAR_MIN {
+        (0..n).map(f).collect()
     } else {
-        items.par_iter().with_min_len(PAR_MIN / 4).map(f).collect()
+        (0..n).into_par_iter().with_min_len(PAR_MIN / 4).map(f).collect()
     }
 }
 
@@ -408,17 +413,16 @@ impl Accel {
                 })
                 .collect();
         };
-        let positions: Vec<usize> = (0..ids.len()).collect();
         if out.placed.is_empty() && ids.len() < packed_max {
             out.fill_packed(&shape_of, &ids, &ranges);
         } else if out.placed.is_empty() {
-            out.others = map_all(&positions, |&j| shape_of(j));
+            out.others = map_indices(ids.len(), shape_of);
             out.other_ids = ids;
             unpacked(&mut out.leaves);
         } else {
             let item =
                 |j: usize| if ids[j] < n { Item::Shape(shape_of(j)) } else { Item::Instance(ids[j] - n) };
-            out.items = map_all(&positions, |&j| item(j));
+            out.items = map_indices(ids.len(), item);
             out.other_ids = ids;
             unpacked(&mut out.leaves);
         }
