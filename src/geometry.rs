@@ -196,12 +196,12 @@ impl Cone {
     ///
     /// The boxes are weighed as `bounds` makes them, less its thousandth at each cut: the box of
     /// the end circles of radius `r0` and `r1` a length `l` apart along the axis `a` extends
-    /// `max(e r0, l a + e r1) - min(-e r0, l a - e r1)` along each axis (`e` as in `bounds`, `a`
+    /// `max(e r0, l a + e r1) - min(-e r0, l a - e r1)` along each axis (`e` the circle extent, `a`
     /// taken positive), with no square root per piece (evaluated through `bounds`, the 36 boxes of
     /// the SPD rings' 4,200 cones were 13.4M instructions, a third of the BVH build).
     pub fn piece_count(&self) -> u8 {
         let axis = Vec3A::from(self.axis);
-        let e = Vec3A::from_array((Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt));
+        let e = self.circle_extent();
         let a = axis.abs();
         let area = |l: f32, r0: f32, r1: f32| {
             let ext = (e * r0).max(l * a + e * r1) - (-e * r0).min(l * a - e * r1);
@@ -377,6 +377,12 @@ impl Cone {
         [u.rem_euclid(1.0), s / self.height]
     }
 
+    /// How far a circle of radius 1 around the axis extends along each axis: `√(1 - a_i²)`.
+    fn circle_extent(&self) -> Vec3A {
+        let axis = Vec3A::from(self.axis);
+        Vec3A::from_array((Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt))
+    }
+
     /// Bounds: the union of the boxes of the two end circles; a circle of radius `r` around an
     /// axis `a` extends `r·√(1 - a_i²)` along axis `i`.
     ///
@@ -384,8 +390,7 @@ impl Cone {
     /// piece's length so that rounding leaves no gap between neighbours.
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
         let (base, axis) = (Vec3A::from(self.base), Vec3A::from(self.axis));
-        let e = (Vec3A::ONE - axis * axis).max(Vec3A::ZERO).to_array().map(f32::sqrt);
-        let e = Vec3A::from_array(e);
+        let e = self.circle_extent();
         let (s0, s1, r0, r1) = if self.pieces > 1 {
             let (s0, s1) = self.window();
             let margin = (s1 - s0) * 1e-3;
