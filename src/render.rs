@@ -422,20 +422,14 @@ fn render_corners(
         let mut c = RayCounts::default();
         if lw == 0 {
             // No layer, the common case: the four corners summed as four lanes, the colour and
-            // the hit flag (1 or 0, so that its sum is the count of hits), in the order and with
-            // the operations of `finish_pixel` below, without its gathers and bounds checks
-            // (measured: tetra's pixel rows 40.7M → 10.3M instructions, its whole run 351M → 321M).
+            // the hit flag (1 or 0, so that its sum is the count of hits), in the order of the
+            // general loop below, without its gathers and bounds checks (measured: tetra's pixel
+            // rows 40.7M → 14.2M instructions, its whole run 351M → 323M).
             let (top, bottom) = (&corners[y * cw..(y + 1) * cw], &corners[(y + 1) * cw..(y + 2) * cw]);
             for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
                 let sum =
                     Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
-                let mean = sum / 4.0;
-                *pixel = if mean.truncate().is_finite() {
-                    mean.to_array()
-                } else {
-                    c.nonfinite_pixels += 1;
-                    [0.0, 0.0, 0.0, mean.w]
-                };
+                *pixel = finish_pixel(sum.truncate().into(), sum.w as u32, 4, &mut c);
             }
             return c;
         }
