@@ -98,7 +98,7 @@ fn srgb8_table() -> &'static Srgb8Table {
             // inverse transfer function puts the rounding point, else over all of [0, 1]. Over
             // all of it every threshold took 30 steps, and the table 0.23 ms of every PNG write.
             let below = |bits: u32| srgb8(f32::from_bits(bits)) < code;
-            let guess = (srgb_decode((k as f64 + 0.5) / 255.0) as f32).to_bits().min(one);
+            let guess = crate::texture::srgb_decode((k as f32 + 0.5) / 255.0).to_bits().min(one);
             let near = (guess.saturating_sub(256), (guess + 256).min(one));
             let (mut lo, mut hi) = if below(near.0) && !below(near.1) { near } else { (0, one) };
             while hi - lo > 1 {
@@ -124,15 +124,6 @@ fn srgb8_table() -> &'static Srgb8Table {
         }
         Srgb8Table { first, start }
     })
-}
-
-/// The inverse of [`srgb_encode`], in double precision: encoded [0, 1] to linear [0, 1].
-fn srgb_decode(e: f64) -> f64 {
-    if e <= 0.04045 {
-        e / 12.92
-    } else {
-        ((e + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 /// How linear values are mapped for display (PNG only; EXR stays linear and unscaled).
