@@ -429,7 +429,7 @@ fn render_corners(
             for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
                 let sum =
                     Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
-                *pixel = finish_pixel(sum.truncate().into(), sum.w as u32, 4, &mut c);
+                *pixel = finish_pixel(sum.truncate(), sum.w as u32, 4, &mut c);
             }
             return c;
         }
