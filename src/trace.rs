@@ -349,8 +349,15 @@ impl<'a> Tracer<'a> {
         }
         self.counts.shadow += 1;
         let scene = self.scene;
-        if scene.accel.blocks(self.occluders[light], &ray) {
-            return Rgb::ZERO;
+        let cached = self.occluders[light];
+        if cached != Occluder::NONE {
+            if scene.accel.blocks(cached, &ray) {
+                return Rgb::ZERO;
+            }
+            // Missed: the shadow has ended, and the rays after this one are likely lit too.
+            // Tested again, the blocker would cost a failed intersection each (mount: 19 of
+            // every 20 tests failed); it is kept again when the next ray finds one.
+            self.occluders[light] = Occluder::NONE;
         }
         let mut s = Rgb::ONE;
         let mut opaque = Occluder::NONE;
