@@ -18,12 +18,17 @@ trap 'rm -rf "$tmp"' EXIT
 # The median of the numbers on standard input, one a line.
 mid() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 # Wall seconds of running "$@" once, its output to $tmp/out.log; a program that fails stops the
-# script (its output shown), rather than giving a time for nothing.
+# script (its output shown), rather than giving a time for nothing. The clock is bash's own
+# $EPOCHREALTIME: timed through `date`, the start of the second `date` process fell inside every
+# interval (measured: /bin/true 3.4 ms that way, 1.2 ms this way, the fork and exec that any
+# program costs), a constant that made every ratio look closer to 1 than it is.
+export LC_ALL=C # $EPOCHREALTIME's decimal point follows the locale
+[ -n "${EPOCHREALTIME:-}" ] || { echo "peers.sh needs bash 5 (\$EPOCHREALTIME)" >&2; exit 1; }
 wall() {
   local t0 t1 rc=0
-  t0=$(date +%s.%N); "$@" >"$tmp/out.log" 2>&1 || rc=$?; t1=$(date +%s.%N)
+  t0=$EPOCHREALTIME; "$@" >"$tmp/out.log" 2>&1 || rc=$?; t1=$EPOCHREALTIME
   if [ "$rc" -ne 0 ]; then echo "peers.sh: $1 failed ($rc):" >&2; cat "$tmp/out.log" >&2; exit 1; fi
-  awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f\n", b - a}'
+  awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.4f\n", b - a}'
 }
 # POV-Ray on scene file $1, as the speed issue gives its command line.
 pov_run() { povray +I"$1" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc"; }
