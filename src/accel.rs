@@ -612,12 +612,17 @@ impl Accel {
     /// exact and never makes `0·inf = NaN`.
     #[inline(always)]
     fn traversal_ray(ray: &Ray) -> TraversalRay {
-        // The reciprocals in one vector division (each lane exactly the scalar `1.0 / d`).
-        let q = Vec3A::ONE / ray.dir;
-        let inv = |d: f32, q: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { q.clamp(-1e30, 1e30) };
+        // The reciprocals in one vector division (each lane exactly the scalar `1.0 / d`), kept
+        // within ±1e30, and ±1e30 (the sign of d, zeros included) where |d| < 1e-30. Lane-wise
+        // it is `if d.abs() < 1e-30 { 1e30.copysign(d) } else { q.clamp(-1e30, 1e30) }`; `min`
+        // and `max` take a NaN from their argument, so that a NaN stays NaN as in `clamp`.
+        let d = ray.dir;
+        let q = Vec3A::ONE / d;
+        let clamped = Vec3A::splat(-1e30).max(Vec3A::splat(1e30).min(q));
+        let tiny = Vec3A::splat(1e30).copysign(d);
         TraversalRay {
             origin: ray.origin,
-            inv_dir: Vec3A::new(inv(ray.dir.x, q.x), inv(ray.dir.y, q.y), inv(ray.dir.z, q.z)),
+            inv_dir: Vec3A::select(d.abs().cmplt(Vec3A::splat(1e-30)), tiny, clamped),
             tmax: ray.tmax,
         }
     }
@@ -990,6 +995,73 @@ pub fn bounds(shapes: &[Shape]) -> Option<(Vec3A, Vec3A)> {
 mod tests {
     use super::*;
     use crate::geometry::{Cone, Sphere, Triangle};
+
+    /// The reciprocals and the shear of every kind of direction component (zeros of both signs,
+    /// the 1e-30 threshold, subnormals, huge values, infinities, NaN) equal the scalar formulas
+    /// they were written from, bit for bit.
+    #[test]
+    fn ray_set_up_equals_the_scalar_formulas() {
+        let specials = [
+            0.0f32,
+            -0.0,
+            1e-30,
+            -1e-30,
+            9.9e-31,
+            -9.9e-31,
+            1e-40,
+            -1e-40,
+            1e-20,
+            0.5,
+            -0.5,
+            1.0,
+            -3.0,
+            1e31,
+            -1e31,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut rng = crate::test_rng::Rng(0x2545_f491_4f6c_dd1d);
+        let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
+        for i in 0..100_000 {
+            let mut pick = || {
+                if i < specials.len().pow(3) || rng.f() < 0.3 {
+                    specials[(rng.f() * specials.len() as f32) as usize % specials.len()]
+                } else {
+                    2.0 * rng.f() - 1.0
+                }
+            };
+            let dir = Vec3A::new(pick(), pick(), pick());
+            let ray = Ray { origin: Vec3A::ZERO, dir, tmin: 0.0, tmax: 1.0 };
+            let q = Vec3A::ONE / dir;
+            let inv =
+                |d: f32, q: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { q.clamp(-1e30, 1e30) };
+            let want = Vec3A::new(inv(dir.x, q.x), inv(dir.y, q.y), inv(dir.z, q.z));
+            assert_eq!(bits(Accel::traversal_ray(&ray).inv_dir), bits(want), "{dir}");
+            // Woop et al.'s shear, the lanes picked by index.
+            let w = WatertightRay::new(dir);
+            let a = dir.abs();
+            let kz = if a.x > a.y {
+                if a.x > a.z {
+                    0
+                } else {
+                    2
+                }
+            } else if a.y > a.z {
+                1
+            } else {
+                2
+            };
+            let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+            if dir[kz] < 0.0 {
+                std::mem::swap(&mut kx, &mut ky);
+            }
+            let s = Vec3A::new(dir[kx], dir[ky], 1.0) / Vec3A::splat(dir[kz]);
+            assert_eq!((w.kx, w.ky), (kx, ky), "{dir}");
+            assert_eq!(bits(Vec3A::new(w.sx, w.sy, w.sz)), bits(s), "{dir}");
+        }
+    }
 
     /// The layout for scenes too large for the packs answers every query as the packed one:
     /// the same hits, bit for bit (the same primitive at exact ties too), the same blockers.

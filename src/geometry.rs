@@ -3,7 +3,7 @@
 //! All directions passed here are unit vectors; the intersectors rely on it (`a = 1` in the sphere
 //! quadratic). Distances `t` are therefore distances in scene units.
 
-use glam::{Vec3, Vec3A};
+use glam::{Vec3, Vec3A, Vec3Swizzles};
 
 /// A ray: origin, unit direction, and the open interval `(tmin, tmax)` of accepted distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -433,12 +433,20 @@ impl WatertightRay {
         };
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
+        // `dir` as (d[kx], d[ky], d[kz]) by a shuffle: indexed by the run-time `kx`, the lanes
+        // went through memory.
+        let mut p = match kz {
+            0 => dir.yzx(),
+            1 => dir.zxy(),
+            _ => dir,
+        };
         // Keep the winding: swapping x and y when the dominant component is negative.
-        if dir[kz] < 0.0 {
+        if p.z < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
+            p = p.yxz();
         }
         // The three quotients in one vector division (each lane exactly the scalar quotient).
-        let q = Vec3A::new(dir[kx], dir[ky], 1.0) / Vec3A::splat(dir[kz]);
+        let q = p.with_z(1.0) / Vec3A::splat(p.z);
         WatertightRay { kx, ky, sx: q.x, sy: q.y, sz: q.z }
     }
 }
