@@ -665,11 +665,23 @@ impl Accel {
     /// ([`Accel::closest_packet`]), else one at a time. Each answer is the one `closest_hit`
     /// gives the ray alone.
     pub fn closest_hits(&self, rays: &[Ray; PACKET], active: u32) -> [Option<Hit>; PACKET] {
+        let mut out = [None; PACKET];
+        self.closest_hits_into(rays, active, &mut out);
+        out
+    }
+
+    /// [`Accel::closest_hits`] written into `out`: the render's way, which keeps the eight
+    /// answers where they are used rather than moving them out through return values
+    /// (measured: three `memcpy` calls a packet, 2.6% of tetra's instructions).
+    #[inline]
+    pub fn closest_hits_into(&self, rays: &[Ray; PACKET], active: u32, out: &mut [Option<Hit>; PACKET]) {
         // A lone ray is faster alone: the packet's set-up is for eight.
-        let packet = if active.count_ones() > 1 { self.closest_packet(rays, active) } else { None };
-        packet.unwrap_or_else(|| {
-            std::array::from_fn(|r| if active & (1 << r) != 0 { self.closest_hit(&rays[r]) } else { None })
-        })
+        if active.count_ones() > 1 && self.closest_packet_into(rays, active, out) {
+            return;
+        }
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = if active & (1 << r) != 0 { self.closest_hit(&rays[r]) } else { None };
+        }
     }
 
     /// The rays of [`Accel::closest_hits`] traced as one packet: rays from neighbouring pixels
@@ -677,8 +689,20 @@ impl Accel {
     /// them. `None` where they cannot go together: rays whose directions differ in sign or in
     /// the axis order of Woop's shear, an instanced scene, a tree that is not 8-wide.
     pub fn closest_packet(&self, rays: &[Ray; PACKET], active: u32) -> Option<[Option<Hit>; PACKET]> {
+        let mut out = [None; PACKET];
+        self.closest_packet_into(rays, active, &mut out).then_some(out)
+    }
+
+    /// [`Accel::closest_packet`] written into `out`; false (and `out` as it was) where the rays
+    /// cannot go together.
+    fn closest_packet_into(
+        &self,
+        rays: &[Ray; PACKET],
+        active: u32,
+        out: &mut [Option<Hit>; PACKET],
+    ) -> bool {
         if !self.placed.is_empty() || active == 0 {
-            return None;
+            return false;
         }
         #[cfg(target_arch = "x86_64")]
         {
@@ -688,13 +712,16 @@ impl Accel {
             let key = |r: usize| (tr[r].inv_dir.cmplt(Vec3A::ZERO).bitmask(), ws[r].kx, ws[r].ky);
             let first = active.trailing_zeros() as usize;
             if (0..PACKET).any(|r| active & (1 << r) != 0 && key(r) != key(first)) {
-                return None;
+                return false;
             }
             let w = ws[first];
-            by_axis_order!(w, closest_packet_in_order, self, rays, &tr, &ws, active)
+            by_axis_order!(w, closest_packet_in_order, self, rays, &tr, &ws, active, out)
         }
         #[cfg(not(target_arch = "x86_64"))]
-        None
+        {
+            let _ = (rays, out);
+            false
+        }
     }
 
     /// Over shapes and instances (`items`): `intersect(ray, w, k)` tests item `k`.
@@ -852,7 +879,7 @@ fn closest_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
 
 /// `closest_shape_in_order` for a packet of rays that share their axis order and their
 /// directions' signs, through `Bvh8::closest_packet`: each ray's leaves tested as it alone tests
-/// them. `None` where the tree is not 8-wide.
+/// them, the answers in `out`. False (and `out` as it was) where the tree is not 8-wide.
 #[cfg(target_arch = "x86_64")]
 fn closest_packet_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     accel: &Accel,
@@ -860,13 +887,14 @@ fn closest_packet_in_order<const KX: usize, const KY: usize, const KZ: usize>(
     tr: &[TraversalRay; PACKET],
     ws: &[WatertightRay; PACKET],
     active: u32,
-) -> Option<[Option<Hit>; PACKET]> {
-    let Some(Tree::Eight(bvh)) = accel.bvh.as_ref() else { return None };
-    let mut best = [None; PACKET];
+    out: &mut [Option<Hit>; PACKET],
+) -> bool {
+    let Some(Tree::Eight(bvh)) = accel.bvh.as_ref() else { return false };
+    *out = [None; PACKET];
     bvh.closest_packet(tr, active, |r, leaf, tmax| {
-        closest_in_leaf::<KX, KY, KZ>(accel, &rays[r], &ws[r], leaf, tmax, &mut best[r])
+        closest_in_leaf::<KX, KY, KZ>(accel, &rays[r], &ws[r], leaf, tmax, &mut out[r])
     });
-    Some(best)
+    true
 }
 
 /// The leaf visitor of nearest-hit traversal: `leaf`'s shapes tested against `ray` within

@@ -13,7 +13,7 @@ use crate::film::Film;
 use crate::geometry::Ray;
 use crate::scene::{Sampling, Scene, Window};
 use crate::trace::{RayCounts, Sample, Terms, Tracer};
-use glam::Vec4;
+use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -160,14 +160,24 @@ impl<'a> Worker<'a> {
 /// 512² centre rays, 1 thread, three runs), the eye rays' traversal took 0.64-0.84 of the time
 /// they take one by one on tetra, mount and the bunny. Lanes past `n`, and non-finite rays (which
 /// `Tracer` never traces), are left out of the packet.
+/// A packet's lanes before its rays are made.
+const NO_RAY: Ray = Ray { origin: Vec3A::ZERO, dir: Vec3A::ZERO, tmin: 0.0, tmax: 0.0 };
+
+/// The rays and their hits go into the caller's `rays` and `hits` (lanes past `n` hold
+/// whatever they held), rather than out as return values: three copies of them a packet.
 #[inline]
-fn packet(scene: &Scene, n: usize, eye: impl Fn(usize) -> Ray) -> ([Ray; PACKET], [Option<Hit>; PACKET]) {
-    let mut rays = [eye(0); PACKET];
-    for (i, r) in rays.iter_mut().enumerate().take(n).skip(1) {
+fn packet(
+    scene: &Scene,
+    n: usize,
+    eye: impl Fn(usize) -> Ray,
+    rays: &mut [Ray; PACKET],
+    hits: &mut [Option<Hit>; PACKET],
+) {
+    for (i, r) in rays.iter_mut().enumerate().take(n) {
         *r = eye(i);
     }
     let active = (0..n).filter(|&i| rays[i].is_valid()).fold(0u32, |m, i| m | 1 << i);
-    (rays, scene.accel.closest_hits(&rays, active))
+    scene.accel.closest_hits_into(rays, active, hits);
 }
 
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
@@ -202,9 +212,10 @@ pub fn render_pixel(
         );
     }
     // The pixel's samples, a packet at a time, in order.
+    let (mut rays, mut found) = ([NO_RAY; PACKET], [None; PACKET]);
     for s0 in (0..n).step_by(PACKET) {
         let m = (n - s0).min(PACKET as u32) as usize;
-        let (rays, found) = packet(scene, m, |i| eye(s0 + i as u32));
+        packet(scene, m, |i| eye(s0 + i as u32), &mut rays, &mut found);
         for (&ray, &hit) in rays.iter().zip(&found).take(m) {
             let sample = worker.sample_hit(ray, hit);
             sum += sample.color;
@@ -311,8 +322,9 @@ fn render_rows(
             // One sample a pixel: the eye rays of neighbouring pixels make the packets.
             let cy = y as f32 + 0.5;
             let eye = |x: usize| scene.camera.primary_ray(raster, (win.x0 + x as u32) as f32 + 0.5, cy);
+            let (mut rays, mut found) = ([NO_RAY; PACKET], [None; PACKET]);
             for (k, run) in pixels.chunks_mut(PACKET).enumerate() {
-                let (rays, found) = packet(scene, run.len(), |i| eye(k * PACKET + i));
+                packet(scene, run.len(), |i| eye(k * PACKET + i), &mut rays, &mut found);
                 for (i, pixel) in run.iter_mut().enumerate() {
                     let at = (k * PACKET + i) * lw;
                     *pixel = worker.one_sample_pixel(rays[i], found[i], &mut layers[at..at + lw]);
@@ -395,8 +407,9 @@ fn render_corners(
                 }
                 let (cy, x0) = ((win.y0 + y as u32) as f32, win.x0);
                 let eye = |x: usize| scene.camera.primary_ray(raster, (x0 + x as u32) as f32, cy);
+                let (mut rays, mut hits) = ([NO_RAY; PACKET], [None; PACKET]);
                 for (k, corners) in row.chunks_mut(PACKET).enumerate() {
-                    let (rays, hits) = packet(scene, corners.len(), |i| eye(k * PACKET + i));
+                    packet(scene, corners.len(), |i| eye(k * PACKET + i), &mut rays, &mut hits);
                     for (i, corner) in corners.iter_mut().enumerate() {
                         let s = worker.sample_hit(rays[i], hits[i]);
                         *corner = [s.color.x, s.color.y, s.color.z, if s.hit { 1.0 } else { 0.0 }];
