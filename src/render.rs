@@ -85,13 +85,17 @@ pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
 /// An RGBA pixel from a sum of samples: the mean colour, and alpha the share that hit. A value
 /// that comes out NaN or infinite is written black (alpha kept) and counted.
 fn finish_pixel(sum: Rgb, hits: u32, n: u32, counts: &mut RayCounts) -> [f32; 4] {
-    let c = sum / n as f32;
-    let a = hits as f32 / n as f32;
-    if c.is_finite() {
-        [c.x, c.y, c.z, a]
+    finish_mean(sum.extend(hits as f32) / n as f32, counts)
+}
+
+/// `finish_pixel` from the mean already taken: the colour in `xyz`, alpha in `w`.
+#[inline]
+fn finish_mean(mean: Vec4, counts: &mut RayCounts) -> [f32; 4] {
+    if mean.truncate().is_finite() {
+        mean.to_array()
     } else {
         counts.nonfinite_pixels += 1;
-        [0.0, 0.0, 0.0, a]
+        [0.0, 0.0, 0.0, mean.w]
     }
 }
 
@@ -442,7 +446,9 @@ fn render_corners(
             for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
                 let sum =
                     Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
-                *pixel = finish_pixel(sum.truncate(), sum.w as u32, 4, &mut c);
+                // The hit flags' sum is the count of hits, exactly: `finish_pixel`'s mean in one
+                // division.
+                *pixel = finish_mean(sum / 4.0, &mut c);
             }
             return c;
         }
