@@ -150,7 +150,9 @@ macro_rules! pop_and_visit {
     ($nodes:expr, $stack:expr, $top:ident, $tmax:ident, $leaf:ident, |$node:ident| $visit:expr) => {{
         while $top > 0 {
             $top -= 1;
-            let code = $stack[$top];
+            // SAFETY: entries below `$top` were all written (`Slot`: pushes write at `$top` and
+            // then raise it; this pops the last).
+            let code = unsafe { $stack[$top].assume_init() };
             if code & LEAF != 0 {
                 if $leaf(code & !LEAF, &mut $tmax) {
                     return true;
@@ -167,6 +169,12 @@ pub(crate) use pop_and_visit;
 
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 48;
+
+/// A traversal stack entry, left unwritten until pushed: zeroing the whole stack first cost
+/// every walk a memset (384 bytes a single-ray walk of the 8-wide tree, 768 a packet's; tetra's
+/// whole render at 1 thread 282.6M → 278.5M instructions without them, mount -0.7%, rings and
+/// gears -0.4%). Only entries below the stack's top are read, and each was written by its push.
+pub(crate) type Slot<T> = std::mem::MaybeUninit<T>;
 
 /// A child of a wide node: its box and its code (a node index, or `LEAF | leaf index`).
 #[derive(Clone, Copy, Debug)]
@@ -277,14 +285,14 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     mut bits: u32,
     near: &[f32; W],
     child: &[u32; W],
-    stack: &mut [u32],
+    stack: &mut [Slot<u32>],
     top: &mut usize,
 ) {
     if !NEAREST {
         while bits != 0 {
             let lane = bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            stack[*top] = child[lane];
+            stack[*top] = Slot::new(child[lane]);
             *top += 1;
         }
         return;
@@ -296,7 +304,7 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     let rest = bits & bits.wrapping_sub(1);
     if rest == 0 {
         if bits != 0 {
-            stack[*top] = child[first];
+            stack[*top] = Slot::new(child[first]);
             *top += 1;
         }
         return;
@@ -306,8 +314,8 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
     if rest2 == 0 {
         // The nearer is pushed last, to be popped first; at equal distances the later lane.
         let (a, b) = if near[first] < near[second] { (second, first) } else { (first, second) };
-        stack[*top] = child[a];
-        stack[*top + 1] = child[b];
+        stack[*top] = Slot::new(child[a]);
+        stack[*top + 1] = Slot::new(child[b]);
         *top += 2;
         return;
     }
@@ -340,9 +348,9 @@ pub(crate) fn push_children<const NEAREST: bool, const W: usize>(
 
 /// Pushes the stack entries of `o` (ordered far to near: the nearest last, to be popped first).
 #[inline(always)]
-pub(crate) fn push_ordered<T: Copy>(o: &[(f32, T)], stack: &mut [T], top: &mut usize) {
+pub(crate) fn push_ordered<T: Copy>(o: &[(f32, T)], stack: &mut [Slot<T>], top: &mut usize) {
     for (k, &(_, c)) in o.iter().enumerate() {
-        stack[*top + k] = c;
+        stack[*top + k] = Slot::new(c);
     }
     *top += o.len();
 }
@@ -447,7 +455,7 @@ impl Bvh4 {
         let planes = Planes::new(ray, Vec4::splat);
         self.with_stack(|stack| {
             let mut top = 1;
-            stack[0] = 0;
+            stack[0] = Slot::new(0);
             pop_and_visit!(self.nodes, stack, top, tmax, leaf, |node| {
                 let (bits, near) = Self::hit_children(node, &planes, tmax);
                 // The distances are read from an array: a `Vec4` indexed by lane is a jump table.
@@ -458,12 +466,11 @@ impl Bvh4 {
 
     /// Runs `f` with a traversal stack deep enough for this tree: on the call stack when it fits.
     #[inline(always)]
-    fn with_stack<R>(&self, f: impl FnOnce(&mut [u32]) -> R) -> R {
+    fn with_stack<R>(&self, f: impl FnOnce(&mut [Slot<u32>]) -> R) -> R {
         if self.stack_need <= INLINE {
-            let mut stack = [0u32; INLINE];
-            f(&mut stack)
+            f(&mut [Slot::uninit(); INLINE])
         } else {
-            f(&mut vec![0u32; self.stack_need])
+            f(&mut vec![Slot::uninit(); self.stack_need])
         }
     }
 }

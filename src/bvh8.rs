@@ -17,7 +17,8 @@
 
 use crate::accel::PACKET;
 use crate::bvh4::{
-    far_to_near, pop_and_visit, push_children, push_ordered, BinaryNode, Planes, TraversalRay, WideTree, LEAF,
+    far_to_near, pop_and_visit, push_children, push_ordered, BinaryNode, Planes, Slot, TraversalRay,
+    WideTree, LEAF,
 };
 use std::arch::x86_64::*;
 
@@ -136,18 +137,18 @@ impl Bvh8 {
             return false;
         }
         let planes = Planes::new(ray, |v| _mm256_set1_ps(v));
-        let mut inline = [0u32; INLINE];
+        let mut inline = [Slot::uninit(); INLINE];
         let mut heap = Vec::new();
-        let stack: &mut [u32] = if self.stack_need <= INLINE {
+        let stack: &mut [Slot<u32>] = if self.stack_need <= INLINE {
             &mut inline
         } else {
-            heap.resize(self.stack_need, 0);
+            heap.resize(self.stack_need, Slot::uninit());
             &mut heap
         };
         // A root that is a leaf is the first thing popped: `leaf` is called from one place only,
         // which lets it inline here (called from two, it stayed a call per leaf).
         let mut top = 1;
-        stack[0] = if self.root_leaf { LEAF } else { 0 };
+        stack[0] = Slot::new(if self.root_leaf { LEAF } else { 0 });
         pop_and_visit!(self.nodes, stack, top, tmax, leaf, |node| {
             // The children the ray enters before `tmax`: `Bvh4::hit_children` in eight lanes.
             let (near, hit) = slab!(&node.planes, &planes, (planes.near, planes.far), tmax);
@@ -195,20 +196,21 @@ impl Bvh8 {
         let first = &planes[active.trailing_zeros() as usize];
         let near_far = (first.near, first.far);
         // Entries: a node or leaf code and the rays that entered it.
-        let mut inline = [(0u32, 0u32); INLINE];
+        let mut inline = [Slot::uninit(); INLINE];
         let mut heap = Vec::new();
-        let stack: &mut [(u32, u32)] = if self.stack_need <= INLINE {
+        let stack: &mut [Slot<(u32, u32)>] = if self.stack_need <= INLINE {
             &mut inline
         } else {
-            heap.resize(self.stack_need, (0, 0));
+            heap.resize(self.stack_need, Slot::uninit());
             &mut heap
         };
         let mut top = 1;
-        stack[0] = (if self.root_leaf { LEAF } else { 0 }, active);
+        stack[0] = Slot::new((if self.root_leaf { LEAF } else { 0 }, active));
         let inf = _mm256_set1_ps(f32::INFINITY);
         while top > 0 {
             top -= 1;
-            let (code, mask) = stack[top];
+            // SAFETY: as in `pop_and_visit!`, every entry below `top` was pushed.
+            let (code, mask) = unsafe { stack[top].assume_init() };
             if code & LEAF != 0 {
                 let mut m = mask;
                 while m != 0 {
