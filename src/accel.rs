@@ -1069,18 +1069,7 @@ mod tests {
             assert_eq!(bits(Accel::traversal_ray(&ray).inv_dir), bits(want), "{dir}");
             // Woop et al.'s shear, the lanes picked by index.
             let w = WatertightRay::new(dir);
-            let a = dir.abs();
-            let kz = if a.x > a.y {
-                if a.x > a.z {
-                    0
-                } else {
-                    2
-                }
-            } else if a.y > a.z {
-                1
-            } else {
-                2
-            };
+            let kz = WatertightRay::dominant_axis(dir);
             let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
             if dir[kz] < 0.0 {
                 std::mem::swap(&mut kx, &mut ky);

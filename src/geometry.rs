@@ -419,18 +419,7 @@ pub struct WatertightRay {
 
 impl WatertightRay {
     pub fn new(dir: Vec3A) -> Self {
-        let a = dir.abs();
-        let kz = if a.x > a.y {
-            if a.x > a.z {
-                0
-            } else {
-                2
-            }
-        } else if a.y > a.z {
-            1
-        } else {
-            2
-        };
+        let kz = Self::dominant_axis(dir);
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
         // `dir` as (d[kx], d[ky], d[kz]) by a shuffle: indexed by the run-time `kx`, the lanes
@@ -448,6 +437,23 @@ impl WatertightRay {
         // The three quotients in one vector division (each lane exactly the scalar quotient).
         let q = p.with_z(1.0) / Vec3A::splat(p.z);
         WatertightRay { kx, ky, sx: q.x, sy: q.y, sz: q.z }
+    }
+
+    /// `kz`, the axis of the direction's largest component (the later of equals but x over z).
+    #[inline(always)]
+    pub(crate) fn dominant_axis(dir: Vec3A) -> usize {
+        let a = dir.abs();
+        if a.x > a.y {
+            if a.x > a.z {
+                0
+            } else {
+                2
+            }
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        }
     }
 }
 
