@@ -439,7 +439,7 @@ impl WatertightRay {
         WatertightRay { kx, ky, sx: q.x, sy: q.y, sz: q.z }
     }
 
-    /// `kz`, the axis of the direction's largest component (the later of equals but x over z).
+    /// `kz`, the axis of the direction's largest component, a tie going to the later axis.
     #[inline(always)]
     pub(crate) fn dominant_axis(dir: Vec3A) -> usize {
         let a = dir.abs();
