@@ -230,6 +230,10 @@ impl Tree {
         on_tree!(self, b => b.bounds())
     }
 
+    fn misses_all(&self, ray: &TraversalRay) -> bool {
+        on_tree!(self, b => b.misses_all(ray))
+    }
+
     fn node_count(&self) -> usize {
         on_tree!(self, b => b.node_count())
     }
@@ -706,8 +710,16 @@ impl Accel {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            let ws = rays.map(|r| WatertightRay::new(r.dir));
             let tr = rays.map(|r| Self::traversal_ray(&r));
+            // A packet that misses the whole scene (the sky, the margins) is answered before the
+            // rest of its set-up and its walk: nothing is found, as the walk would find nothing.
+            if let Some(bvh) = &self.bvh {
+                if (0..PACKET).all(|r| active & (1 << r) == 0 || bvh.misses_all(&tr[r])) {
+                    *out = [None; PACKET];
+                    return true;
+                }
+            }
+            let ws = rays.map(|r| WatertightRay::new(r.dir));
             // The planes each ray meets first follow its reciprocals' signs (`Planes::new`).
             let key = |r: usize| (tr[r].inv_dir.cmplt(Vec3A::ZERO).bitmask(), ws[r].kx, ws[r].ky);
             let first = active.trailing_zeros() as usize;

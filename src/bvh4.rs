@@ -88,6 +88,25 @@ impl<N> WideTree<N> {
         (self.min, self.max)
     }
 
+    /// True when the ray can meet nothing in the tree because it misses the tree's box: its slab
+    /// test with the box, in the walks' arithmetic, fails. Every box a walk tests lies inside
+    /// that box, and each of its entry and exit distances is, rounding included, no nearer and
+    /// no farther than the tree box's, so each of those tests fails too. False for a tree whose
+    /// root is a leaf, which the walks test with no box.
+    #[inline]
+    pub fn misses_all(&self, ray: &TraversalRay) -> bool {
+        if self.root_leaf {
+            return false;
+        }
+        if self.nodes.is_empty() {
+            return true;
+        }
+        let t0 = (self.min - ray.origin) * ray.inv_dir;
+        let t1 = (self.max - ray.origin) * ray.inv_dir;
+        let (near, far) = (t0.min(t1).max_element(), t0.max(t1).min_element());
+        !(far >= near && far >= 0.0 && near < ray.tmax)
+    }
+
     /// Wide nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()

@@ -468,10 +468,11 @@ fn packets_agree_with_brute_force() {
         }
     }
     let accel = Accel::build_width(&shapes, Width::Widest);
-    let (mut hits, mut packets, mut alone) = (0, 0, 0);
+    let (mut hits, mut packets, mut alone, mut all_missed) = (0, 0, 0, 0);
     for i in 0..6_000 {
         let eye = rng.point(35.0);
-        let aim = rng.point(12.0);
+        // Every fifth packet looks away from the scene, so that whole packets miss its box.
+        let aim = if i % 5 == 1 { 3.0 * eye } else { rng.point(12.0) };
         let (du, dv) = (rng.point(0.05), rng.point(0.05));
         let coherent = i % 4 != 0;
         let mut rays: [Ray; PACKET] = std::array::from_fn(|k| {
@@ -502,6 +503,7 @@ fn packets_agree_with_brute_force() {
             }
             None => alone += 1,
         }
+        all_missed += got.iter().all(Option::is_none) as usize;
         for k in 0..PACKET {
             if active & (1 << k) == 0 {
                 assert!(got[k].is_none(), "packet {i}: lane {k} was left out but answered");
@@ -522,4 +524,5 @@ fn packets_agree_with_brute_force() {
         assert!(packets > 3_000, "only {packets} packets traced together");
     }
     assert!(alone > 1_000, "only {alone} packets traced one ray at a time");
+    assert!(all_missed > 300, "only {all_missed} packets missed everything");
 }
