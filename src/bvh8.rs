@@ -44,10 +44,11 @@ const INLINE: usize = 96;
 
 /// The slab test of one ray against a node's eight boxes (`$p`, by plane; `$ray` the ray's
 /// `Planes`, `$planes` its near and far plane indices): each child's entry distance, and the
-/// lanes whose box the ray enters before `$tmax` (all bits set). The arithmetic of `Bvh4::hit_children` lane for lane: the near and far plane
-/// of each axis picked by the ray's direction, no fused multiply-add. A macro, so that it is
-/// written in the AVX traversal loops themselves: as a function (with `#[target_feature]` and
-/// `#[inline]`) it stayed a call per node (gears' whole render 3.81G → 4.10G instructions).
+/// lanes whose box the ray enters before `$tmax` (all bits set). The arithmetic of
+/// `Bvh4::hit_children` lane for lane: the near and far plane of each axis picked by the ray's
+/// direction, no fused multiply-add. A macro, so that it is written in the AVX traversal loops
+/// themselves: as a function (with `#[target_feature]` and `#[inline]`) it stayed a call per node
+/// (gears' whole render 3.81G → 4.10G instructions).
 macro_rules! slab {
     ($p:expr, $ray:expr, $planes:expr, $tmax:expr) => {{
         let (p, ray) = ($p, $ray);

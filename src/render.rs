@@ -159,14 +159,15 @@ impl<'a> Worker<'a> {
     }
 }
 
+/// A packet's lanes before its rays are made.
+const NO_RAY: Ray = Ray { origin: Vec3A::ZERO, dir: Vec3A::ZERO, tmin: 0.0, tmax: 0.0 };
+
 /// The first `n` (at most [`PACKET`]) of a row's eye rays, `eye(i)`, and their nearest hits,
 /// found together ([`crate::accel::Accel::closest_hits`]): measured (`benches/framework.rs`,
 /// 512² centre rays, 1 thread, three runs), the eye rays' traversal took 0.64-0.84 of the time
 /// they take one by one on tetra, mount and the bunny. Lanes past `n`, and non-finite rays (which
 /// `Tracer` never traces), are left out of the packet.
-/// A packet's lanes before its rays are made.
-const NO_RAY: Ray = Ray { origin: Vec3A::ZERO, dir: Vec3A::ZERO, tmin: 0.0, tmax: 0.0 };
-
+///
 /// The rays and their hits go into the caller's `rays` and `hits` (lanes past `n` hold
 /// whatever they held), rather than out as return values: three copies of them a packet.
 #[inline]

@@ -141,6 +141,13 @@ impl Terms {
     }
 }
 
+/// What an eye ray that meets nothing brings back: the background, through the eye ray's weight
+/// of 1 (`0 + 1·background`, as every ray's contribution is summed).
+#[inline]
+fn missed(background: Rgb) -> Sample {
+    Sample { color: Rgb::ZERO + Rgb::ONE * background, hit: false }
+}
+
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene, max_depth: u32) -> Self {
         Tracer {
@@ -167,11 +174,10 @@ impl<'a> Tracer<'a> {
         // An eye ray that missed, without terms to record (most eye rays of many scenes), is
         // answered here, inlined into the pixel loop: the call into the whole shading function
         // cost its prologue and epilogue alone 21 instructions (tetra: 213,219 of 263,169 eye
-        // rays miss). The same expression as below, so the same bits.
+        // rays miss).
         if hit.is_none() && terms.is_none() && ray.is_valid() {
             self.counts.primary += 1;
-            let weight = Rgb::ONE;
-            return Sample { color: Rgb::ZERO + weight * self.scene.image.background, hit: false };
+            return missed(self.scene.image.background);
         }
         self.trace_primary_shaded(ray, hit, terms)
     }
@@ -198,7 +204,7 @@ impl<'a> Tracer<'a> {
             if let Some(t) = terms {
                 t.background = background;
             }
-            return Sample { color: Rgb::ZERO + eye.weight * background, hit: false };
+            return missed(background);
         };
         self.counts.primary_hits += 1;
         let mut color = Rgb::ZERO + eye.weight * local;
