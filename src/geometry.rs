@@ -3,7 +3,8 @@
 //! All directions passed here are unit vectors; the intersectors rely on it (`a = 1` in the sphere
 //! quadratic). Distances `t` are therefore distances in scene units.
 
-use glam::{Vec3, Vec3A, Vec3Swizzles};
+use glam::{Vec3, Vec3A, Vec3Swizzles, Vec4};
+use std::ops::{Add, Mul, Sub};
 
 /// A ray: origin, unit direction, and the open interval `(tmin, tmax)` of accepted distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -275,13 +276,22 @@ impl Cone {
     /// `|w|`, `|d||a|`: their product within `16 ε (|w| + R) |d|`) and a relative margin of 1e-4
     /// on `R` that covers the double-precision solve's own rounding. Near-parallel rays (`m → 0`)
     /// are never rejected by it: the bound term then dominates. NaN compares false: not rejected.
+    ///
+    /// Without a square root: `|w|` and `|d|` in the slack are bounded above by their sums of
+    /// magnitudes (at most √3 times larger, a slack still far below the margin), and the test is
+    /// squared, `(|w·m| - slack)² > (1.0001 R)² |m|²` where `|w·m|` exceeds the slack. Three square
+    /// roots a test had been a tenth of the SPD rings' render: 11.2M tests, 2.8M passed on. The
+    /// arithmetic is [`cone_bound`]'s, which `cone4` runs on four cones at once.
     #[inline]
-    fn misses_bound(&self, ray: &Ray) -> bool {
-        let w = ray.origin - Vec3A::from(self.base);
-        let m = ray.dir.cross(Vec3A::from(self.axis));
-        let r = self.base_radius.max(self.apex_radius);
-        let slack = 8.0 * f32::EPSILON * (w.length() + r) * ray.dir.length();
-        w.dot(m).abs() > r * 1.0001 * m.length() + slack
+    pub(crate) fn misses_bound(&self, ray: &Ray) -> bool {
+        let w = (ray.origin - Vec3A::from(self.base)).to_array();
+        let (gap, rhs) = cone_bound(w, ray.dir.to_array(), self.axis.to_array(), self.bound_radius());
+        gap > 0.0 && gap * gap > rhs
+    }
+
+    /// The radius of [`Cone::misses_bound`]'s cylinder: the larger one, with its margin.
+    pub(crate) fn bound_radius(&self) -> f32 {
+        1.0001 * self.base_radius.max(self.apex_radius)
     }
 
     /// The double-precision solve of [`Cone::intersect`], without the single-precision rejection.
@@ -298,6 +308,16 @@ impl Cone {
         let qa = dw.length_squared() - k * k * sd * sd;
         let qb = ow.dot(dw) - k * sd * ro;
         let qc = ow.length_squared() - ro * ro;
+        let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
+        // An origin outside the surface (`C > 0`) moving away from it (`B > 0`), on a quadratic
+        // that opens upward (`A > 0`), meets it only behind: both roots are then negative as
+        // computed below too (`q < 0`, so `q/A < 0` and `C/q < 0`; the near-parallel root
+        // `-C/2B < 0`), and no root passes `t > tmin` for `tmin ≥ 0`. So this is the solve's own
+        // answer, without its square root and divisions: the case of 1,169,148 of the SPD rings'
+        // 2,784,898 solves (rays leaving a sphere beside the cylinders joined to it).
+        if qc > 0.0 && qb > 0.0 && qa > 0.0 && tmin >= 0.0 {
+            return None;
+        }
         let mut roots = [f64::NAN; 2];
         if qa.abs() < 1e-12 * (qb.abs() + 1e-300) {
             // Ray parallel to a generator line of the cone: one root.
@@ -313,7 +333,6 @@ impl Cone {
             let (r0, r1) = (q / qa, if q != 0.0 { qc / q } else { q / qa });
             roots = if r0 < r1 { [r0, r1] } else { [r1, r0] };
         }
-        let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
         for t in roots {
             if !(t > tmin && t < tmax) {
                 continue;
@@ -405,6 +424,44 @@ impl Cone {
         let (a0, a1) = (p1 - e * r1, p1 + e * r1);
         (b0.min(a0), b1.max(a1))
     }
+}
+
+/// The lane arithmetic [`cone_bound`] needs: `f32` for one cone, `Vec4` for four (`cone4`).
+pub(crate) trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    fn splat(v: f32) -> Self;
+    fn abs(self) -> Self;
+}
+
+impl Lane for f32 {
+    fn splat(v: f32) -> f32 {
+        v
+    }
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+}
+
+impl Lane for Vec4 {
+    fn splat(v: f32) -> Vec4 {
+        Vec4::splat(v)
+    }
+    fn abs(self) -> Vec4 {
+        Vec4::abs(self)
+    }
+}
+
+/// The two sides of [`Cone::misses_bound`]'s test, which rejects where `gap > 0` and
+/// `gap² > rhs`: `gap = |w·m| - slack` and `rhs = r²|m|²`, with `w` the ray's origin relative to
+/// the base, `d` its direction, `a` the axis, `r` the [`Cone::bound_radius`] and `m = d × a`.
+/// Written once for both lane types, so that a lane of `cone4` computes exactly what the scalar
+/// test does (the same operations in the same order, no fused multiply-add).
+#[inline(always)]
+pub(crate) fn cone_bound<T: Lane>(w: [T; 3], d: [T; 3], a: [T; 3], r: T) -> (T, T) {
+    let m = [d[1] * a[2] - d[2] * a[1], d[2] * a[0] - d[0] * a[2], d[0] * a[1] - d[1] * a[0]];
+    let dot = |u: [T; 3], v: [T; 3]| (u[0] * v[0] + u[1] * v[1]) + u[2] * v[2];
+    let sum = |u: [T; 3]| (u[0].abs() + u[1].abs()) + u[2].abs();
+    let slack = T::splat(8.0 * f32::EPSILON) * (sum(w) + r) * sum(d);
+    (dot(w, m).abs() - slack, r * r * dot(m, m))
 }
 
 /// What a ray-triangle test needs of the ray, computed once per ray (Woop et al., section 3).
