@@ -7,12 +7,16 @@
 //! leave this module: shapes are copied into BVH order once at build time (measured 0-15% faster than
 //! indexing through `primitive_indices`, see NOTES-obvhs.md) and hits report the caller's own index.
 //! A leaf's triangles are kept four to a pack (`tri4`) and tested four at once, then its spheres
-//! likewise (`sphere4`); its cones and cylinders follow, one at a time.
+//! likewise (`sphere4`); then its cones and cylinders, their bounds four at once (`cone4`), each
+//! that passes solved alone.
 
 use crate::bvh4::{BinaryNode, Bvh4, TraversalRay};
 #[cfg(target_arch = "x86_64")]
 use crate::bvh8::Bvh8;
-use crate::geometry::{box_corners, by_axis_order, intersect_in_order, Ray, Shape, ShapeHit, WatertightRay};
+use crate::cone4::Cone4;
+use crate::geometry::{
+    box_corners, by_axis_order, intersect_in_order, Cone, Ray, Shape, ShapeHit, WatertightRay,
+};
 use crate::sphere4::Sphere4;
 use crate::tri4::Tri4;
 use glam::{Affine3A, Vec3A};
@@ -129,6 +133,10 @@ const PAR_MIN: usize = 1 << 16;
 
 /// What a BVH leaf holds: `tris` triangles in the packs from `packs`, `n_spheres` spheres in the
 /// sphere packs from `spheres`, then `n_others` shapes (or, over instances, items) from `others`.
+/// Where the leaves are packed (`Accel::packed`), the others are cones, four to a pack as the
+/// triangles are: a leaf's start at a multiple of four in `others`, the bounds of `others + k` in
+/// lane `k % 4` of cone pack `(others + k) / 4` (kept at 24 bytes: with a field for the cone packs'
+/// start, the leaf's fetch made balls' render 1.0% more instructions).
 #[derive(Clone, Copy, Debug)]
 struct Leaf {
     packs: u32,
@@ -161,6 +169,10 @@ pub struct Accel {
     packs: Vec<Tri4>,
     sphere_packs: Vec<Sphere4>,
     others: Vec<Shape>,
+    /// Where the leaves are packed (`packed`), the others are cones: their bounds, four to a
+    /// pack (lane `k % 4` of pack `k / 4` for `others[k]`), for their first test.
+    cone_packs: Vec<Cone4>,
+    packed: bool,
     /// With instances: every shape and instance (no packs).
     items: Vec<Item>,
     /// The caller's index of each pack lane (`u32::MAX` for an unused one), and of each of
@@ -451,14 +463,16 @@ impl Accel {
             sphere_ids: Vec<u32>,
             others: Vec<Shape>,
             other_ids: Vec<u32>,
+            cone_packs: Vec<Cone4>,
         }
         let lay_out = |run: &[(u32, u32)]| {
             let mut part = Part::default();
             // This leaf's triangles and spheres with their caller ids, reused from leaf to leaf.
-            let (mut tris, mut spheres) = (Vec::new(), Vec::new());
+            let (mut tris, mut spheres, mut cones) = (Vec::new(), Vec::new(), Vec::new());
             for &(first, count) in run {
                 tris.clear();
                 spheres.clear();
+                cones.clear();
                 let mut leaf = Leaf {
                     packs: part.packs.len() as u32,
                     tris: 0,
@@ -472,16 +486,20 @@ impl Accel {
                     match shape_of(j) {
                         Shape::Triangle(t) => tris.push((c, t)),
                         Shape::Sphere(sp) => spheres.push((c, sp)),
-                        other => {
-                            part.others.push(other);
-                            part.other_ids.push(c);
-                        }
+                        Shape::Cone(cone) => cones.push((c, cone)),
                     }
                 }
-                (leaf.tris, leaf.n_spheres) = (tris.len() as u32, spheres.len() as u32);
-                leaf.n_others = count - leaf.tris - leaf.n_spheres;
+                (leaf.tris, leaf.n_spheres, leaf.n_others) =
+                    (tris.len() as u32, spheres.len() as u32, cones.len() as u32);
                 push_packs(&tris, &mut part.packs, &mut part.pack_ids, Tri4::new);
                 push_packs(&spheres, &mut part.sphere_packs, &mut part.sphere_ids, Sphere4::new);
+                // The cones four to a pack, and each lane's cone (the first one in an unused lane,
+                // its id `u32::MAX`, as in a pack), so that `others` stays in step with the packs.
+                push_packs(&cones, &mut part.cone_packs, &mut part.other_ids, Cone4::new);
+                for chunk in cones.chunks(4) {
+                    let lane = |k: usize| Shape::Cone(chunk.get(k).unwrap_or(&chunk[0]).1);
+                    part.others.extend((0..4).map(lane));
+                }
                 part.leaves.push(leaf);
             }
             part
@@ -501,6 +519,8 @@ impl Accel {
         self.sphere_ids.reserve_exact(total(|p| p.sphere_ids.len()));
         self.others.reserve_exact(total(|p| p.others.len()));
         self.other_ids.reserve_exact(total(|p| p.other_ids.len()));
+        self.cone_packs.reserve_exact(total(|p| p.cone_packs.len()));
+        self.packed = true;
         for part in parts {
             let (packs, spheres, others) =
                 (self.packs.len() as u32, self.sphere_packs.len() as u32, self.others.len() as u32);
@@ -510,6 +530,7 @@ impl Accel {
                 others: l.others + others,
                 ..*l
             }));
+            self.cone_packs.extend_from_slice(&part.cone_packs);
             self.packs.extend_from_slice(&part.packs);
             self.pack_ids.extend_from_slice(&part.pack_ids);
             self.sphere_packs.extend_from_slice(&part.sphere_packs);
@@ -546,7 +567,8 @@ impl Accel {
         } else {
             let k = (slot & !OTHER) as usize;
             if self.placed.is_empty() {
-                self.others.get(k).copied()
+                // An unused lane of a cone pack holds a copy (its id `u32::MAX`): no shape.
+                (self.other_ids.get(k) != Some(&u32::MAX)).then(|| self.others.get(k).copied()).flatten()
             } else {
                 match self.items.get(k) {
                     Some(Item::Shape(s)) => Some(*s),
@@ -554,6 +576,27 @@ impl Accel {
                 }
             }
         }
+    }
+
+    /// Shows `f` each cone of the packed leaf `l` (its index in `others`, the cone) whose bound
+    /// the ray passes within (`Cone4::may_meet`), in their order, until it answers true; returns
+    /// whether it did. The cone's own solve is `f`'s.
+    #[inline(always)]
+    fn cones_met(&self, l: &Leaf, ray: &Ray, mut f: impl FnMut(u32, &Cone) -> bool) -> bool {
+        let first = l.others / 4;
+        for p in first..first + l.n_others.div_ceil(4) {
+            let mut todo = self.cone_packs[p as usize].may_meet(ray, lane_mask(p, first, l.n_others));
+            while todo != 0 {
+                let k = 4 * p + todo.trailing_zeros();
+                todo &= todo - 1;
+                if let Some(Shape::Cone(cone)) = self.others.get(k as usize) {
+                    if f(k, cone) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
     }
 
     /// The shape a hit of this BVH is on (`None` for an instance, or a hit not from this BVH).
@@ -601,6 +644,7 @@ impl Accel {
             + self.packs.capacity() * size_of::<Tri4>()
             + self.sphere_packs.capacity() * size_of::<Sphere4>()
             + self.others.capacity() * size_of::<Shape>()
+            + self.cone_packs.capacity() * size_of::<Cone4>()
             + self.items.capacity() * size_of::<Item>()
             + (self.pack_ids.capacity() + self.sphere_ids.capacity() + self.other_ids.capacity())
                 * size_of::<u32>()
@@ -958,6 +1002,19 @@ fn closest_in_leaf<const KX: usize, const KY: usize, const KZ: usize>(
             }
         }
     }
+    if l.n_others == 0 {
+        return;
+    }
+    if accel.packed {
+        accel.cones_met(&l, ray, |k, cone| {
+            let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
+            if let Some(h) = cone.solve(&local) {
+                take_nearest(best, tmax, shape_hit(h, OTHER | k, accel.other_ids[k as usize]));
+            }
+            false
+        });
+        return;
+    }
     for k in l.others..l.others + l.n_others {
         let local = Ray { origin: ray.origin, dir: ray.dir, tmin: ray.tmin, tmax: *tmax };
         if let Some(h) = intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], &local, w) {
@@ -1004,6 +1061,15 @@ fn occluded_shape_in_order<const KX: usize, const KY: usize, const KZ: usize>(
                     return true;
                 }
             }
+        }
+        if l.n_others == 0 {
+            return false;
+        }
+        if accel.packed {
+            return accel.cones_met(&l, ray, |k, cone| {
+                cone.solve(ray).is_some()
+                    && visit(accel.other_ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop
+            });
         }
         (l.others..l.others + l.n_others).any(|k| {
             intersect_in_order::<KX, KY, KZ>(&accel.others[k as usize], ray, w).is_some()

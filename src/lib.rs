@@ -32,6 +32,7 @@ mod bvh4;
 mod bvh8;
 pub mod camera;
 pub mod color;
+mod cone4;
 pub mod film;
 pub mod geometry;
 pub mod light;
