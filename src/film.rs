@@ -20,12 +20,18 @@ pub struct Film {
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
+        Film::from_pixels(width, height, vec![[0.0; 4]; width as usize * height as usize])
+    }
+
+    /// A film of the given pixels, `width × height` of them row by row, without layers.
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<[f32; 4]>) -> Self {
+        assert_eq!(pixels.len(), width as usize * height as usize, "a film's pixels are width × height");
         Film {
             width,
             height,
             origin: (0, 0),
             display: (width, height),
-            pixels: vec![[0.0; 4]; width as usize * height as usize],
+            pixels,
             layers: Vec::new(),
             layer_data: Vec::new(),
         }

@@ -380,6 +380,98 @@ fn map_runs<T, R: Send>(
 /// missed). 16 bytes, half a `Sample`: the corners of a 512 × 512 render are 4.2 MB.
 type Corner = [f32; 4];
 
+/// Pixel row `pixels` from its rows of corners `top` and `bottom` (one longer), without layers:
+/// the four corners summed as four lanes, the colour and the hit flag (1 or 0, so that its sum is
+/// the count of hits), in the order of `render_corners`' general loop, without its gathers and
+/// bounds checks (measured: tetra's pixel rows 40.7M → 14.2M instructions, its whole run 351M →
+/// 323M).
+#[inline]
+fn mean_row(top: &[Corner], bottom: &[Corner], pixels: &mut [[f32; 4]], c: &mut RayCounts) {
+    for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
+        let sum = Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
+        // The hit flags' sum is the count of hits, exactly: `finish_pixel`'s mean in one division.
+        *pixel = finish_mean(sum / 4.0, c);
+    }
+}
+
+/// Pixel rows of corner rows taken at once by `means_in_place`.
+const BAND: usize = 64;
+
+/// The pixels of a `w × h` image without layers from its `(w + 1) × (h + 1)` corners, written
+/// over the corners themselves: pixel `(x, y)`, the mean of corners `(x, y)` to `(x + 1, y + 1)`,
+/// goes to index `y·w + x`, at or before the first of them (`y·(w + 1) + x`), so that the film
+/// needs no buffer of its own. Why: a fresh 4 MB film cost every 512 × 512 render 1,024 page
+/// faults (each zeroed by the kernel, about 2 µs apiece on this project's machines) on top of the
+/// 4.2 MB of corners.
+///
+/// Bands of [`BAND`] pixel rows run in parallel, each over its own part of the buffer: from its
+/// first pixel `y0·w` to the next band's. Taken in order, a band never writes over a corner it
+/// has yet to read; but the next band's first pixels land on corner rows this band reads last
+/// (from `floor(y1·w / (w + 1))` to `y1`, `y1` the next band's first row), so those are copied
+/// aside first: two rows a band where `h ≤ w + 1`, which the caller checks.
+fn means_in_place(mut corners: Vec<Corner>, w: usize, h: usize) -> (Vec<[f32; 4]>, RayCounts) {
+    let counts: Vec<RayCounts> =
+        bands(&mut corners, w, h).into_par_iter().map(|band| mean_band(band, w, h)).collect();
+    corners.truncate(w * h);
+    let mut total = RayCounts::default();
+    for c in &counts {
+        total.add(c);
+    }
+    (corners, total)
+}
+
+/// One band of `means_in_place`: its first pixel row `y0`, its part of the buffer (from pixel
+/// `y0·w` to the next band's first), the first corner row it reads from its copy (past the last
+/// row: none) and the copy.
+type Band<'a> = (usize, &'a mut [Corner], usize, Vec<Corner>);
+
+/// The bands of `means_in_place` over `corners`, their copies taken.
+fn bands(corners: &mut [Corner], w: usize, h: usize) -> Vec<Band<'_>> {
+    let cw = w + 1;
+    debug_assert!(h <= cw && corners.len() == cw * (h + 1));
+    let starts: Vec<usize> = (0..h).step_by(BAND).collect();
+    let aside: Vec<(usize, Vec<Corner>)> = starts
+        .iter()
+        .map(|&y0| match y0 + BAND {
+            y1 if y1 < h => (y1 * w / cw, corners[y1 * w / cw * cw..(y1 + 1) * cw].to_vec()),
+            _ => (h + 1, Vec::new()),
+        })
+        .collect();
+    let mut out = Vec::with_capacity(starts.len());
+    let mut rest = corners;
+    for ((i, &y0), (first_aside, copy)) in starts.iter().enumerate().zip(aside) {
+        let end = starts.get(i + 1).map_or(cw * (h + 1), |&y1| y1 * w);
+        let (band, tail) = rest.split_at_mut(end - y0 * w);
+        out.push((y0, band, first_aside, copy));
+        rest = tail;
+    }
+    out
+}
+
+/// The pixel rows of one band of `means_in_place`, each written over its corners once the two
+/// rows it needs have been read.
+fn mean_band((y0, band, first_aside, copy): Band<'_>, w: usize, h: usize) -> RayCounts {
+    let (cw, base) = (w + 1, y0 * w);
+    let mut c = RayCounts::default();
+    // Corner row `r`, into `out`: from the copy or from the band, which no pixel has been
+    // written over yet (pixels up to row `r - 1` end at `r·w`, before the row's start).
+    let row = |r: usize, band: &[Corner], out: &mut Vec<Corner>| {
+        out.clear();
+        out.extend_from_slice(match r.checked_sub(first_aside) {
+            Some(k) => &copy[k * cw..(k + 1) * cw],
+            None => &band[r * cw - base..(r + 1) * cw - base],
+        });
+    };
+    let (mut top, mut bottom) = (Vec::with_capacity(cw), Vec::with_capacity(cw));
+    row(y0, band, &mut top);
+    for y in y0..(y0 + BAND).min(h) {
+        row(y + 1, band, &mut bottom);
+        mean_row(&top, &bottom, &mut band[y * w - base..(y + 1) * w - base], &mut c);
+        std::mem::swap(&mut top, &mut bottom);
+    }
+    c
+}
+
 /// The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the mean
 /// of its four corners.
 fn render_corners(
@@ -429,6 +521,11 @@ fn render_corners(
     for (_, c) in &rows {
         counts.add(c);
     }
+    if lw == 0 && h as usize <= cw {
+        let (pixels, c) = means_in_place(corners, w as usize, h as usize);
+        counts.add(&c);
+        return (Film::from_pixels(w, h, pixels), counts);
+    }
     // Each pixel row from the two rows of corners around it, written in place into the film,
     // rows in parallel (done serially, this took a tenth of a small scene's render; built as
     // separate rows and then copied into the film, the copy was 3 ms of tetra's 24 ms at 2
@@ -439,18 +536,7 @@ fn render_corners(
     let pixel_row = |corner_values: &mut Vec<f32>, y: usize, pixels: &mut [[f32; 4]], layers: &mut [f32]| {
         let mut c = RayCounts::default();
         if lw == 0 {
-            // No layer, the common case: the four corners summed as four lanes, the colour and
-            // the hit flag (1 or 0, so that its sum is the count of hits), in the order of the
-            // general loop below, without its gathers and bounds checks (measured: tetra's pixel
-            // rows 40.7M → 14.2M instructions, its whole run 351M → 323M).
-            let (top, bottom) = (&corners[y * cw..(y + 1) * cw], &corners[(y + 1) * cw..(y + 2) * cw]);
-            for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
-                let sum =
-                    Vec4::ZERO + Vec4::from(t[0]) + Vec4::from(t[1]) + Vec4::from(b[0]) + Vec4::from(b[1]);
-                // The hit flags' sum is the count of hits, exactly: `finish_pixel`'s mean in one
-                // division.
-                *pixel = finish_mean(sum / 4.0, &mut c);
-            }
+            mean_row(&corners[y * cw..(y + 1) * cw], &corners[(y + 1) * cw..(y + 2) * cw], pixels, &mut c);
             return c;
         }
         for (x, pixel) in pixels.iter_mut().enumerate() {
@@ -474,4 +560,51 @@ fn render_corners(
         counts.add(c);
     }
     (film, counts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::Rng;
+
+    /// `means_in_place` gives every pixel the mean of its four corners, as a separate film
+    /// would, at sizes around its band length and up to the tallest it takes (`h = w + 1`), with
+    /// a corner that is infinite counted as one non-finite pixel per pixel it touches.
+    #[test]
+    fn pixels_in_place_are_the_means_of_their_corners() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let sizes = [(1, 1), (2, 1), (1, 2), (5, 3), (64, 64), (64, 65), (130, 129), (129, 130), (300, 65)];
+        for (w, h) in sizes {
+            let cw = w + 1;
+            let mut corners: Vec<Corner> = (0..cw * (h + 1))
+                .map(|_| [rng.f() * 4.0, rng.f(), rng.f() * 0.5, if rng.f() < 0.5 { 1.0 } else { 0.0 }])
+                .collect();
+            corners[cw * (h / 2) + w / 2][1] = f32::INFINITY;
+            let at = |x: usize, y: usize| Vec4::from(corners[y * cw + x]);
+            let mut want = Vec::new();
+            let mut bad = 0;
+            for y in 0..h {
+                for x in 0..w {
+                    let mean = (Vec4::ZERO + at(x, y) + at(x + 1, y) + at(x, y + 1) + at(x + 1, y + 1)) / 4.0;
+                    want.push(if mean.is_finite() {
+                        mean.to_array()
+                    } else {
+                        bad += 1;
+                        [0.0, 0.0, 0.0, mean.w]
+                    });
+                }
+            }
+            let (got, counts) = means_in_place(corners.clone(), w, h);
+            assert_eq!(got, want, "{w} x {h}");
+            assert_eq!(counts.nonfinite_pixels, bad, "{w} x {h}");
+            assert!(bad >= 1);
+            // The bands last to first, so that each one's neighbour below has written over what
+            // it shares with it before the band reads it: its copy must hold those rows.
+            let mut buffer = corners.clone();
+            for band in bands(&mut buffer, w, h).into_iter().rev() {
+                mean_band(band, w, h);
+            }
+            assert_eq!(buffer[..w * h], want[..], "{w} x {h}, bands last to first");
+        }
+    }
 }
