@@ -314,7 +314,8 @@ impl Cone {
         // computed below too (`q < 0`, so `q/A < 0` and `C/q < 0`; the near-parallel root
         // `-C/2B < 0`), and no root passes `t > tmin` for `tmin ≥ 0`. So this is the solve's own
         // answer, without its square root and divisions: the case of 1,169,148 of the SPD rings'
-        // 2,784,898 solves (rays leaving a sphere beside the cylinders joined to it).
+        // 2,784,898 solves, 980K of them from origins well off the surface (C > 1e-3 r²), such
+        // as points on the spheres the cylinders join.
         if qc > 0.0 && qb > 0.0 && qa > 0.0 && tmin >= 0.0 {
             return None;
         }
