@@ -33,9 +33,10 @@ pub struct Triangulation {
     pub not_simple: bool,
 }
 
-/// Triangulates a planar polygon. `None` when it has no area (fewer than three distinct vertices,
-/// all collinear, or non-finite coordinates).
-pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
+/// The map of a polygon's points onto the plane of the two axes other than its normal's dominant
+/// one, in an order that keeps the winding counter-clockwise (positive area) in 2D; `None` when
+/// the polygon has no normal (fewer than three vertices, all collinear, or non-finite ones).
+fn plane_projection(v: &[Vec3A]) -> Option<impl Fn(&Vec3A) -> DVec2> {
     if v.len() < 3 || v.iter().any(|p| !p.is_finite()) {
         return None;
     }
@@ -43,8 +44,6 @@ pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
     if !n.is_finite() || n.length_squared() <= 0.0 {
         return None;
     }
-    // Project onto the plane of the two axes other than the normal's dominant one, in an order
-    // that keeps the winding counter-clockwise (positive area) in 2D.
     let na = n.abs();
     let drop = if na.x >= na.y && na.x >= na.z {
         0
@@ -55,17 +54,40 @@ pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
     };
     let (i, j) = [(1, 2), (2, 0), (0, 1)][drop];
     let flip = n[drop] < 0.0;
-    let pts: Vec<DVec2> = v
-        .iter()
-        .map(|p| {
-            let p = p.as_dvec3();
-            if flip {
-                DVec2::new(p[j], p[i])
-            } else {
-                DVec2::new(p[i], p[j])
-            }
-        })
-        .collect();
+    Some(move |p: &Vec3A| {
+        let p = p.as_dvec3();
+        if flip {
+            DVec2::new(p[j], p[i])
+        } else {
+            DVec2::new(p[i], p[j])
+        }
+    })
+}
+
+/// Twice the signed area of the 2D triangle `a, b, c` (positive counter-clockwise).
+fn cross(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - b)
+}
+
+/// [`triangulate`]'s answer for a polygon of three vertices, without its buffers: `None` where it
+/// gives `None`, else whether its one triangle (`[0, 1, 2]`) is there. The SPD's tetra, mount and
+/// teapots are made of such polygons, and triangulating each through the general loop, with its
+/// three allocations, was a quarter of tetra's parse.
+pub fn triangle(v: &[Vec3A; 3]) -> Option<bool> {
+    let project = plane_projection(v)?;
+    let [a, b, c] = v.each_ref().map(project);
+    // As the general loop's: a repeated point leaves fewer than three, and then no area.
+    if a == b || b == c || a == c {
+        return None;
+    }
+    Some(cross(a, b, c) != 0.0)
+}
+
+/// Triangulates a planar polygon. `None` when it has no area (fewer than three distinct vertices,
+/// all collinear, or non-finite coordinates).
+pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
+    let project = plane_projection(v)?;
+    let pts: Vec<DVec2> = v.iter().map(project).collect();
     // Consecutive duplicates carry no area and confuse the convexity test.
     let mut idx: Vec<usize> = Vec::with_capacity(v.len());
     for k in 0..v.len() {
@@ -79,7 +101,6 @@ pub fn triangulate(v: &[Vec3A]) -> Option<Triangulation> {
     if idx.len() < 3 {
         return None;
     }
-    let cross = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - b);
     let mut out = Triangulation { triangles: Vec::with_capacity(idx.len() - 2), not_simple: false };
     let mut start = 0;
     while idx.len() > 3 {
@@ -145,6 +166,41 @@ mod tests {
         let t = triangulate(&v).unwrap();
         assert_eq!(t.triangles.len(), 2);
         assert!(!t.not_simple);
+    }
+
+    /// `triangle` answers as `triangulate` does for every polygon of three vertices: random ones
+    /// at scales 1e-3 to 1e3, slivers, repeated and collinear vertices, points that project onto
+    /// one another, and NaN or infinite coordinates.
+    #[test]
+    fn triangle_answers_as_triangulate() {
+        let mut rng = crate::test_rng::Rng(0xd1b5_4a32_d192_ed03);
+        let (mut kept, mut none) = (0, 0);
+        for case in 0..50_000 {
+            let s = 10f32.powf(rng.f() * 6.0 - 3.0);
+            let mut v = [rng.v(s), rng.v(s), rng.v(s)];
+            match case % 8 {
+                0 => v[2] = v[0] + (v[1] - v[0]) * rng.f(), // collinear
+                1 => v[2] = v[(case / 8) % 2],              // repeated
+                2 => v[2] = v[0] + (v[1] - v[0]) * rng.f() + rng.v(s * 1e-6), // sliver
+                3 => v[(case / 8) % 3].x = [f32::NAN, f32::INFINITY][(case / 24) % 2],
+                4 => v[2] = v[1] + vec3a(0.0, 0.0, s * 1e-30), // the same point seen along z
+                _ => {}
+            }
+            let want = triangulate(&v).map(|t| {
+                assert!(!t.not_simple);
+                match t.triangles[..] {
+                    [] => false,
+                    [[0, 1, 2]] => true,
+                    ref other => panic!("case {case}: {other:?}"),
+                }
+            });
+            assert_eq!(triangle(&v), want, "case {case}: {v:?}");
+            match want {
+                Some(true) => kept += 1,
+                _ => none += 1,
+            }
+        }
+        assert!(kept > 30_000 && none > 10_000, "kept {kept}, none {none}");
     }
 
     #[test]

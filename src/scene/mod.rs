@@ -452,13 +452,30 @@ impl SceneBuilder {
         normals: Option<&[Vec3A]>,
         material: u32,
     ) -> PolygonOutcome {
-        let Some(t) = crate::polygon::triangulate(verts) else { return PolygonOutcome::Degenerate };
-        for [i, j, k] in t.triangles {
+        let (one, general);
+        let (triangles, not_simple): (&[[usize; 3]], bool) = match <&[Vec3A; 3]>::try_from(verts) {
+            // A triangle, the common case: `triangulate`'s answer without its buffers.
+            Ok(three) => match crate::polygon::triangle(three) {
+                None => return PolygonOutcome::Degenerate,
+                Some(kept) => {
+                    one = [[0, 1, 2]];
+                    (&one[..kept as usize], false)
+                }
+            },
+            Err(_) => match crate::polygon::triangulate(verts) {
+                None => return PolygonOutcome::Degenerate,
+                Some(t) => {
+                    general = t;
+                    (&general.triangles, general.not_simple)
+                }
+            },
+        };
+        for &[i, j, k] in triangles {
             let ns = normals.map(|n| [n[i], n[j], n[k]]);
             // A sliver from collinear vertices is skipped: it covers no area.
             self.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, material);
         }
-        if t.not_simple {
+        if not_simple {
             PolygonOutcome::NotSimple
         } else {
             PolygonOutcome::Added
