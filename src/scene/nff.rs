@@ -225,9 +225,19 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
     enum Object {
         Sphere(Vec3A, f32, bool, Option<u32>),
         Cone(Cone, Option<u32>),
-        Polygon(Vec<Vec3A>, Option<Vec<Vec3A>>, Option<u32>),
+        /// The polygon's vertices (and a patch's normals) from `start` in `corners`, `n` of them.
+        Polygon {
+            start: usize,
+            n: usize,
+            patch: bool,
+            material: Option<u32>,
+        },
     }
     let mut objects: Vec<Object> = Vec::new();
+    // Every polygon's vertices in one buffer, and every patch's normals in step with them (zeros
+    // for plain polygons), rather than two vectors a polygon: their allocations and frees were
+    // a tenth of tetra's parse (4,096 triangles).
+    let (mut corners, mut corner_normals): (Vec<Vec3A>, Vec<Vec3A>) = (Vec::new(), Vec::new());
 
     while let Some(t) = p.peek() {
         p.bump(t);
@@ -376,19 +386,17 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
             "p" | "pp" => {
                 let patch = t.text == "pp";
                 let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
-                let mut verts = Vec::with_capacity(n.min(1024));
-                let mut normals = Vec::new();
+                let start = corners.len();
                 for _ in 0..n {
-                    verts.push(p.vec3("a vertex")?.0);
-                    if patch {
+                    corners.push(p.vec3("a vertex")?.0);
+                    corner_normals.push(if patch {
                         let (nv, nt) = p.vec3("a vertex normal")?;
-                        let nv = nv
-                            .try_normalize()
-                            .ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?;
-                        normals.push(nv);
-                    }
+                        nv.try_normalize().ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?
+                    } else {
+                        Vec3A::ZERO
+                    });
                 }
-                objects.push(Object::Polygon(verts, patch.then_some(normals), current));
+                objects.push(Object::Polygon { start, n, patch, material: current });
             }
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
@@ -444,9 +452,10 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                 let m = m.unwrap_or_else(|| b.default_material());
                 b.add_cone(cone, m);
             }
-            Object::Polygon(verts, normals, m) => {
-                let m = m.unwrap_or_else(|| b.default_material());
-                match b.add_polygon(&verts, normals.as_deref(), m) {
+            Object::Polygon { start, n, patch, material } => {
+                let m = material.unwrap_or_else(|| b.default_material());
+                let normals = patch.then(|| &corner_normals[start..start + n]);
+                match b.add_polygon(&corners[start..start + n], normals, m) {
                     PolygonOutcome::Added => {}
                     PolygonOutcome::NotSimple => not_simple += 1,
                     PolygonOutcome::Degenerate => degenerate += 1,
