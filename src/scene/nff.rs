@@ -225,18 +225,19 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
     enum Object {
         Sphere(Vec3A, f32, bool, Option<u32>),
         Cone(Cone, Option<u32>),
-        /// The polygon's vertices (and a patch's normals) from `start` in `corners`, `n` of them.
+        /// The polygon's `n` vertices from `start` in `corners`; a patch's normals from
+        /// `normals` in `corner_normals`.
         Polygon {
             start: usize,
             n: usize,
-            patch: bool,
+            normals: Option<usize>,
             material: Option<u32>,
         },
     }
     let mut objects: Vec<Object> = Vec::new();
-    // Every polygon's vertices in one buffer, and every patch's normals in step with them (zeros
-    // for plain polygons), rather than two vectors a polygon: their allocations and frees were
-    // a tenth of tetra's parse (4,096 triangles).
+    // Every polygon's vertices in one buffer, and every patch's normals in another, rather than
+    // two vectors a polygon: their allocations and frees were a tenth of tetra's parse (4,096
+    // triangles).
     let (mut corners, mut corner_normals): (Vec<Vec3A>, Vec<Vec3A>) = (Vec::new(), Vec::new());
 
     while let Some(t) = p.peek() {
@@ -386,17 +387,18 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
             "p" | "pp" => {
                 let patch = t.text == "pp";
                 let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
-                let start = corners.len();
+                let (start, normals) = (corners.len(), patch.then_some(corner_normals.len()));
                 for _ in 0..n {
                     corners.push(p.vec3("a vertex")?.0);
-                    corner_normals.push(if patch {
+                    if patch {
                         let (nv, nt) = p.vec3("a vertex normal")?;
-                        nv.try_normalize().ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?
-                    } else {
-                        Vec3A::ZERO
-                    });
+                        let nv = nv
+                            .try_normalize()
+                            .ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?;
+                        corner_normals.push(nv);
+                    }
                 }
-                objects.push(Object::Polygon { start, n, patch, material: current });
+                objects.push(Object::Polygon { start, n, normals, material: current });
             }
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
@@ -452,9 +454,9 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                 let m = m.unwrap_or_else(|| b.default_material());
                 b.add_cone(cone, m);
             }
-            Object::Polygon { start, n, patch, material } => {
+            Object::Polygon { start, n, normals, material } => {
                 let m = material.unwrap_or_else(|| b.default_material());
-                let normals = patch.then(|| &corner_normals[start..start + n]);
+                let normals = normals.map(|k| &corner_normals[k..k + n]);
                 match b.add_polygon(&corners[start..start + n], normals, m) {
                     PolygonOutcome::Added => {}
                     PolygonOutcome::NotSimple => not_simple += 1,
