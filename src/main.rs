@@ -270,8 +270,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         restrict_paths: args.restrict_paths,
     };
     if let Some(t) = args.threads {
-        // Parsing, the BVH build and the PNG conversion keep to --threads too (the render
-        // starts a pool of that size of its own).
+        // Parsing and the BVH build keep to --threads too (the render and the PNG conversion
+        // run in a pool of that size of their own, started below).
         render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
     }
     let (mut scene, times) = load(&args.scene, &opts)?;
@@ -321,7 +321,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let reporter = (!args.quiet).then(|| glint::progress::Reporter::start(progress.clone()));
     let opts =
         render::RenderOptions { threads: args.threads.map(|t| t as usize), progress: Some(progress.clone()) };
-    let result = render::render(&scene, &opts);
+    // The render's workers convert the PNG's rows too, while they are awake (`render::pool`).
+    let pool = render::pool(opts.threads).map_err(|e| format!("glint: {e}"))?;
+    let result = pool.install(|| render::render(&scene, &opts));
     let render_time = t_render.elapsed();
     if let Some(r) = reporter {
         r.finish();
@@ -331,18 +333,21 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
 
     let t_write = Instant::now();
     let targets: Vec<_> = outputs.iter().cloned().zip(formats).collect();
-    output::write_all(&film, &targets, &png)?;
+    pool.install(|| output::write_all(&film, &targets, &png))?;
     let write_time = t_write.elapsed();
 
-    let stats = glint::stats::Stats::new(
-        &scene,
-        &counts,
-        &times,
-        render_time,
-        write_time,
-        render::thread_count(&opts),
-    );
-    if let Some(path) = &args.stats_json {
+    // The stats only where they are shown: they read /proc/self/status and walk the scene.
+    let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
+        glint::stats::Stats::new(
+            &scene,
+            &counts,
+            &times,
+            render_time,
+            write_time,
+            render::thread_count(&opts),
+        )
+    });
+    if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
         output::write_bytes(path, stats.to_json().as_bytes())?;
     }
     if counts.nonfinite_pixels > 0 {
@@ -351,7 +356,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             counts.nonfinite_pixels
         );
     }
-    if !args.quiet {
+    if let (false, Some(stats)) = (args.quiet, &stats) {
         eprintln!("{}", stats.summary());
         for p in &outputs {
             eprintln!("glint: wrote {}", p.display());

@@ -232,8 +232,8 @@ pub fn render_pixel(
 }
 
 /// Makes rayon's global pool `threads` workers, for a process that keeps to that many
-/// throughout: parsing, the BVH build and the PNG conversion then use as many threads as the
-/// render. Call it before anything parallel.
+/// throughout: parsing and the BVH build then use as many threads as the render (and the PNG
+/// conversion, in the render's pool). Call it before anything parallel.
 pub fn use_threads(threads: usize) -> Result<(), String> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -244,13 +244,30 @@ pub fn use_threads(threads: usize) -> Result<(), String> {
 /// The render's own pool, started for it. Rendering in the global pool of the same size instead
 /// (started before the scene was read, asleep since) was no faster: tetra's render phase at 2
 /// threads 19.6 against 18.6 ms here (interleaved medians of 31; the 1-thread time the same,
-/// mount's level), within this host's noise but not better, so the pool stays.
-fn pool(opts: &RenderOptions) -> Result<rayon::ThreadPool, String> {
+/// mount's level), within this host's noise but not better, so the pool stays. Timing each row
+/// of corners (tetra at 2 threads) shows why: in 4 of 6 renders in the asleep pool, one worker
+/// took its first row 2.1-4.7 ms after the other; in a new pool, 3 of 16 renders had one worker
+/// 1.0-3.0 ms late, and in the others both began within 0.1 ms.
+///
+/// A caller may start the pool itself ([`pool`]) and render in it (`install`), to use the same
+/// workers afterwards while they are awake: the CLI converts the PNG's rows in it.
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
     let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = opts.threads {
+    if let Some(t) = threads {
         builder = builder.num_threads(t);
     }
     builder.build().map_err(|e| format!("cannot start worker threads: {e}"))
+}
+
+/// The pool `render` starts, or `None` where it runs in the pool it is called in: a worker's
+/// pool of the asked-for size (the caller's own [`pool`]).
+fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
+    let in_pool = rayon::current_thread_index().is_some();
+    match opts.threads {
+        Some(t) if in_pool && t == rayon::current_num_threads() => Ok(None),
+        None if in_pool => Ok(None),
+        t => pool(t).map(Some),
+    }
 }
 
 /// The number of worker threads a render with these options uses.
@@ -260,7 +277,7 @@ pub fn thread_count(opts: &RenderOptions) -> usize {
 
 /// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
-    let pool = pool(opts)?;
+    let pool = own_pool(opts)?;
     let img = &scene.image;
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
     let layout = aov::layout(img.aov, scene.lights.len());
@@ -273,7 +290,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     let film_bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
     // With layers, each worker holds one row of layer values per sample of the pixel in hand.
     let per_worker = (img.samples as u64).saturating_mul(aov::width(&layout) as u64).saturating_mul(4);
-    let workers = pool.current_num_threads() as u64;
+    let workers = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads()) as u64;
     let bytes = film_bytes.saturating_add(per_worker.saturating_mul(workers));
     crate::limits::check_memory(
         &format!(
@@ -284,10 +301,14 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
         ),
         bytes,
     )?;
-    let (mut film, counts) = pool.install(|| match img.sampling {
+    let run = || match img.sampling {
         Sampling::Corners => render_corners(scene, &raster, &layout, progress, win),
         Sampling::Centre | Sampling::Stratified => render_rows(scene, &raster, &layout, progress, win),
-    });
+    };
+    let (mut film, counts) = match &pool {
+        Some(p) => p.install(run),
+        None => run(),
+    };
     film.layers = layout;
     film.origin = (win.x0, win.y0);
     film.display = (img.width, img.height);

@@ -45,3 +45,30 @@ fn the_bunny_mesh_is_all_there() {
     // 69,451 faces in the OBJ, plus one sphere and the two triangles of the floor quad.
     assert_eq!(scene.shapes().len(), 69_451 + 1 + 2);
 }
+
+/// A render in a caller's pool of the asked-for size runs in it (as the CLI's does); asked for
+/// another size, or called outside a pool, it starts its own. Every way gives the same film, bit
+/// for bit, as one thread does.
+#[test]
+fn renders_in_a_callers_pool_equal_their_own_pools() {
+    use glint::render::{pool, render, RenderOptions};
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/whitted.toml"))
+        .unwrap()
+        .replace("width = 640", "width = 64")
+        .replace("height = 480", "height = 48");
+    let (scene, _) = glint::scene::load_toml_str(&text, "whitted.toml", Path::new(".")).unwrap();
+    let bits = |threads: Option<usize>, in_pool: Option<usize>| {
+        let opts = RenderOptions { threads, ..Default::default() };
+        let film = match in_pool {
+            Some(n) => pool(Some(n)).unwrap().install(|| render(&scene, &opts)),
+            None => render(&scene, &opts),
+        };
+        let film = film.unwrap().0;
+        assert_eq!((film.width, film.height), (64, 48));
+        film.pixels.iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>()
+    };
+    let one = bits(Some(1), None);
+    for (threads, in_pool) in [(Some(3), Some(3)), (None, Some(2)), (Some(1), Some(3)), (Some(2), None)] {
+        assert!(bits(threads, in_pool) == one, "threads {threads:?} in a pool of {in_pool:?}");
+    }
+}
