@@ -271,16 +271,20 @@ impl Cone {
     /// True when the ray's line passes provably farther from the axis line than
     /// `R = max(base_radius, apex_radius)`, so that it cannot meet the cone, which lies inside that
     /// infinite cylinder. With `w` the origin relative to the base and `m = d × a`, the distance of
-    /// the lines is `|w·m| / |m|`; the test is `|w·m| > R|m|`, made conservative by the rounding
-    /// bound of single precision (`w` and `m` each within a few units of roundoff of
-    /// `|w|`, `|d||a|`: their product within `16 ε (|w| + R) |d|`) and a relative margin of 1e-4
-    /// on `R` that covers the double-precision solve's own rounding. Near-parallel rays (`m → 0`)
-    /// are never rejected by it: the bound term then dominates. NaN compares false: not rejected.
+    /// the lines is `|w·m| / |m|`; the test is `|w·m| > R|m|`, made conservative by a slack for
+    /// single precision's rounding and a relative margin of 1e-4 on `R` that covers the
+    /// double-precision solve's own rounding (and the squares' and `R²|m|²`'s). The slack's bound,
+    /// with `u = ε/2`: `w` is the solve's own input (it converts the same f32 difference); each
+    /// component of `m` is within `2u|d|` of the exact cross product (`|a| = 1`), which moves
+    /// `w·m` by at most `2u |w|₁ |d|` and `R|m|` by at most `2√3 u R |d|`; the dot product's own
+    /// rounding is within `3u |w| |m|`. In all within `2.5 ε (|w|₁ + R) |d|₁`; the slack is
+    /// `8 ε (|w|₁ + R) |d|₁`, three times that. Near-parallel rays (`m → 0`) are never rejected by
+    /// it: the slack then dominates. NaN compares false: not rejected.
     ///
-    /// Without a square root: `|w|` and `|d|` in the slack are bounded above by their sums of
-    /// magnitudes (at most √3 times larger, a slack still far below the margin), and the test is
-    /// squared, `(|w·m| - slack)² > (1.0001 R)² |m|²` where `|w·m|` exceeds the slack. Three square
-    /// roots a test had been a tenth of the SPD rings' render: 11.2M tests, 2.8M passed on. The
+    /// Without a square root: the slack takes the sums of magnitudes `|w|₁` and `|d|₁` (at most √3
+    /// times the lengths, a slack still far below the margin), and the test is squared,
+    /// `(|w·m| - slack)² > (1.0001 R)² |m|²` where `|w·m|` exceeds the slack. Three square roots a
+    /// test had been a tenth of the SPD rings' render: 11.2M tests, 2.8M passed on. The
     /// arithmetic is [`cone_bound`]'s, which `cone4` runs on four cones at once.
     #[inline]
     pub(crate) fn misses_bound(&self, ray: &Ray) -> bool {
