@@ -338,14 +338,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
     let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
-        glint::stats::Stats::new(
-            &scene,
-            &counts,
-            &times,
-            render_time,
-            write_time,
-            render::thread_count(&opts),
-        )
+        glint::stats::Stats::new(&scene, &counts, &times, render_time, write_time, pool.current_num_threads())
     });
     if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
         output::write_bytes(path, stats.to_json().as_bytes())?;

@@ -270,11 +270,6 @@ fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
     }
 }
 
-/// The number of worker threads a render with these options uses.
-pub fn thread_count(opts: &RenderOptions) -> usize {
-    opts.threads.unwrap_or_else(rayon::current_num_threads)
-}
-
 /// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
     let pool = own_pool(opts)?;
