@@ -263,11 +263,10 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
 /// pool of the asked-for size (the caller's own [`pool`]).
 fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
     let in_pool = rayon::current_thread_index().is_some();
-    match opts.threads {
-        Some(t) if in_pool && t == rayon::current_num_threads() => Ok(None),
-        None if in_pool => Ok(None),
-        t => pool(t).map(Some),
+    if in_pool && opts.threads.is_none_or(|t| t == rayon::current_num_threads()) {
+        return Ok(None);
     }
+    pool(opts.threads).map(Some)
 }
 
 /// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for.
