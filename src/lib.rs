@@ -27,30 +27,23 @@
 
 pub mod accel;
 pub mod aov;
-mod bvh4;
-#[cfg(target_arch = "x86_64")]
-mod bvh8;
 pub mod camera;
 pub mod color;
-mod cone4;
 pub mod film;
 pub mod geometry;
 pub mod light;
 pub mod limits;
 pub mod material;
 pub mod output;
-pub mod polygon;
 pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod shade;
-mod sphere4;
 pub mod stats;
 #[cfg(test)]
 mod test_rng;
 pub mod texture;
 pub mod trace;
-mod tri4;
 
 pub use color::Rgb;
 pub use film::Film;

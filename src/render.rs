@@ -182,7 +182,7 @@ fn packet(
         *r = eye(i);
     }
     let active = (0..n).filter(|&i| rays[i].is_valid()).fold(0u32, |m, i| m | 1 << i);
-    scene.accel.closest_hits_into(rays, active, hits);
+    scene.accel.closest_hits(rays, active, hits);
 }
 
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.

@@ -501,10 +501,10 @@ pub fn build(def: SceneFile, src: &Source, base: &Path, files: &Files) -> Result
     for pd in &def.polygon {
         let r = (|| -> Result<(), SceneError> {
             let span = pd.vertices.span();
-            if pd.vertices.get_ref().len() > crate::polygon::MAX_VERTICES {
+            if pd.vertices.get_ref().len() > crate::geometry::polygon::MAX_VERTICES {
                 return Err(check.err(
                     span,
-                    format!("a polygon may have at most {} vertices", crate::polygon::MAX_VERTICES),
+                    format!("a polygon may have at most {} vertices", crate::geometry::polygon::MAX_VERTICES),
                 ));
             }
             let verts = pd

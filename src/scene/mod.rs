@@ -455,14 +455,14 @@ impl SceneBuilder {
         let (one, general);
         let (triangles, not_simple): (&[[usize; 3]], bool) = match <&[Vec3A; 3]>::try_from(verts) {
             // A triangle, the common case: `triangulate`'s answer without its buffers.
-            Ok(three) => match crate::polygon::triangle(three) {
+            Ok(three) => match crate::geometry::polygon::triangle(three) {
                 None => return PolygonOutcome::Degenerate,
                 Some(kept) => {
                     one = [[0, 1, 2]];
                     (&one[..kept as usize], false)
                 }
             },
-            Err(_) => match crate::polygon::triangulate(verts) {
+            Err(_) => match crate::geometry::polygon::triangulate(verts) {
                 None => return PolygonOutcome::Degenerate,
                 Some(t) => {
                     general = t;
@@ -487,13 +487,13 @@ impl SceneBuilder {
         // The OBJ files as tobj read them are not needed any more: free them before the BVH build
         // allocates (peak memory for a 1M-triangle OBJ measured 505 MB before, 472 MB after).
         self.mesh_cache.clear();
-        let mesh_accels = self.meshes.iter().map(|m| Accel::build(&m.shapes)).collect();
+        let mesh_shapes: Vec<&[Shape]> = self.meshes.iter().map(|m| &m.shapes[..]).collect();
         let placed: Vec<crate::accel::Instance> = self
             .instances
             .iter()
             .map(|i| crate::accel::Instance { mesh: i.mesh, to_world: i.to_world })
             .collect();
-        let accel = Accel::build_with_instances(&self.top.shapes, mesh_accels, &placed);
+        let accel = Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
         Scene {
             image: self.image,
             camera: self.camera,

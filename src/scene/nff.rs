@@ -112,7 +112,7 @@ fn decimal_prefix(b: &[u8]) -> Option<(f32, usize)> {
 }
 
 /// The largest vertex count accepted for one polygon (the SPD's largest has 144).
-const MAX_POLYGON_VERTICES: usize = crate::polygon::MAX_VERTICES;
+const MAX_POLYGON_VERTICES: usize = crate::geometry::polygon::MAX_VERTICES;
 
 /// Reads the tokens as it goes. A list of them all, made first, took 24 bytes a token (4.4 MB
 /// for teapot_12's 184,475, grown by doubling), and its page faults and copies were a quarter of

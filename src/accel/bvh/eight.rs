@@ -1,13 +1,13 @@
-//! An 8-wide BVH for CPUs with AVX: the BVH4 of `bvh4` with eight children a node, tested in the
-//! eight lanes of one AVX register.
+//! The 8-wide tree for CPUs with AVX: the 4-wide tree's layout with eight children a node, tested
+//! in the eight lanes of one AVX register.
 //!
 //! Why: on this project's machines (Intel Xeon with AVX-512) Embree picks its BVH8 at run time,
 //! and its SSE2 BVH4 is 20-80% slower on the same rays. A step through an 8-wide node costs
 //! about what a 4-wide one does in SSE, and a ray takes fewer of them: measured (`embree_dump`,
 //! 1 thread, interleaved), primary rays 14-23% faster on balls, bunny, gears and the 1M grid,
 //! shadow rays 12-24%, tetra level. The build stays portable: the AVX code is compiled for AVX
-//! alone (`#[target_feature]`), and a tree is only made where the CPU has AVX, checked when it is
-//! built; elsewhere `accel` keeps the BVH4.
+//! alone (`#[target_feature]`), and a [`Bvh8`] can only be made by [`Bvh8::from_binary`], which
+//! checks that the CPU has AVX: holding one is the proof that its walks may run.
 //!
 //! The arithmetic is the BVH4's lane for lane (the same slab test, the same near and far planes,
 //! no fused multiply-add), so both trees find the same children with the same entry distances.
@@ -15,11 +15,12 @@
 //! `accel` gives an exact tie (two primitives at the same distance) to the lower index whatever
 //! the order, so both trees find the same hits.
 
-use crate::accel::PACKET;
-use crate::bvh4::{
+use super::wide::{
     far_to_near, pop_and_visit, push_children, push_ordered, BinaryNode, Planes, Slot, TraversalRay,
     WideTree, LEAF,
 };
+use super::PACKET;
+use glam::Vec3A;
 use std::arch::x86_64::*;
 
 /// Children a node holds.
@@ -29,15 +30,19 @@ const WIDTH: usize = 8;
 /// child k, and what each is.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
-pub(crate) struct Node {
+struct Node {
     planes: [__m256; 6],
     child: [u32; WIDTH],
     /// Bit k set when child k exists.
     valid: u32,
 }
 
-/// The 8-wide BVH; leaves by number, as `Bvh4` numbers them.
-pub(crate) type Bvh8 = WideTree<Node>;
+/// The 8-wide BVH; leaves by number, as `Bvh4` numbers them. Its tree is private: the only way to
+/// one is [`Bvh8::from_binary`], after the CPU check, so every walk below may use AVX.
+#[derive(Clone, Debug)]
+pub(crate) struct Bvh8 {
+    tree: WideTree<Node>,
+}
 
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
 const INLINE: usize = 96;
@@ -83,36 +88,32 @@ fn to_array(v: __m256) -> [f32; WIDTH] {
 }
 
 impl Bvh8 {
-    /// Whether this CPU can run an 8-wide tree.
-    pub fn supported() -> bool {
-        is_x86_feature_detected!("avx")
-    }
-
     /// Collapses `nodes` (the root at 0) into eight children a node, as `Bvh4::from_binary` does
     /// into four; `None` where the CPU has no AVX.
     pub fn from_binary(nodes: &[BinaryNode]) -> Option<(Bvh8, Vec<(u32, u32)>)> {
-        if !Self::supported() {
+        if !is_x86_feature_detected!("avx") {
             return None;
         }
-        Some(Self::collapsed::<WIDTH>(nodes, |(planes, child, valid)| Node {
+        let (tree, leaves) = WideTree::collapsed::<WIDTH>(nodes, |(planes, child, valid)| Node {
             planes: planes.map(lanes),
             child,
             valid,
-        }))
+        });
+        Some((Bvh8 { tree }, leaves))
     }
 
     /// Whether traversal takes its stack from the heap (a test hook).
     #[cfg(test)]
     pub(crate) fn heap_stack(&self) -> bool {
-        self.stack_need > INLINE
+        self.tree.stack_need > INLINE
     }
 
     /// Nearest-hit traversal, as `Bvh4::closest`.
     #[inline(always)]
     pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, &mut f32)) {
-        // SAFETY: a Bvh8 is only built where the CPU has AVX (`from_binary`).
+        // SAFETY: a `Bvh8` exists only where the CPU has AVX (`from_binary`).
         unsafe {
-            self.walk::<true>(ray, |l, tmax| {
+            self.tree.walk::<true>(ray, |l, tmax| {
                 leaf(l, tmax);
                 false
             })
@@ -123,9 +124,48 @@ impl Bvh8 {
     #[inline(always)]
     pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32) -> bool) -> bool {
         // SAFETY: as in `closest`.
-        unsafe { self.walk::<false>(ray, |l, _| leaf(l)) }
+        unsafe { self.tree.walk::<false>(ray, |l, _| leaf(l)) }
     }
 
+    /// Nearest-hit traversal of up to [`PACKET`] rays together (bit `r` of `active` for ray `r`):
+    /// each node is fetched, and its children ordered, once for all the rays that entered it,
+    /// and a child is taken by exactly the rays whose own slab test enters it before their own
+    /// `tmax`, with `walk`'s arithmetic lane for lane. `leaf(r, leaf, tmax)` is ray `r`'s leaf
+    /// visitor, as in `closest`. The rays must meet the same planes first (their directions'
+    /// signs alike): the caller checks.
+    ///
+    /// Each ray visits a subset of what it would alone, in another order; `accel`'s nearest hit
+    /// does not depend on the order (an exact tie goes to the lower index), so each ray finds the
+    /// hit it finds alone.
+    #[inline(always)]
+    pub fn closest_packet(
+        &self,
+        rays: &[TraversalRay; PACKET],
+        active: u32,
+        leaf: impl FnMut(usize, u32, &mut f32),
+    ) {
+        // SAFETY: as in `closest`.
+        unsafe { self.tree.walk_packet(rays, active, leaf) }
+    }
+
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        self.tree.bounds()
+    }
+
+    pub fn misses_all(&self, ray: &TraversalRay) -> bool {
+        self.tree.misses_all(ray)
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.tree.node_count()
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        self.tree.memory_bytes()
+    }
+}
+
+impl WideTree<Node> {
     /// `Bvh4::walk` over eight children a node.
     #[target_feature(enable = "avx")]
     fn walk<const NEAREST: bool>(
@@ -156,27 +196,6 @@ impl Bvh8 {
             let bits = _mm256_movemask_ps(hit) as u32 & node.valid;
             push_children::<NEAREST, WIDTH>(bits, &to_array(near), &node.child, stack, &mut top);
         })
-    }
-
-    /// Nearest-hit traversal of up to [`PACKET`] rays together (bit `r` of `active` for ray `r`):
-    /// each node is fetched, and its children ordered, once for all the rays that entered it,
-    /// and a child is taken by exactly the rays whose own slab test enters it before their own
-    /// `tmax`, with `walk`'s arithmetic lane for lane. `leaf(r, leaf, tmax)` is ray `r`'s leaf
-    /// visitor, as in `closest`. The rays must meet the same planes first (their directions'
-    /// signs alike): the caller checks.
-    ///
-    /// Each ray visits a subset of what it would alone, in another order; `accel`'s nearest hit
-    /// does not depend on the order (an exact tie goes to the lower index), so each ray finds the
-    /// hit it finds alone.
-    #[inline(always)]
-    pub fn closest_packet(
-        &self,
-        rays: &[TraversalRay; PACKET],
-        active: u32,
-        leaf: impl FnMut(usize, u32, &mut f32),
-    ) {
-        // SAFETY: as in `closest`.
-        unsafe { self.walk_packet(rays, active, leaf) }
     }
 
     /// `closest_packet`'s traversal.

@@ -1,16 +1,17 @@
-//! A 4-wide BVH collapsed from a binary one, with its two traversals (nearest hit, any hit).
+//! What the 4-wide and the 8-wide tree share: the binary BVH they are collapsed from, the collapse,
+//! the ray as the slab test takes it, the stack and the near-to-far push of the children.
 //!
-//! Why: obvhs traverses its BVH2 one box at a time, two per step. Here each node holds its four
-//! children's boxes as structure of arrays, so one step tests four boxes with four-lane SIMD (glam's
-//! `Vec4`: SSE2 on x86-64, the portable baseline), and a ray takes about half as many steps: the
-//! layout of Embree's BVH4 and of Wald et al., "Getting Rid of Packets" (2008), and
-//! Dammertz et al., "Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing" (2008).
+//! Why wide trees: obvhs traverses its BVH2 one box at a time, two per step. Here each node holds
+//! its children's boxes as structure of arrays, so one step tests four (or eight) boxes with SIMD,
+//! and a ray takes about half as many steps: the layout of Embree's BVH4 and of Wald et al.,
+//! "Getting Rid of Packets" (2008), and Dammertz et al., "Shallow Bounding Volume Hierarchies for
+//! Fast SIMD Ray Tracing" (2008).
 //!
 //! The slab test is obvhs's own, `(bound - origin)·inv_dir`, lane for lane, so the padded boxes
 //! built for it (see `accel`) stay conservative here. Leaves are numbered; what a leaf holds is the
-//! caller's business (`from_binary` gives each one's range of the binary BVH's primitives).
+//! caller's business (`collapsed` gives each one's range of the binary BVH's primitives).
 
-use glam::{Vec3A, Vec4};
+use glam::Vec3A;
 
 /// A node of a binary BVH as this module needs it: inner when `count` is 0 (children at `first`
 /// and `first + 1`), else a leaf of `count` primitives from `first`.
@@ -27,20 +28,8 @@ pub(crate) const LEAF: u32 = 1 << 31;
 /// An empty child slot.
 pub(crate) const EMPTY: u32 = u32::MAX;
 
-/// Four children: their boxes by axis, lane k for child k, and what each is.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-pub(crate) struct Node {
-    /// The planes `min x, min y, min z, max x, max y, max z`, in that order, so that a ray picks
-    /// its near and far plane on each axis by index (see [`Planes`]).
-    planes: [Vec4; 6],
-    child: [u32; 4],
-    /// Bit k set when child k exists.
-    valid: u32,
-}
-
 /// A wide BVH: its inner nodes `N` (each the boxes of four or eight children, by lane) and what
-/// traversal needs beside them; leaves by number. [`Bvh4`] here and `bvh8::Bvh8` are this over
+/// traversal needs beside them; leaves by number. `four::Bvh4` and `eight::Bvh8` are this over
 /// their own node types, each with its own traversal.
 #[derive(Clone, Debug)]
 pub(crate) struct WideTree<N> {
@@ -52,9 +41,6 @@ pub(crate) struct WideTree<N> {
     /// Stack entries the deepest path can need.
     pub(crate) stack_need: usize,
 }
-
-/// The 4-wide BVH.
-pub(crate) type Bvh4 = WideTree<Node>;
 
 impl<N> Default for WideTree<N> {
     fn default() -> Self {
@@ -185,9 +171,6 @@ macro_rules! pop_and_visit {
     }};
 }
 pub(crate) use pop_and_visit;
-
-/// Stack entries kept on the call stack; deeper trees use a heap stack.
-const INLINE: usize = 48;
 
 /// A traversal stack entry, left unwritten until pushed: zeroing the whole stack first cost
 /// every walk a memset (384 bytes a single-ray walk of the 8-wide tree, 768 a packet's; tetra's
@@ -406,159 +389,4 @@ fn cmp_swap<const N: usize>(o: &mut [(f32, u32); N], a: usize, b: usize) {
     let swap = x.0 < y.0;
     o[a] = if swap { y } else { x };
     o[b] = if swap { x } else { y };
-}
-
-impl Bvh4 {
-    /// Collapses `nodes` (the root at 0) to four children a node, the classic collapse of a BVH2
-    /// into a BVH4 ([`WideTree::collapsed`]).
-    pub fn from_binary(nodes: &[BinaryNode]) -> (Bvh4, Vec<(u32, u32)>) {
-        Self::collapsed::<4>(nodes, |(planes, child, valid)| Node {
-            planes: planes.map(Vec4::from_array),
-            child,
-            valid,
-        })
-    }
-
-    /// The children of `node` the ray enters before `tmax`, as a bit mask, with their entry
-    /// distances: obvhs's slab test (`Aabb::intersect_ray`) in four lanes, each axis's near and
-    /// far plane taken by the sign of the ray's direction instead of sorted by `min`/`max`.
-    #[inline(always)]
-    fn hit_children(node: &Node, ray: &Planes<Vec4>, tmax: f32) -> (u32, Vec4) {
-        let (o, inv, p) = (&ray.origin, &ray.inv_dir, &node.planes);
-        let ([nx, ny, nz], [fx, fy, fz]) = (ray.near, ray.far);
-        let tnx = (p[nx] - o[0]) * inv[0];
-        let tfx = (p[fx] - o[0]) * inv[0];
-        let tny = (p[ny] - o[1]) * inv[1];
-        let tfy = (p[fy] - o[1]) * inv[1];
-        let tnz = (p[nz] - o[2]) * inv[2];
-        let tfz = (p[fz] - o[2]) * inv[2];
-        let near = tnx.max(tny).max(tnz);
-        let far = tfx.min(tfy).min(tfz);
-        let hit = far.cmpge(near) & far.cmpge(Vec4::ZERO) & near.cmplt(Vec4::splat(tmax));
-        (hit.bitmask() & node.valid, near)
-    }
-
-    /// Nearest-hit traversal: children visited near to far. `leaf(leaf, tmax)` tests a leaf's
-    /// primitives and lowers `tmax` to a nearer hit.
-    #[inline(always)]
-    pub fn closest(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32, &mut f32)) {
-        self.walk::<true>(ray, |l, tmax| {
-            leaf(l, tmax);
-            false
-        });
-    }
-
-    /// Any-hit traversal, in no particular order: `leaf(leaf)` returns true to stop. Returns
-    /// whether it stopped.
-    #[inline(always)]
-    pub fn any(&self, ray: &TraversalRay, mut leaf: impl FnMut(u32) -> bool) -> bool {
-        self.walk::<false>(ray, |l, _| leaf(l))
-    }
-
-    /// The traversal both queries share: `leaf(leaf, tmax)` may lower `tmax` and returns
-    /// true to stop; with `NEAREST` the hit children are visited near to far (else in lane order).
-    /// Returns whether a leaf stopped it.
-    #[inline(always)]
-    fn walk<const NEAREST: bool>(
-        &self,
-        ray: &TraversalRay,
-        mut leaf: impl FnMut(u32, &mut f32) -> bool,
-    ) -> bool {
-        let mut tmax = ray.tmax;
-        if self.root_leaf {
-            return leaf(0, &mut tmax);
-        }
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let planes = Planes::new(ray, Vec4::splat);
-        self.with_stack(|stack| {
-            let mut top = 1;
-            stack[0] = Slot::new(0);
-            pop_and_visit!(self.nodes, stack, top, tmax, leaf, |node| {
-                let (bits, near) = Self::hit_children(node, &planes, tmax);
-                // The distances are read from an array: a `Vec4` indexed by lane is a jump table.
-                push_children::<NEAREST, 4>(bits, &near.to_array(), &node.child, stack, &mut top);
-            })
-        })
-    }
-
-    /// Runs `f` with a traversal stack deep enough for this tree: on the call stack when it fits.
-    #[inline(always)]
-    fn with_stack<R>(&self, f: impl FnOnce(&mut [Slot<u32>]) -> R) -> R {
-        if self.stack_need <= INLINE {
-            f(&mut [Slot::uninit(); INLINE])
-        } else {
-            f(&mut vec![Slot::uninit(); self.stack_need])
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A binary BVH shaped as a chain: inner node k has leaf k (the unit box at x = k) and the
-    /// rest of the chain as children, so that the wide trees are deep (their stacks go to the
-    /// heap) and a ray along x enters every leaf.
-    fn chain(leaves: u32) -> Vec<BinaryNode> {
-        let leaf = |k: u32| BinaryNode {
-            min: Vec3A::new(k as f32, 0.0, 0.0),
-            max: Vec3A::new(k as f32 + 1.0, 1.0, 1.0),
-            first: k,
-            count: 1,
-        };
-        let mut nodes = Vec::new();
-        for k in 0..leaves - 1 {
-            // Node 2k is inner; its children sit at 2k + 1 (a leaf) and 2k + 2 (the rest).
-            let max = Vec3A::new(leaves as f32, 1.0, 1.0);
-            nodes.push(BinaryNode { min: Vec3A::new(k as f32, 0.0, 0.0), max, first: 2 * k + 1, count: 0 });
-            nodes.push(leaf(k));
-        }
-        nodes.push(leaf(leaves - 1));
-        nodes
-    }
-
-    /// A tree over [`chain`]`(n)`, whose leaf ranges are `ranges`, walked along the chain: the
-    /// nearest-hit walk (`closest(visit)`) reaches every leaf in the order of x, near to far; the
-    /// any-hit walk (`any(visit)`) reaches every leaf when nothing stops it, and stops when leaf 7
-    /// answers true.
-    fn reaches_every_leaf(
-        n: u32,
-        ranges: &[(u32, u32)],
-        closest: impl Fn(&mut dyn FnMut(u32)),
-        any: impl Fn(&mut dyn FnMut(u32) -> bool) -> bool,
-    ) {
-        let all: Vec<u32> = (0..n).collect();
-        let mut order = Vec::new();
-        closest(&mut |leaf| order.push(ranges[leaf as usize].0));
-        assert_eq!(order, all, "nearest-hit walk");
-        let mut seen = Vec::new();
-        assert!(!any(&mut |leaf| {
-            seen.push(ranges[leaf as usize].0);
-            false
-        }));
-        seen.sort();
-        assert_eq!(seen, all, "any-hit walk");
-        assert!(any(&mut |leaf| ranges[leaf as usize].0 == 7), "a leaf that stops the walk stops it");
-    }
-
-    #[test]
-    fn deep_trees_reach_every_leaf_in_order() {
-        let n = 400;
-        let nodes = chain(n);
-        let ray = TraversalRay {
-            origin: Vec3A::new(-1.0, 0.5, 0.5),
-            inv_dir: Vec3A::new(1.0, 1e30, 1e30),
-            tmax: 1e9,
-        };
-        let (b4, r4) = Bvh4::from_binary(&nodes);
-        assert!(b4.stack_need > INLINE, "the chain must take the heap stack");
-        reaches_every_leaf(n, &r4, |f| b4.closest(&ray, |l, _| f(l)), |f| b4.any(&ray, f));
-        #[cfg(target_arch = "x86_64")]
-        if let Some((b8, r8)) = crate::bvh8::Bvh8::from_binary(&nodes) {
-            assert!(b8.heap_stack(), "the chain must take the heap stack");
-            reaches_every_leaf(n, &r8, |f| b8.closest(&ray, |l, _| f(l)), |f| b8.any(&ray, f));
-        }
-    }
 }

@@ -11,8 +11,8 @@
 //! lanes in order and checks each against the interval as it shrinks ([`Lanes::accept`]) decides
 //! them exactly as the scalar test did one after another.
 
+use super::tri4::lane as lane_of;
 use crate::geometry::{Ray, ShapeHit, Sphere};
-use crate::tri4::lane as lane_of;
 use glam::{Vec3A, Vec4};
 
 /// Four spheres: centre coordinates and radii, lane `k` for sphere `k`, and which are seen from
