@@ -35,11 +35,9 @@ pub mod light;
 pub mod limits;
 pub mod material;
 pub mod output;
-pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod shade;
-pub mod stats;
 #[cfg(test)]
 mod test_rng;
 pub mod texture;

@@ -11,6 +11,21 @@
 /// estimate leaves out (the allocator, the program, other processes starting meanwhile).
 const SHARE: f64 = 0.9;
 
+/// Largest image side accepted, and largest pixel count: a film of 2^27 pixels already takes 2 GiB.
+pub const MAX_IMAGE_SIDE: u32 = 65536;
+pub const MAX_PIXELS: u64 = 1 << 27;
+/// Largest number of samples per pixel accepted.
+pub const MAX_SAMPLES: u32 = 65536;
+/// The deepest ray tree traced; a larger `max_depth` is capped, with a warning. POV-Ray caps its
+/// `max_trace_level` at the same 256. Deeper trees change nothing visible (each level's weight is
+/// a product of `kr`, `kt` ≤ 1), but between two perfect mirrors they cost one ray per level per
+/// pixel.
+pub const MAX_DEPTH: u32 = 256;
+/// The largest texture side accepted (a 16k texture of linear RGB f32 is already 3 GiB).
+pub const MAX_TEXTURE_SIDE: u32 = 16384;
+/// The most vertices a polygon may have: ear clipping is quadratic in them.
+pub const MAX_POLYGON_VERTICES: usize = 16384;
+
 /// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare:
 /// measured on a 1,002,528-triangle, 38 MB OBJ, 338 MiB peak, 9.4 bytes per byte of text.
 pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;

@@ -6,13 +6,14 @@
 //! counts are bit-for-bit the same whatever the number of threads.
 
 use crate::accel::{Hit, PACKET};
+use crate::aov::Terms;
 use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
 use crate::film::Film;
 use crate::geometry::Ray;
 use crate::scene::{Sampling, Scene, Window};
-use crate::trace::{RayCounts, Sample, Terms, Tracer};
+use crate::trace::{RayCounts, Sample, Tracer};
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -112,7 +113,7 @@ pub struct Worker<'a> {
 impl<'a> Worker<'a> {
     pub fn new(scene: &'a Scene, layout: &'a [LayerSpec]) -> Self {
         Worker {
-            tracer: Tracer::new(scene, scene.image.max_depth.min(crate::scene::MAX_DEPTH)),
+            tracer: Tracer::new(scene, scene.image.max_depth.min(crate::limits::MAX_DEPTH)),
             layout,
             terms: Terms::default(),
             samples: Vec::new(),

@@ -1,11 +1,9 @@
 //! Image textures: decoded once from sRGB to linear, sampled bilinearly with repeat wrapping.
-//! The only module besides `output` that imports image (it reads, output writes).
+//! The only module besides `output` that imports image (it reads, output writes). Where the
+//! bytes come from is the scene reader's business.
 
-use crate::color::Rgb;
-use std::path::Path;
-
-/// The largest texture side accepted (a 16k texture of linear RGB f32 is already 3 GiB).
-pub const MAX_SIDE: u32 = 16384;
+use crate::color::{srgb_decode, Rgb};
+use crate::limits::MAX_TEXTURE_SIDE;
 
 /// A texture of linear RGB texels, row by row from the top of the image.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,42 +13,22 @@ pub struct Texture {
     pub texels: Vec<Rgb>,
 }
 
-/// The inverse sRGB transfer function (IEC 61966-2-1): encoded [0, 1] to linear.
-#[inline]
-pub fn srgb_decode(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 impl Texture {
-    /// Reads a PNG, JPEG or TGA file (through `files`, which may serve it from memory); its
-    /// 8-bit sRGB values are decoded to linear. The size is read first, so that an absurd texture
-    /// is refused before its texels are decoded.
-    pub fn load(path: &Path, files: &crate::scene::Files) -> Result<Texture, String> {
-        if files.on_disk(path) {
-            Self::decode(|| image::ImageReader::open(path))
-        } else {
-            let bytes = files.read(path)?;
-            Self::decode(|| Ok(image::ImageReader::new(std::io::Cursor::new(bytes.as_slice()))))
-        }
-    }
-
-    fn decode<R: std::io::BufRead + std::io::Seek>(
-        open: impl Fn() -> std::io::Result<image::ImageReader<R>>,
-    ) -> Result<Texture, String> {
-        let reader = open().map_err(|e| e.to_string())?.with_guessed_format().map_err(|e| e.to_string())?;
+    /// Decodes a PNG, JPEG or TGA file's bytes; its 8-bit sRGB values become linear. The size is
+    /// read first, so that an absurd texture is refused before its texels are decoded.
+    pub fn decode(bytes: &[u8]) -> Result<Texture, String> {
+        let open = || Ok::<_, String>(image::ImageReader::new(std::io::Cursor::new(bytes)));
+        let reader = open()?.with_guessed_format().map_err(|e| e.to_string())?;
         let (w, h) = reader.into_dimensions().map_err(|e| e.to_string())?;
-        if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE {
-            return Err(format!("{w}x{h} texels: textures must be between 1 and {MAX_SIDE} on a side"));
+        if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+            return Err(format!(
+                "{w}x{h} texels: textures must be between 1 and {MAX_TEXTURE_SIDE} on a side"
+            ));
         }
         // Linear texels (12 bytes) plus the decoded image (up to 8 bytes a texel) at once.
         let texels = w as u64 * h as u64;
         crate::limits::check_memory(&format!("a texture of {w}x{h} texels"), texels * 20)?;
-        let img = open()
-            .map_err(|e| e.to_string())?
+        let img = open()?
             .with_guessed_format()
             .map_err(|e| e.to_string())?
             .decode()

@@ -7,6 +7,7 @@
 //! than `max_depth + 1` rays (depth first, at most one sibling waiting per level).
 
 use crate::accel::{Hit, Occluder, Visit};
+use crate::aov::Terms;
 use crate::color::{is_black, Rgb};
 use crate::geometry::{offset_ray_origin, Ray};
 use crate::scene::Scene;
@@ -105,40 +106,6 @@ pub struct Tracer<'a> {
 pub struct Sample {
     pub color: Rgb,
     pub hit: bool,
-}
-
-/// The terms of the model at a primary hit, each already weighted, so that
-/// `color = ambient + diffuse + specular + reflected + refracted + background`:
-/// `ambient = ka·Ia`, `diffuse = Σ_i S_i·Ip_i/d'_i·kd (N·L_i)`, `specular` likewise with
-/// `ks (R_i·V)^n`, `reflected = kr_eff·I(reflected ray)`, `refracted = kt_eff·I(refracted ray)`,
-/// and `background` the background a primary ray that missed sees.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Terms {
-    pub ambient: Rgb,
-    pub diffuse: Rgb,
-    pub specular: Rgb,
-    pub reflected: Rgb,
-    pub refracted: Rgb,
-    pub background: Rgb,
-    /// `local_i` for each light, in scene order.
-    pub lights: Vec<Rgb>,
-    /// The mean of `S_i` over the lights (`S_i = 0` where `N·L_i ≤ 0`: no light arrives).
-    pub shadow: Rgb,
-    /// Distance along the primary ray; `INFINITY` where it missed.
-    pub z: f32,
-    /// The shading normal, turned to face the ray.
-    pub n: Vec3A,
-    /// `kd` at the hit.
-    pub albedo: Rgb,
-}
-
-impl Terms {
-    fn reset(&mut self, lights: usize) {
-        let mut lv = std::mem::take(&mut self.lights);
-        lv.clear();
-        lv.resize(lights, Rgb::ZERO);
-        *self = Terms { lights: lv, z: f32::INFINITY, ..Default::default() };
-    }
 }
 
 /// What an eye ray that meets nothing brings back: the background, through the eye ray's weight

@@ -19,10 +19,6 @@ pub fn newell_normal(v: &[Vec3A]) -> DVec3 {
     n
 }
 
-/// The most vertices a polygon may have: ear clipping costs O(n²) or more, and the SPD's largest
-/// polygon has 144, so anything near this is hostile input rather than a scene.
-pub const MAX_VERTICES: usize = 16384;
-
 /// How triangulating a polygon went.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Triangulation {

@@ -13,8 +13,9 @@
 //! - The SPD testing procedure is the default: eye rays through the pixel corners, maximum tree
 //!   depth 5 counting the eye ray (max_depth 4).
 
+use super::builder::{PolygonOutcome, SceneBuilder};
 use super::error::{SceneError, Source};
-use super::{PolygonOutcome, Sampling, SceneBuilder};
+use super::settings::Sampling;
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::Cone;
@@ -112,7 +113,7 @@ fn decimal_prefix(b: &[u8]) -> Option<(f32, usize)> {
 }
 
 /// The largest vertex count accepted for one polygon (the SPD's largest has 144).
-const MAX_POLYGON_VERTICES: usize = crate::geometry::polygon::MAX_VERTICES;
+use crate::limits::MAX_POLYGON_VERTICES;
 
 /// Reads the tokens as it goes. A list of them all, made first, took 24 bytes a token (4.4 MB
 /// for teapot_12's 184,475, grown by doubling), and its page faults and copies were a quarter of
@@ -296,7 +297,7 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                             v.hither = h;
                         }
                         _ => {
-                            let max = super::MAX_IMAGE_SIDE as usize;
+                            let max = crate::limits::MAX_IMAGE_SIDE as usize;
                             let (w, _) = p.count("the resolution in x", max)?;
                             let (h, _) = p.count("the resolution in y", max)?;
                             v.resolution = (w as u32, h as u32);

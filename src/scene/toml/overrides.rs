@@ -6,7 +6,7 @@
 //! error they cause is reported against the override that caused it:
 //! `--set:1:COL: message (in PATH=VALUE)`, the column counting within PATH=VALUE.
 
-use super::error::SceneError;
+use crate::scene::error::{closest_name, SceneError};
 use toml::{Table, Value};
 
 fn set_error(set: &str, col: usize, msg: impl std::fmt::Display) -> SceneError {
@@ -56,7 +56,7 @@ pub fn apply(doc: &mut Table, o: &Override) -> Result<(), SceneError> {
             } else {
                 let known: Vec<&str> = table.keys().map(String::as_str).collect();
                 let mut msg = format!("no `{}` in the scene", o.path[..=i].join("."));
-                if let Some(best) = super::build::closest_name(key, known.into_iter()) {
+                if let Some(best) = closest_name(key, known.into_iter()) {
                     msg.push_str(&format!(" (did you mean `{best}`?)"));
                 }
                 return Err(err(msg));

@@ -4,7 +4,7 @@
 //! (a log file, a batch job) a plain line every few seconds and never a carriage return, so logs
 //! stay readable.
 
-use crate::render::Progress;
+use glint::render::Progress;
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

@@ -1,14 +1,17 @@
-//! Wavefront OBJ meshes: read by glint's parallel reader ([`super::obj`]), or by tobj
+//! Wavefront OBJ meshes: read by glint's parallel reader ([`super::reader`]), or by tobj
 //! (triangulated, one index per vertex) for what that reader leaves to it, with their MTL
 //! materials, transformed into the scene, degenerate triangles dropped and counted. A file used by
 //! several `[[mesh]]` entries is read once; each entry transforms it anew.
 
+use super::guard::{guarded, tobj_options};
 use super::mtl;
-use super::obj::{self, ObjMesh};
-use super::SceneBuilder;
+use super::reader::{self as obj, ObjMesh};
 use crate::geometry::Triangle;
+use crate::scene::builder::{SceneBuilder, TriangleSink};
+use crate::scene::model::MeshGeom;
 use glam::{Affine3A, Vec3A};
 use std::cell::RefCell;
+use std::collections::HashMap;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -37,20 +40,6 @@ impl LoadedObj {
     pub(crate) fn needs_default(&self) -> bool {
         self.first.is_none()
             && self.mesh.groups.iter().any(|g| g.material.and_then(|i| self.materials.get(i)).is_none())
-    }
-}
-
-/// How glint has tobj read an OBJ: triangulated (a fan, as `obj` triangulates too), one index per
-/// corner, points and lines dropped.
-pub(crate) fn tobj_options() -> tobj::LoadOptions {
-    // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
-    #[allow(clippy::needless_update)]
-    tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
     }
 }
 
@@ -277,39 +266,42 @@ fn locate_bad_index(text: &str) -> Option<(usize, usize)> {
     None
 }
 
-/// Runs a tobj reader, turning a panic inside it into an error. glint's own checks run first
-/// (one-component colours, sizes), so that known panics never happen; this is the net for the
-/// ones not known yet. The panic message is kept off stderr: the error says it instead.
-pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    std::panic::set_hook(hook);
-    r.map_err(|e| {
-        let msg = e
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| e.downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        format!("the {what} reader (tobj) failed on this file: {msg}")
-    })
+/// What makes two uses of a mesh file the same mesh: the file, whether its own MTL gives the
+/// materials, and the MTL named instead of the file's own.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct MeshKey {
+    pub path: PathBuf,
+    pub with_mtl: bool,
+    pub mtl: Option<PathBuf>,
 }
+
+impl MeshKey {
+    pub fn new(path: &Path, with_mtl: bool, mtl: Option<&Path>) -> MeshKey {
+        let path = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        MeshKey { path, with_mtl, mtl: mtl.map(Path::to_path_buf) }
+    }
+}
+
+/// The OBJ files a scene has read, each once (per choice of MTL). Dropped before the BVH build:
+/// the files as read are not needed by then, and the build allocates.
+#[derive(Default)]
+pub struct MeshCache(HashMap<MeshKey, Rc<LoadedObj>>);
 
 /// The OBJ at `path` as read once per scene (per choice of MTL).
 pub fn cached_obj(
     path: &Path,
     with_mtl: bool,
     mtl: Option<&Path>,
+    cache: &mut MeshCache,
     b: &mut SceneBuilder,
 ) -> Result<Rc<LoadedObj>, String> {
-    let key =
-        (path.canonicalize().unwrap_or_else(|_| path.to_path_buf()), with_mtl, mtl.map(Path::to_path_buf));
-    if let Some(o) = b.mesh_cache.get(&key) {
+    let key = MeshKey::new(path, with_mtl, mtl);
+    if let Some(o) = cache.0.get(&key) {
         return Ok(o.clone());
     }
     let o = Rc::new(read_obj(path, with_mtl, mtl, b)?);
     b.meshes_read += 1;
-    b.mesh_cache.insert(key, o.clone());
+    cache.0.insert(key, o.clone());
     Ok(o)
 }
 
@@ -321,9 +313,10 @@ pub fn load_obj(
     transform: &Affine3A,
     material: Option<u32>,
     mtl: Option<&Path>,
+    cache: &mut MeshCache,
     b: &mut SceneBuilder,
 ) -> Result<MeshStats, String> {
-    let obj = cached_obj(path, material.is_none(), mtl, b)?;
+    let obj = cached_obj(path, material.is_none(), mtl, cache, b)?;
     let default = if material.is_none() && obj.needs_default() { b.default_material() } else { 0 };
     Ok(add_triangles(&obj, transform, material, default, b))
 }
@@ -334,11 +327,12 @@ pub fn load_obj_mesh(
     path: &Path,
     with_mtl: bool,
     mtl: Option<&Path>,
+    cache: &mut MeshCache,
     b: &mut SceneBuilder,
 ) -> Result<(u32, MeshStats), String> {
-    let obj = cached_obj(path, with_mtl, mtl, b)?;
+    let obj = cached_obj(path, with_mtl, mtl, cache, b)?;
     let default = if obj.needs_default() { b.default_material() } else { 0 };
-    let mut geom = super::MeshGeom::default();
+    let mut geom = MeshGeom::default();
     let stats = add_triangles(&obj, &Affine3A::IDENTITY, None, default, &mut geom);
     b.meshes.push(geom);
     Ok(((b.meshes.len() - 1) as u32, stats))
@@ -355,7 +349,7 @@ pub(crate) fn add_triangles(
     transform: &Affine3A,
     material: Option<u32>,
     default: u32,
-    sink: &mut dyn super::TriangleSink,
+    sink: &mut dyn TriangleSink,
 ) -> MeshStats {
     let linear = transform.matrix3;
     // Normals transform by the inverse transpose; a mirroring transform flips the winding, which

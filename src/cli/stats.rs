@@ -1,7 +1,7 @@
 //! What a render did, as `--stats-json` writes it and the end-of-render summary prints it.
 
-use crate::scene::{LoadTimes, Scene};
-use crate::trace::RayCounts;
+use glint::scene::{LoadTimes, Scene};
+use glint::trace::RayCounts;
 use serde::Serialize;
 use std::time::Duration;
 

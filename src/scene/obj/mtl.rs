@@ -17,9 +17,10 @@
 //! The text is read here first, to expand one-component colours (`Ks 0.5`, on which tobj panics)
 //! and to warn, with file and line, of statements glint does not use; then tobj parses it.
 
-use super::SceneBuilder;
 use crate::color::Rgb;
 use crate::material::Material;
+use crate::scene::builder::SceneBuilder;
+use crate::scene::files::Files;
 use crate::shade::Highlight;
 use crate::texture::TextureRef;
 use std::collections::HashMap;
@@ -50,7 +51,7 @@ pub struct Parsed {
 }
 
 /// Reads `path`: one-component colours expanded, unused statements noted, then tobj parses it.
-pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
+pub fn parse(path: &Path, files: &Files) -> Result<Parsed, String> {
     let text = files.read_text(path)?;
     let label = path.display().to_string();
     let mut fixed = String::with_capacity(text.len());
@@ -105,7 +106,7 @@ pub fn parse(path: &Path, files: &super::Files) -> Result<Parsed, String> {
         }
     }
     let (materials, _) =
-        super::mesh::guarded("MTL", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
+        super::guard::guarded("MTL", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
             .map_err(|e| e.to_string())?;
     Ok(Parsed { materials, warnings, illum_lines, map_lines, label })
 }

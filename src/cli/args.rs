@@ -1,0 +1,107 @@
+//! The command line as clap reads it.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "glint", version, about = "A fast Whitted-style ray tracer")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Render a scene (without SCENE: the built-in recreation of Whitted's 1980 picture).
+    Render(Box<RenderArgs>),
+    /// Parse, validate and build a scene without rendering; print what it holds and its warnings.
+    Check(CheckArgs),
+    /// Assemble region EXRs (from --crop or --tile) into the full image.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The region EXRs.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The full EXR to write.
+    #[arg(short = 'o', long = "output", value_name = "FULL.exr")]
+    pub output: PathBuf,
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// A .toml, .nff or .obj scene (without SCENE: the built-in default scene).
+    pub scene: Option<PathBuf>,
+    /// Refuse files the scene references outside its own folder (absolute paths, `..`, links).
+    #[arg(long)]
+    pub restrict_paths: bool,
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// A .toml glint scene, an .nff file or a bare .obj mesh.
+    pub scene: Option<PathBuf>,
+    /// Output file, .exr (linear HDR) or .png (sRGB); may repeat. Default: <scene stem>.png here.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    pub outputs: Vec<PathBuf>,
+    /// Image width in pixels (overrides [image] width).
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+    /// Image height in pixels (overrides [image] height).
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+    /// Rays per pixel (overrides [image] samples).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
+    /// Recursion limit for secondary rays (overrides [image] max_depth).
+    #[arg(long, value_name = "D")]
+    pub max_depth: Option<u32>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub threads: Option<u32>,
+    /// Extra EXR layers, comma separated: ambient, diffuse, specular, reflected, refracted,
+    /// background, lights (light<k> for each light), Z, N, albedo, shadow, or all.
+    #[arg(long, value_name = "LIST")]
+    pub aov: Option<String>,
+    /// PNG output shows this layer instead of the beauty (e.g. diffuse).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
+    /// PNG output only: scale values by 2^EV before tone mapping.
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// PNG output only: clamp, reinhard or aces.
+    #[arg(long, value_name = "MAP", default_value = "clamp")]
+    pub tonemap: String,
+    /// PNG output with straight (un-premultiplied) alpha: the primary rays' coverage.
+    #[arg(long)]
+    pub alpha: bool,
+    /// Write ray counts, times per phase and scene figures as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub stats_json: Option<PathBuf>,
+    /// Render only the window X0,X1,Y0,Y1 (pixels, half-open, 0-based) of the image.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with = "tile")]
+    pub crop: Option<String>,
+    /// Render tile I of N: the image cut into N bands of whole rows, I from 0. I may be `auto`,
+    /// read from $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "I/N")]
+    pub tile: Option<String>,
+    /// Override a value of the scene, VALUE in TOML syntax: --set material.red.kd=[1,0,0],
+    /// --set image.width=1920, --set point_light.0.intensity=[2,2,2]. Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// For a bare .obj scene: the MTL to use instead of the file's own mtllib.
+    #[arg(long, value_name = "FILE")]
+    pub mtl: Option<PathBuf>,
+    /// Refuse files the scene references outside its own folder (absolute paths, `..` escapes,
+    /// symbolic links): for render services that take scenes from others.
+    #[arg(long)]
+    pub restrict_paths: bool,
+    /// Skip the render when every output file exists already (for restarted batch jobs).
+    #[arg(long)]
+    pub no_overwrite: bool,
+    /// Print nothing but errors and warnings.
+    #[arg(long)]
+    pub quiet: bool,
+}

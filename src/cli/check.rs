@@ -1,0 +1,42 @@
+//! `glint check SCENE`: parse, validate and build without rendering; print what the scene holds.
+
+use super::args::CheckArgs;
+use super::load::load;
+use glint::light::Light;
+use glint::scene::{self, LoadOptions};
+
+pub fn run(args: CheckArgs) -> Result<(), String> {
+    let opts = LoadOptions { restrict_paths: args.restrict_paths, ..Default::default() };
+    let (scene, report) = load(&args.scene, &opts)?;
+    let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
+    let (spheres, triangles, cones) = scene.primitive_counts();
+    let img = &scene.image;
+    println!("{name}: ok");
+    println!(
+        "  image: {}x{}, {} sample(s), {:?} sampling, max_depth {}",
+        img.width, img.height, img.samples, img.sampling, img.max_depth
+    );
+    println!("  primitives: {spheres} spheres, {triangles} triangles, {cones} cones and cylinders");
+    let kinds = |f: fn(&Light) -> bool| scene.lights.iter().filter(|l| f(l)).count();
+    println!(
+        "  lights: {} ({} point, {} directional, {} spot)",
+        scene.lights.len(),
+        kinds(|l| matches!(l, Light::Point { .. })),
+        kinds(|l| matches!(l, Light::Directional { .. })),
+        kinds(|l| matches!(l, Light::Spot { .. }))
+    );
+    println!("  materials: {}", scene.materials.len());
+    match glint::accel::bounds(&scene.shapes()) {
+        Some((lo, hi)) => {
+            println!("  bounds: [{}, {}, {}] to [{}, {}, {}]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z)
+        }
+        None => println!("  bounds: empty scene"),
+    }
+    println!("  BVH nodes: {}", scene.accel.node_count());
+    let t = report.times;
+    println!("  parse {:.3} s, build {:.3} s", t.parse.as_secs_f64(), t.build.as_secs_f64());
+    for w in &report.warnings {
+        println!("  warning: {w}");
+    }
+    Ok(())
+}

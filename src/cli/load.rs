@@ -1,0 +1,12 @@
+//! The scene a subcommand names, or the built-in default scene, through the library's one loader.
+
+use glint::scene::{self, Input, LoadOptions, LoadReport, Scene};
+use std::path::PathBuf;
+
+pub fn load(path: &Option<PathBuf>, opts: &LoadOptions) -> Result<(Scene, LoadReport), String> {
+    let input = match path {
+        Some(p) => Input::Path(p),
+        None => Input::Default,
+    };
+    scene::load(input, opts).map_err(|e| e.to_string())
+}

@@ -1,0 +1,181 @@
+//! `glint render`: the scene loaded, the command line's image settings applied, rendered in a
+//! pool of its own, every output written at once, and what the render did reported.
+
+use super::args::RenderArgs;
+use super::load::load;
+use super::progress::Reporter;
+use super::stats::Stats;
+use glint::aov::AovSet;
+use glint::output::{self, Format, PngOptions, Tonemap};
+use glint::render::{self, Progress, RenderOptions};
+use glint::scene::{self, LoadOptions, Scene};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What the command line asks to be written, checked before any work so that a typo costs
+/// nothing: the files with their formats, the PNG's display options, and the layers to render.
+struct Outputs {
+    targets: Vec<(PathBuf, Format)>,
+    png: PngOptions,
+    aov: AovSet,
+}
+
+fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
+    let stem = match &args.scene {
+        Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
+        None => Path::new(scene::DEFAULT_SCENE_NAME)
+            .file_stem()
+            .map_or("whitted".into(), |s| s.to_string_lossy().into()),
+    };
+    let paths = if args.outputs.is_empty() {
+        vec![PathBuf::from(format!("{stem}.png"))]
+    } else {
+        args.outputs.clone()
+    };
+    let formats = paths.iter().map(|p| Format::from_path(p)).collect::<Result<Vec<_>, _>>()?;
+    let tonemap = Tonemap::parse(&args.tonemap).map_err(|e| format!("glint: --tonemap: {e}"))?;
+    if !args.exposure.is_finite() {
+        return Err(format!("glint: --exposure must be a finite number, not {}", args.exposure));
+    }
+    let mut aov = match &args.aov {
+        Some(list) => AovSet::parse_list(list).map_err(|e| format!("glint: --aov: {e}"))?,
+        None => AovSet::default(),
+    };
+    if let Some(name) = &args.layer {
+        // The layer a PNG shows is rendered even when --aov does not name it.
+        aov.add_name(name).map_err(|e| format!("glint: --layer: {e}"))?;
+    }
+    let png =
+        PngOptions { exposure: args.exposure, tonemap, layer: args.layer.clone(), ..Default::default() };
+    Ok(Outputs { targets: paths.into_iter().zip(formats).collect(), png, aov })
+}
+
+/// `I/N`, with `I` a number or `auto` (from the batch scheduler's array index).
+fn parse_tile(t: &str, width: u32, height: u32) -> Result<scene::Window, String> {
+    let (i, n) = t.split_once('/').ok_or_else(|| format!("expected I/N, not \"{t}\""))?;
+    let i = if i == "auto" {
+        ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+            .iter()
+            .find_map(|v| std::env::var(v).ok())
+            .ok_or("I is auto but neither $SLURM_ARRAY_TASK_ID nor $JOB_COMPLETION_INDEX is set")?
+    } else {
+        i.to_string()
+    };
+    let i: u32 = i.trim().parse().map_err(|_| format!("tile index \"{i}\" is not a whole number"))?;
+    let n: u32 = n.trim().parse().map_err(|_| format!("tile count \"{n}\" is not a whole number"))?;
+    scene::Window::band(i, n, width, height)
+}
+
+/// The command line's image settings over the scene's own, checked.
+fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result<(), String> {
+    let img = &mut scene.image;
+    img.width = args.width.unwrap_or(img.width);
+    img.height = args.height.unwrap_or(img.height);
+    // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
+    let bare_obj = args.scene.as_deref().is_some_and(|p| scene::Format::of(p) == scene::Format::Obj);
+    if bare_obj && (args.width.is_some() || args.height.is_some()) {
+        let aspect = img.width as f32 / img.height as f32;
+        if let Some(c) = scene.accel.bounds().and_then(|(lo, hi)| scene::auto_camera(lo, hi, aspect)) {
+            scene.camera = c;
+        }
+    }
+    let img = &mut scene.image;
+    img.aov = img.aov.union(aov);
+    if let Some(n) = args.samples {
+        img.samples = n;
+        img.sampling = scene::Sampling::for_samples(n);
+    }
+    img.max_depth = args.max_depth.unwrap_or(img.max_depth);
+    if let Some(w) = img.cap_depth() {
+        eprintln!("warning: {w}");
+    }
+    img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
+    if let Some(c) = &args.crop {
+        img.crop =
+            Some(scene::Window::parse(c, img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?);
+    }
+    if let Some(t) = &args.tile {
+        img.crop = Some(parse_tile(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
+    }
+    Ok(())
+}
+
+pub fn run(args: RenderArgs) -> Result<(), String> {
+    let Outputs { targets, mut png, aov } = outputs(&args)?;
+    if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
+        if !args.quiet {
+            eprintln!("glint: skipped: every output exists (--no-overwrite)");
+        }
+        return Ok(());
+    }
+    let opts = LoadOptions {
+        sets: args.sets.clone(),
+        mtl: args.mtl.clone(),
+        restrict_paths: args.restrict_paths,
+        files: None,
+    };
+    if let Some(t) = args.threads {
+        // Parsing and the BVH build keep to --threads too (the render and the PNG conversion
+        // run in a pool of that size of their own, started below).
+        render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
+    }
+    let (mut scene, report) = load(&args.scene, &opts)?;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    apply_image_args(&mut scene, &args, aov)?;
+    if args.alpha {
+        png.alpha_background = Some(scene.image.background);
+    }
+
+    let t_render = Instant::now();
+    let progress = Arc::new(Progress::default());
+    // Ctrl-C or SIGTERM: no new tiles start, the ones in flight finish, and what is done is
+    // written. Setting the handler fails only if one is set already; then signals act as usual.
+    let cancel = progress.clone();
+    let _ = ctrlc::set_handler(move || cancel.cancel.store(true, Ordering::Relaxed));
+    let reporter = (!args.quiet).then(|| Reporter::start(progress.clone()));
+    let opts = RenderOptions { threads: args.threads.map(|t| t as usize), progress: Some(progress.clone()) };
+    // The render's workers convert the PNG's rows too, while they are awake (`render::pool`).
+    let pool = render::pool(opts.threads).map_err(|e| format!("glint: {e}"))?;
+    let result = pool.install(|| render::render(&scene, &opts));
+    let render_time = t_render.elapsed();
+    if let Some(r) = reporter {
+        r.finish();
+    }
+    let (film, counts) = result?;
+    let interrupted = progress.cancel.load(Ordering::Relaxed);
+
+    let t_write = Instant::now();
+    pool.install(|| output::write_all(&film, &targets, &png))?;
+    let write_time = t_write.elapsed();
+
+    // The stats only where they are shown: they read /proc/self/status and walk the scene.
+    let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
+        Stats::new(&scene, &counts, &report.times, render_time, write_time, pool.current_num_threads())
+    });
+    if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
+        output::write_bytes(path, stats.to_json().as_bytes())?;
+    }
+    if counts.nonfinite_pixels > 0 {
+        eprintln!(
+            "warning: {} pixel(s) came out NaN or infinite and were written black",
+            counts.nonfinite_pixels
+        );
+    }
+    if let (false, Some(stats)) = (args.quiet, &stats) {
+        eprintln!("{}", stats.summary());
+        for (p, _) in &targets {
+            eprintln!("glint: wrote {}", p.display());
+        }
+    }
+    if interrupted {
+        let (done, total) = (progress.done.load(Ordering::Relaxed), progress.total.load(Ordering::Relaxed));
+        return Err(format!(
+            "glint: interrupted: wrote the {done} of {total} rows that were done (alpha 0 where nothing was rendered)"
+        ));
+    }
+    Ok(())
+}

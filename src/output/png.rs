@@ -1,0 +1,273 @@
+//! PNG: the only place where linear HDR values become display values (exposure, a tone map,
+//! the exact sRGB curve, 8-bit codes).
+
+use crate::film::Film;
+use rayon::prelude::*;
+use std::fs;
+use std::io::BufWriter;
+use std::path::Path;
+
+/// A linear value to an 8-bit sRGB code: clamp to [0, 1] (NaN to 0), encode, round.
+#[inline]
+pub fn srgb8(c: f32) -> u8 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    (crate::color::srgb_encode(c) * 255.0).round() as u8
+}
+
+/// [`srgb8`] by table: the same code for every input, without a `powf`. `first[k]` is the
+/// smallest value `srgb8` gives code `k + 1` or more (the last entry a sentinel above 1). The
+/// input's bucket of width 1/4096 gives the code at the bucket's start, and at most one threshold
+/// lies inside a bucket (the curve rises by at most 0.8 codes a bucket: `255·12.92/4096` at the
+/// steepest), so one or two comparisons finish it. Measured: a 512² PNG's codes took 11 ms with
+/// `srgb8`; a branch-free binary search over the thresholds still took 5.6% of the tetra
+/// scene's whole process.
+#[inline]
+pub fn srgb8_fast(c: f32) -> u8 {
+    srgb8_table().code(c)
+}
+
+/// Buckets of [0, 1] in [`srgb8_fast`]'s table.
+const SRGB_BUCKETS: usize = 4096;
+
+/// [`srgb8_fast`]'s table.
+struct Srgb8Table {
+    first: [f32; 256],
+    /// The code of each bucket's start `b / 4096` (the last, 1.0 itself: 255).
+    start: [u8; SRGB_BUCKETS + 1],
+}
+
+impl Srgb8Table {
+    /// [`srgb8_fast`] with the table in hand.
+    #[inline]
+    fn code(&self, c: f32) -> u8 {
+        // Above 1 (infinity too) is 1, below the sentinel; NaN stays NaN.
+        let c = if c > 1.0 { 1.0 } else { c };
+        // `c·4096` is exact (a power of two); the cast floors, saturates (negative and NaN to 0).
+        let bucket = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS);
+        let mut k = self.start[bucket] as usize;
+        // NaN compares false everywhere: code 0, as `srgb8` gives.
+        while c >= self.first[k] {
+            k += 1;
+        }
+        k as u8
+    }
+}
+
+/// The thresholds found once by bisection on `srgb8` itself over the f32 values in [0, 1], so
+/// that the two agree exactly (`srgb8` rises monotonically: tested).
+fn srgb8_table() -> &'static Srgb8Table {
+    static T: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let one = 1.0f32.to_bits();
+        let mut first = [f32::INFINITY; 256];
+        for (k, slot) in first.iter_mut().enumerate().take(255) {
+            let code = k as u8 + 1;
+            // Bisect on the bit patterns (non-negative floats order as their bits do) for the
+            // smallest value not `below`: first within 256 units in the last place of where the
+            // inverse transfer function puts the rounding point, else over all of [0, 1]. Over
+            // all of it every threshold took 30 steps, and the table 0.23 ms of every PNG write.
+            let below = |bits: u32| srgb8(f32::from_bits(bits)) < code;
+            let guess = crate::color::srgb_decode((k as f32 + 0.5) / 255.0).to_bits().min(one);
+            let near = (guess.saturating_sub(256), (guess + 256).min(one));
+            let (mut lo, mut hi) = if below(near.0) && !below(near.1) { near } else { (0, one) };
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if below(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            *slot = f32::from_bits(hi);
+        }
+        // A bucket's start code is the number of thresholds at or below it (`srgb8` rises
+        // monotonically, tested).
+        let mut start = [0u8; SRGB_BUCKETS + 1];
+        let mut k = 0;
+        for (b, s) in start.iter_mut().enumerate() {
+            let x = b as f32 / SRGB_BUCKETS as f32;
+            while k < 255 && first[k] <= x {
+                k += 1;
+            }
+            *s = k as u8;
+        }
+        Srgb8Table { first, start }
+    })
+}
+
+/// How linear values are mapped for display (PNG only; EXR stays linear and unscaled).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tonemap {
+    /// Clamp to [0, 1].
+    #[default]
+    Clamp,
+    /// Reinhard's `c / (1 + c)` per channel (Reinhard et al., "Photographic Tone Reproduction", 2002).
+    Reinhard,
+    /// The ACES filmic curve as fitted by Narkowicz (2015):
+    /// `c (2.51 c + 0.03) / (c (2.43 c + 0.59) + 0.14)`.
+    Aces,
+}
+
+impl Tonemap {
+    pub fn parse(s: &str) -> Result<Tonemap, String> {
+        match s {
+            "clamp" => Ok(Tonemap::Clamp),
+            "reinhard" => Ok(Tonemap::Reinhard),
+            "aces" => Ok(Tonemap::Aces),
+            _ => Err(format!("unknown tone map \"{s}\" (use clamp, reinhard or aces)")),
+        }
+    }
+
+    /// The display value of a linear value (then clamped to [0, 1] and sRGB encoded).
+    #[inline]
+    pub fn apply(self, c: f32) -> f32 {
+        let c = c.max(0.0);
+        match self {
+            Tonemap::Clamp => c,
+            Tonemap::Reinhard => c / (1.0 + c),
+            Tonemap::Aces => c * (2.51 * c + 0.03) / (c * (2.43 * c + 0.59) + 0.14),
+        }
+    }
+}
+
+/// What a PNG shows: exposure (the value times `2^exposure`), tone map, and which layer.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PngOptions {
+    pub exposure: f32,
+    pub tonemap: Tonemap,
+    /// A layer of the film instead of the beauty (`diffuse`, `Z`, ...). `N` is shown as `0.5·N + 0.5`.
+    pub layer: Option<String>,
+    /// Write RGBA with straight (un-premultiplied) alpha, the coverage of the primary rays. The
+    /// colour is then that of the covered part alone: where a share `a` of a pixel's samples hit,
+    /// the film holds `a·C + (1-a)·background`, and the PNG `C = (film - (1-a)·background)/a`.
+    /// `None`: RGB, the background part of the picture.
+    pub alpha_background: Option<crate::color::Rgb>,
+}
+
+/// The 8-bit sRGB RGB bytes a PNG of the film shows.
+///
+/// Rows are converted in parallel (each row's bytes depend on its pixels alone): measured,
+/// tetra's write phase 5.3 → 5.1 ms at 2 threads (median of 7); the deflate after it is serial.
+pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
+    let scale = png.exposure.exp2();
+    let table = srgb8_table();
+    let code = |c: f32| table.code(png.tonemap.apply(c * scale));
+    let spec = match &png.layer {
+        None => None,
+        Some(name) => Some(
+            film.layers
+                .iter()
+                .find(|l| &l.name == name)
+                .ok_or_else(|| format!("no layer \"{name}\" in this render (ask for it with --aov)"))?,
+        ),
+    };
+    let channels = if png.alpha_background.is_some() { 4 } else { 3 };
+    let width = film.width as usize;
+    let mut out = vec![0u8; width * film.height as usize * channels];
+    if out.is_empty() {
+        return Ok(out);
+    }
+    if spec.is_none() && png.alpha_background.is_none() {
+        // The beauty as RGB, the common case, straight through the film's rows. A pixel of the
+        // same value as the one before it (the background, most of many images) takes that one's
+        // codes, compared bit for bit. Measured, the write phase at 2 threads (interleaved
+        // medians of 15): tetra 5.0 → 3.2 ms, teapot_12 4.7 → 3.9, mount 4.6 → 4.0, balls (no
+        // background) 5.0 → 4.5, the default scene 6.0 → 4.5 (of 11); the same copy of codes in
+        // the general loop below instead, with its per-pixel layer and alpha checks, gave back
+        // half of it (tetra 3.0 → 3.5 ms).
+        let rows = out.par_chunks_mut(width * 3).zip(film.pixels.par_chunks(width));
+        rows.for_each(|(bytes, pixels)| {
+            let mut last: Option<([u32; 3], [u8; 3])> = None;
+            for (px, p) in bytes.chunks_exact_mut(3).zip(pixels) {
+                let bits = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+                let codes = match last {
+                    Some((b, k)) if b == bits => k,
+                    _ => [code(p[0]), code(p[1]), code(p[2])],
+                };
+                last = Some((bits, codes));
+                px.copy_from_slice(&codes);
+            }
+        });
+        return Ok(out);
+    }
+    let row = |y: usize, bytes: &mut [u8]| {
+        for (x, px) in bytes.chunks_exact_mut(channels).enumerate() {
+            let (x, y) = (x as u32, y as u32);
+            let p = film.get(x, y);
+            let mut c = match spec {
+                None => [p[0], p[1], p[2]],
+                Some(l) => {
+                    let v = film.layer(&l.name, x, y).unwrap_or(&[]);
+                    let get = |k: usize| v.get(k.min(v.len().saturating_sub(1))).copied().unwrap_or(0.0);
+                    let c = [get(0), get(1), get(2)];
+                    if l.name == "N" {
+                        c.map(|n| 0.5 * n + 0.5)
+                    } else {
+                        c
+                    }
+                }
+            };
+            if let Some(bg) = png.alpha_background {
+                let a = p[3];
+                if spec.is_none() {
+                    let bg = bg.to_array();
+                    c = if a > 0.0 { [0, 1, 2].map(|k| (c[k] - (1.0 - a) * bg[k]) / a) } else { [0.0; 3] };
+                }
+                px[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
+            }
+            px[..3].copy_from_slice(&c.map(code));
+        }
+    };
+    out.par_chunks_mut(width * channels).enumerate().for_each(|(y, bytes)| row(y, bytes));
+    Ok(out)
+}
+
+pub(super) fn write_png(film: &Film, path: &Path, png: &PngOptions) -> Result<(), String> {
+    let bytes = png_bytes(film, png)?;
+    let file = fs::File::create(path).map_err(|e| e.to_string())?;
+    let encoder = image::codecs::png::PngEncoder::new(BufWriter::new(file));
+    let kind = if png.alpha_background.is_some() {
+        image::ExtendedColorType::Rgba8
+    } else {
+        image::ExtendedColorType::Rgb8
+    };
+    image::ImageEncoder::write_image(encoder, &bytes, film.width, film.height, kind)
+        .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_codes_equal_the_formula_everywhere() {
+        // Values worked out by hand from IEC 61966-2-1: 0.5 → 0.7354 → 187.5 → 188; 0.0031308 is
+        // the knee (12.92·c = 0.04045 → 10.3 → 10); 0.214 → 0.5 (about) → 127.6 → 128.
+        assert_eq!(srgb8_fast(0.5), 188);
+        assert_eq!(srgb8_fast(0.0031308), 10);
+        assert_eq!(srgb8_fast(1.0), 255);
+        for c in [f32::NAN, f32::NEG_INFINITY, -1.0, -0.0, 0.0, f32::MIN_POSITIVE, 2.0, f32::INFINITY] {
+            assert_eq!(srgb8_fast(c), srgb8(c), "{c}");
+        }
+        // Every 61st float in [0, 1], and every float within 4096 units in the last place of each
+        // threshold: the table must give the formula's code, and the formula must never fall.
+        let one = 1.0f32.to_bits();
+        let mut last = 0u8;
+        for bits in (0..=one).step_by(61) {
+            let c = f32::from_bits(bits);
+            let code = srgb8(c);
+            assert!(code >= last, "srgb8 falls at {c}");
+            last = code;
+            assert_eq!(srgb8_fast(c), code, "{c}");
+        }
+        // Around each threshold and each bucket's start (where the table's two parts meet).
+        let buckets = (0..=SRGB_BUCKETS).map(|b| b as f32 / SRGB_BUCKETS as f32);
+        for t in srgb8_table().first[..255].iter().copied().chain(buckets) {
+            let b = t.to_bits();
+            for bits in b.saturating_sub(4096)..(b + 4096).min(one + 1) {
+                let c = f32::from_bits(bits);
+                assert_eq!(srgb8_fast(c), srgb8(c), "{c}");
+            }
+        }
+    }
+}

@@ -1,0 +1,249 @@
+//! Assembling a scene: every format's reader hands checked values to one [`SceneBuilder`], which
+//! names materials and textures by id, triangulates polygons, and builds the BVH at the end.
+
+use super::files::Files;
+use super::model::{InstanceInfo, MeshGeom, PrimInfo, Scene, NONE};
+use super::settings::ImageSettings;
+use crate::accel::{Accel, Instance};
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::geometry::{Cone, Shape, Sphere, Triangle};
+use crate::light::Light;
+use crate::material::Material;
+use crate::texture::Texture;
+use glam::{Vec3, Vec3A};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Where triangles go: the scene itself, or a mesh to be instanced.
+pub trait TriangleSink {
+    /// Adds a triangle; false (and nothing added) when it is degenerate.
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool;
+}
+
+impl TriangleSink for MeshGeom {
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        if tri.is_degenerate() {
+            return false;
+        }
+        let normals = normals.map_or(NONE, |n| {
+            self.normals.push(n.map(Vec3::from));
+            (self.normals.len() - 1) as u32
+        });
+        let uvs = uvs.map_or(NONE, |uv| {
+            self.uvs.push(uv);
+            (self.uvs.len() - 1) as u32
+        });
+        self.shapes.push(Shape::Triangle(tri));
+        self.prims.push(PrimInfo { material, normals, uvs });
+        true
+    }
+}
+
+impl TriangleSink for SceneBuilder {
+    fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        SceneBuilder::add_triangle(self, tri, normals, uvs, material)
+    }
+}
+
+/// What became of a polygon handed to `SceneBuilder::add_polygon`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolygonOutcome {
+    Added,
+    /// Self-intersecting: triangulated as well as possible, perhaps covering area outside it.
+    NotSimple,
+    /// No area (fewer than three distinct vertices, collinear, non-finite): nothing added.
+    Degenerate,
+}
+
+/// Assembles a `Scene` from already-checked values; readers of every format share it.
+pub struct SceneBuilder {
+    pub image: ImageSettings,
+    pub camera: Camera,
+    pub ambient: Rgb,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    /// The scene's own primitives (a mesh used once is flattened in here).
+    pub(crate) top: MeshGeom,
+    pub warnings: Vec<String>,
+    default_material: Option<u32>,
+    textures: Vec<Texture>,
+    texture_ids: HashMap<PathBuf, u32>,
+    /// How many OBJ files were read (each once, however many entries use it).
+    pub meshes_read: usize,
+    pub meshes: Vec<MeshGeom>,
+    pub instances: Vec<InstanceInfo>,
+    /// The gate every referenced file is read through.
+    pub(crate) files: Files,
+    /// Referenced files the gate refused, with their locations: these fail the load.
+    pub(crate) denied: Vec<String>,
+}
+
+/// What a reader had to say beside the scene it built.
+#[derive(Clone, Debug, Default)]
+pub struct BuildNotes {
+    /// Things the reader accepted but the user should hear about.
+    pub warnings: Vec<String>,
+    /// How many mesh files were read (each once, however many entries use it).
+    pub meshes_read: usize,
+}
+
+impl SceneBuilder {
+    pub fn new(camera: Camera) -> Self {
+        SceneBuilder {
+            image: ImageSettings::default(),
+            camera,
+            ambient: Rgb::ZERO,
+            materials: Vec::new(),
+            lights: Vec::new(),
+            top: MeshGeom::default(),
+            warnings: Vec::new(),
+            default_material: None,
+            textures: Vec::new(),
+            texture_ids: HashMap::new(),
+            meshes_read: 0,
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            files: Files::default(),
+            denied: Vec::new(),
+        }
+    }
+
+    /// The id of the texture in `path`, read on first use only.
+    pub fn texture(&mut self, path: &Path) -> Result<u32, String> {
+        let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if let Some(&id) = self.texture_ids.get(&key) {
+            return Ok(id);
+        }
+        let t = Texture::decode(&self.files.read(path)?)?;
+        self.textures.push(t);
+        let id = (self.textures.len() - 1) as u32;
+        self.texture_ids.insert(key, id);
+        Ok(id)
+    }
+
+    pub fn add_material(&mut self, m: Material) -> u32 {
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+
+    /// The id of `Material::default()`, added on first use.
+    pub fn default_material(&mut self) -> u32 {
+        match self.default_material {
+            Some(id) => id,
+            None => {
+                let id = self.add_material(Material::default());
+                self.default_material = Some(id);
+                id
+            }
+        }
+    }
+
+    pub fn add_sphere(&mut self, center: Vec3A, radius: f32, inside_only: bool, material: u32) {
+        self.top.shapes.push(Shape::Sphere(Sphere { center, radius, inside_only }));
+        self.top.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+    }
+
+    pub fn add_cone(&mut self, cone: Cone, material: u32) {
+        self.top.shapes.push(Shape::Cone(cone));
+        self.top.prims.push(PrimInfo { material, normals: NONE, uvs: NONE });
+    }
+
+    /// Places a copy of mesh `mesh` with `to_world`, optionally all in `material`.
+    pub fn add_instance(&mut self, mesh: u32, to_world: glam::Affine3A, material: Option<u32>) {
+        let normal_to_world = to_world.matrix3.inverse().transpose();
+        self.instances.push(InstanceInfo { mesh, to_world, normal_to_world, material });
+    }
+
+    /// Adds a triangle; returns false (and adds nothing) when it is degenerate.
+    pub fn add_triangle(
+        &mut self,
+        tri: Triangle,
+        normals: Option<[Vec3A; 3]>,
+        uvs: Option<[[f32; 2]; 3]>,
+        material: u32,
+    ) -> bool {
+        self.top.add_triangle(tri, normals, uvs, material)
+    }
+
+    /// Adds a planar polygon (concave allowed), triangulated by ear clipping with each triangle in
+    /// the polygon's winding; `normals`, when given, are per vertex.
+    pub fn add_polygon(
+        &mut self,
+        verts: &[Vec3A],
+        normals: Option<&[Vec3A]>,
+        material: u32,
+    ) -> PolygonOutcome {
+        let (one, general);
+        let (triangles, not_simple): (&[[usize; 3]], bool) = match <&[Vec3A; 3]>::try_from(verts) {
+            // A triangle, the common case: `triangulate`'s answer without its buffers.
+            Ok(three) => match crate::geometry::polygon::triangle(three) {
+                None => return PolygonOutcome::Degenerate,
+                Some(kept) => {
+                    one = [[0, 1, 2]];
+                    (&one[..kept as usize], false)
+                }
+            },
+            Err(_) => match crate::geometry::polygon::triangulate(verts) {
+                None => return PolygonOutcome::Degenerate,
+                Some(t) => {
+                    general = t;
+                    (&general.triangles, general.not_simple)
+                }
+            },
+        };
+        for &[i, j, k] in triangles {
+            let ns = normals.map(|n| [n[i], n[j], n[k]]);
+            // A sliver from collinear vertices is skipped: it covers no area.
+            self.add_triangle(Triangle::new(verts[i], verts[j], verts[k]), ns, None, material);
+        }
+        if not_simple {
+            PolygonOutcome::NotSimple
+        } else {
+            PolygonOutcome::Added
+        }
+    }
+
+    /// Builds the BVH and hands over the finished scene, with what the reader had to say.
+    pub fn finish(self) -> (Scene, BuildNotes) {
+        let mesh_shapes: Vec<&[Shape]> = self.meshes.iter().map(|m| &m.shapes[..]).collect();
+        let placed: Vec<Instance> =
+            self.instances.iter().map(|i| Instance { mesh: i.mesh, to_world: i.to_world }).collect();
+        let accel = Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
+        let notes = BuildNotes { warnings: self.warnings, meshes_read: self.meshes_read };
+        let scene = Scene {
+            image: self.image,
+            camera: self.camera,
+            ambient: self.ambient,
+            materials: self.materials,
+            lights: self.lights,
+            shape_count: self.top.shapes.len(),
+            prims: self.top.prims,
+            normals: self.top.normals,
+            uvs: self.top.uvs,
+            accel,
+            meshes: self.meshes,
+            instances: self.instances,
+            textures: self.textures,
+        };
+        (scene, notes)
+    }
+}

@@ -1,0 +1,206 @@
+//! The one way into a scene: [`load`] takes a file or text in any format glint reads, with the
+//! command line's options, and gives the render model and a report of what reading it did. Every
+//! format's reader plugs in here.
+
+use super::builder::{BuildNotes, SceneBuilder};
+use super::error::{SceneError, Source};
+use super::files::Files;
+use super::model::Scene;
+use super::nff;
+use super::obj::bare;
+use super::toml::{build, overrides};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The built-in default scene: a recreation of Whitted's 1980 picture (`scenes/whitted.toml`).
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/whitted.toml");
+/// The name the default scene goes by in messages and default output names.
+pub const DEFAULT_SCENE_NAME: &str = "whitted.toml";
+
+/// The formats of scene files, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Toml,
+    Nff,
+    /// A bare Wavefront OBJ: framed automatically.
+    Obj,
+}
+
+impl Format {
+    /// `.nff` files are NFF, `.obj` files bare meshes; everything else is read as a glint TOML
+    /// scene.
+    pub fn of(path: &Path) -> Format {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("nff") => Format::Nff,
+            Some(e) if e.eq_ignore_ascii_case("obj") => Format::Obj,
+            _ => Format::Toml,
+        }
+    }
+}
+
+/// Where a scene comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a> {
+    /// A file; its extension says its format.
+    Path(&'a Path),
+    /// A TOML or NFF text in memory: `label` names it in messages, `base` is the folder its
+    /// relative paths start in.
+    Text { text: &'a str, label: &'a str, format: Format, base: &'a Path },
+    /// The built-in default scene ([`DEFAULT_SCENE`]).
+    Default,
+}
+
+/// How a scene is loaded, beyond where it comes from.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `--set PATH=VALUE` overrides (TOML scenes only).
+    pub sets: Vec<String>,
+    /// For a bare OBJ: the MTL to use instead of the file's own `mtllib`.
+    pub mtl: Option<PathBuf>,
+    /// `--restrict-paths`: every file the scene references must lie inside the scene's folder.
+    pub restrict_paths: bool,
+    /// The gate the files a scene references are read through instead of the disk's (tests and
+    /// fuzzing serve them from memory).
+    pub files: Option<Files>,
+}
+
+/// How long reading took, split as the statistics report it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadTimes {
+    pub parse: Duration,
+    pub build: Duration,
+}
+
+/// What loading a scene did besides building it.
+#[derive(Clone, Debug, Default)]
+pub struct LoadReport {
+    /// Things the reader accepted but the user should hear about.
+    pub warnings: Vec<String>,
+    /// How many mesh files were read (each once, however many entries use it).
+    pub meshes_read: usize,
+    pub times: LoadTimes,
+}
+
+impl LoadReport {
+    fn new(notes: BuildNotes, parse: Duration, build: Duration) -> LoadReport {
+        LoadReport {
+            warnings: notes.warnings,
+            meshes_read: notes.meshes_read,
+            times: LoadTimes { parse, build },
+        }
+    }
+}
+
+/// Reads and builds a scene: TOML, NFF or a bare OBJ.
+pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), SceneError> {
+    let (text, label, format, base, files);
+    let owned;
+    match input {
+        Input::Path(path) => {
+            let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            label = path.display().to_string();
+            format = Format::of(path);
+            base = folder;
+            files = gate(opts, folder, &label)?;
+            if format == Format::Obj {
+                check_options(opts, format)?;
+                return finish_timed(Instant::now(), || bare::read(path, opts.mtl.as_deref(), &files));
+            }
+            owned = Files::default()
+                .read_text(path)
+                .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
+            text = owned.as_str();
+        }
+        Input::Text { text: t, label: l, format: f, base: b } => {
+            (text, label, format, base) = (t, l.to_string(), f, b);
+            files = gate(opts, base, &label)?;
+        }
+        Input::Default => {
+            (text, label, format, base) =
+                (DEFAULT_SCENE, DEFAULT_SCENE_NAME.to_string(), Format::Toml, Path::new("."));
+            files = gate(opts, base, &label)?;
+        }
+    }
+    check_options(opts, format)?;
+    match format {
+        Format::Nff => {
+            let src = Source { file: &label, text };
+            finish_timed(Instant::now(), || nff::parse(&src))
+        }
+        Format::Obj => Err(SceneError::whole(&label, "a bare OBJ is read from its file")),
+        Format::Toml if opts.sets.is_empty() => load_toml(text, &label, base, &files),
+        Format::Toml => {
+            // The file alone first, so that its own errors point into it.
+            load_toml(text, &label, base, &files)?;
+            apply_overrides(text, &label, base, &opts.sets, &files)
+        }
+    }
+}
+
+/// The gate for the scene's referenced files: the caller's, or the disk (confined to `folder`
+/// under `--restrict-paths`).
+fn gate(opts: &LoadOptions, folder: &Path, label: &str) -> Result<Files, SceneError> {
+    match (&opts.files, opts.restrict_paths) {
+        (Some(f), _) => Ok(f.clone()),
+        (None, true) => Files::restricted(folder).map_err(|e| SceneError::whole(label, e)),
+        (None, false) => Ok(Files::default()),
+    }
+}
+
+/// The options that apply to one format only, refused for the others.
+fn check_options(opts: &LoadOptions, format: Format) -> Result<(), SceneError> {
+    if opts.mtl.is_some() && format != Format::Obj {
+        return Err(SceneError::whole("--mtl", "applies to a bare .obj scene only"));
+    }
+    if !opts.sets.is_empty() && format != Format::Toml {
+        return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));
+    }
+    Ok(())
+}
+
+/// A reader's builder finished (the BVH built), timing the two phases from `t0`.
+fn finish_timed(
+    t0: Instant,
+    read: impl FnOnce() -> Result<SceneBuilder, SceneError>,
+) -> Result<(Scene, LoadReport), SceneError> {
+    let builder = read()?;
+    let parse = t0.elapsed();
+    let t1 = Instant::now();
+    let (scene, notes) = builder.finish();
+    Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
+}
+
+/// A TOML scene text: parsed into the file model, then built.
+fn load_toml(text: &str, label: &str, base: &Path, files: &Files) -> Result<(Scene, LoadReport), SceneError> {
+    let src = Source { file: label, text };
+    let t0 = Instant::now();
+    let def = build::parse(&src)?;
+    let parse = t0.elapsed();
+    let t1 = Instant::now();
+    let (scene, notes) = build::build(def, &src, base, files)?;
+    Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
+}
+
+/// Applies overrides to a TOML scene text that already loads, checking after each one.
+fn apply_overrides(
+    text: &str,
+    label: &str,
+    base: &Path,
+    sets: &[String],
+    files: &Files,
+) -> Result<(Scene, LoadReport), SceneError> {
+    let mut doc: toml::Table =
+        toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
+    let parsed = sets.iter().map(|s| overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let mut result = None;
+    for o in &parsed {
+        overrides::apply(&mut doc, o)?;
+        let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
+        let loaded = load_toml(&modified, label, base, files).map_err(|e| {
+            let len = o.text.chars().count().saturating_sub(o.value_col - 1);
+            SceneError::at("--set", 1, o.value_col, format!("{} (in {})", e.message, o.text), &o.text, len)
+        })?;
+        result = Some(loaded);
+    }
+    result.ok_or_else(|| SceneError::whole("--set", "no override"))
+}

@@ -1,0 +1,166 @@
+//! The image settings of a scene (`[image]`, NFF's `v`, the command line's overrides), resolved
+//! and checked against the limits, and the windows of region renders.
+
+use crate::aov::AovSet;
+use crate::color::Rgb;
+use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_PIXELS, MAX_SAMPLES};
+
+/// Where eye rays go through the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sampling {
+    /// One ray through each pixel centre (`samples` must be 1).
+    Centre,
+    /// `samples` rays per pixel, stratified and jittered, averaged with equal weights.
+    Stratified,
+    /// The SPD procedure: one ray through each pixel corner, `(W+1)·(H+1)` rays, each pixel the
+    /// mean of its four corners (`samples` must be 1).
+    Corners,
+}
+
+impl Sampling {
+    /// What `--samples N` asks for: the pixel centre for one, stratified for more.
+    pub fn for_samples(n: u32) -> Sampling {
+        if n == 1 {
+            Sampling::Centre
+        } else {
+            Sampling::Stratified
+        }
+    }
+}
+
+/// The `[image]` settings, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Rays per pixel; 1 is one ray through the pixel centre.
+    pub samples: u32,
+    pub sampling: Sampling,
+    /// Secondary rays spawned at depth k are traced only while k < max_depth.
+    pub max_depth: u32,
+    /// The colour of rays that hit nothing.
+    pub background: Rgb,
+    /// The layers to render besides the beauty.
+    pub aov: AovSet,
+    /// Render only this window of the image (a region render); `None` for all of it.
+    pub crop: Option<Window>,
+}
+
+/// A window of pixels: columns `x0..x1`, rows `y0..y1` (half-open, 0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    pub x0: u32,
+    pub x1: u32,
+    pub y0: u32,
+    pub y1: u32,
+}
+
+impl Window {
+    /// `X0,X1,Y0,Y1`, checked against a `width × height` image.
+    pub fn parse(s: &str, width: u32, height: u32) -> Result<Window, String> {
+        let v: Vec<u32> = s
+            .split(',')
+            .map(|t| t.trim().parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""))?;
+        let [x0, x1, y0, y1] = v[..] else {
+            return Err(format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""));
+        };
+        let w = Window { x0, x1, y0, y1 };
+        w.check(width, height)?;
+        Ok(w)
+    }
+
+    pub fn check(&self, width: u32, height: u32) -> Result<(), String> {
+        if self.x0 >= self.x1 || self.y0 >= self.y1 || self.x1 > width || self.y1 > height {
+            return Err(format!(
+                "window {},{},{},{} is empty or outside the {width}x{height} image",
+                self.x0, self.x1, self.y0, self.y1
+            ));
+        }
+        Ok(())
+    }
+
+    /// Tile `i` of `n`: the image cut into `n` horizontal bands of whole rows, band `i` (0-based)
+    /// being rows `floor(i·H/n)..floor((i+1)·H/n)`.
+    pub fn band(i: u32, n: u32, width: u32, height: u32) -> Result<Window, String> {
+        if n == 0 || i >= n || n > height {
+            return Err(format!("tile {i}/{n}: need 0 <= I < N <= the image height ({height})"));
+        }
+        let y = |k: u32| (k as u64 * height as u64 / n as u64) as u32;
+        Ok(Window { x0: 0, x1: width, y0: y(i), y1: y(i + 1) })
+    }
+}
+
+impl Default for ImageSettings {
+    fn default() -> Self {
+        ImageSettings {
+            width: 640,
+            height: 480,
+            samples: 1,
+            sampling: Sampling::Centre,
+            max_depth: 5,
+            background: Rgb::ZERO,
+            aov: AovSet::default(),
+            crop: None,
+        }
+    }
+}
+
+/// The `[image]` value that a failed check is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageField {
+    Width,
+    Height,
+    Samples,
+}
+
+impl ImageSettings {
+    /// Caps `max_depth` at [`MAX_DEPTH`]; the warning says so.
+    pub fn cap_depth(&mut self) -> Option<String> {
+        (self.max_depth > MAX_DEPTH).then(|| {
+            let w = format!("max_depth {} is more than glint traces: capped at {MAX_DEPTH}", self.max_depth);
+            self.max_depth = MAX_DEPTH;
+            w
+        })
+    }
+
+    /// Checks the limits; the message says which value is wrong and why.
+    pub fn validate(&self) -> Result<(), (ImageField, String)> {
+        for (field, name, v) in
+            [(ImageField::Width, "width", self.width), (ImageField::Height, "height", self.height)]
+        {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err((
+                    field,
+                    format!("image {name} must be between 1 and {MAX_IMAGE_SIDE} pixels, not {v}"),
+                ));
+            }
+        }
+        let pixels = self.width as u64 * self.height as u64;
+        if pixels > MAX_PIXELS {
+            let msg = format!(
+                "image of {}x{} = {pixels} pixels is larger than the limit of {MAX_PIXELS} pixels",
+                self.width, self.height
+            );
+            return Err((ImageField::Width, msg));
+        }
+        if self.samples == 0 || self.samples > MAX_SAMPLES {
+            return Err((
+                ImageField::Samples,
+                format!("samples must be between 1 and {MAX_SAMPLES}, not {}", self.samples),
+            ));
+        }
+        if self.samples != 1 && self.sampling != Sampling::Stratified {
+            let mode = if self.sampling == Sampling::Corners { "corners" } else { "centre" };
+            return Err((
+                ImageField::Samples,
+                format!(
+                    "sampling \"{mode}\" takes one ray per point: samples must be 1, not {}",
+                    self.samples
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,6 @@
+//! glint's own TOML scene files: `file` mirrors the text (serde structs with spans), `build`
+//! checks it and resolves names to ids, `overrides` applies `--set PATH=VALUE`.
+
+pub mod build;
+pub mod file;
+pub mod overrides;
