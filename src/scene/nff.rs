@@ -212,195 +212,78 @@ struct View {
     resolution: (u32, u32),
 }
 
+/// An object as read, before the builder exists.
+enum Object {
+    Sphere {
+        center: Vec3A,
+        radius: f32,
+        inside_only: bool,
+        material: Option<u32>,
+    },
+    Cone(Cone, Option<u32>),
+    /// The polygon's `n` vertices from `start` in `corners`; a patch's normals from `normals` in
+    /// `corner_normals`.
+    Polygon {
+        start: usize,
+        n: usize,
+        normals: Option<usize>,
+        material: Option<u32>,
+    },
+}
+
+/// What the directives have said so far. Objects are collected first: the camera (and so the
+/// builder) exists only once `v` is read, and NFF allows `b` and lights before it.
+#[derive(Default)]
+struct Reading<'a> {
+    view: Option<(View, Token<'a>)>,
+    background: Rgb,
+    lights: Vec<(Vec3A, Rgb)>,
+    materials: Vec<Material>,
+    /// Each distinct `f` line's material, by its eight values' bits.
+    material_ids: HashMap<[u32; 8], u32>,
+    /// The material of the objects that follow (the last `f`).
+    current: Option<u32>,
+    objects: Vec<Object>,
+    /// Every polygon's vertices in one buffer, and every patch's normals in another, rather than
+    /// two vectors a polygon: their allocations and frees were a tenth of tetra's parse.
+    corners: Vec<Vec3A>,
+    corner_normals: Vec<Vec3A>,
+}
+
 /// Reads an NFF text into a scene builder (the BVH is built by `finish`).
 pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
     let mut p = Parser { src, at: 0 };
-    let mut view: Option<(View, Token)> = None;
-    let mut background = Rgb::ZERO;
-    let mut lights: Vec<(Vec3A, Rgb)> = Vec::new();
-    // Objects are collected first: the camera (and so the builder) exists only once `v` is read,
-    // and NFF allows `b` and lights before it.
-    let mut materials: Vec<Material> = Vec::new();
-    let mut material_ids: HashMap<[u32; 8], u32> = HashMap::new();
-    let mut current: Option<u32> = None;
-    enum Object {
-        Sphere(Vec3A, f32, bool, Option<u32>),
-        Cone(Cone, Option<u32>),
-        /// The polygon's `n` vertices from `start` in `corners`; a patch's normals from
-        /// `normals` in `corner_normals`.
-        Polygon {
-            start: usize,
-            n: usize,
-            normals: Option<usize>,
-            material: Option<u32>,
-        },
-    }
-    let mut objects: Vec<Object> = Vec::new();
-    // Every polygon's vertices in one buffer, and every patch's normals in another, rather than
-    // two vectors a polygon: their allocations and frees were a tenth of tetra's parse (4,096
-    // triangles).
-    let (mut corners, mut corner_normals): (Vec<Vec3A>, Vec<Vec3A>) = (Vec::new(), Vec::new());
-
+    let mut r = Reading::default();
     while let Some(t) = p.peek() {
         p.bump(t);
         match t.text {
             "v" => {
-                if view.is_some() {
+                if r.view.is_some() {
                     return Err(p.err_at(t, "a second view (`v`): an NFF file has one"));
                 }
-                let mut v = View {
-                    from: Vec3A::ZERO,
-                    at: Vec3A::ZERO,
-                    up: Vec3A::Y,
-                    angle: 0.0,
-                    hither: 0.0,
-                    resolution: (0, 0),
-                };
-                let mut seen = [false; 6];
-                while let Some(k) = p.peek() {
-                    let slot = match k.text {
-                        "from" => 0,
-                        "at" => 1,
-                        "up" => 2,
-                        "angle" => 3,
-                        "hither" => 4,
-                        "resolution" => 5,
-                        _ => break,
-                    };
-                    p.bump(k);
-                    if seen[slot] {
-                        return Err(p.err_at(k, format!("`{}` given twice in the view", k.text)));
-                    }
-                    seen[slot] = true;
-                    match slot {
-                        0 => v.from = p.vec3("the eye position (from)")?.0,
-                        1 => v.at = p.vec3("the point looked at (at)")?.0,
-                        2 => {
-                            let (up, ut) = p.vec3("the up vector")?;
-                            if up == Vec3A::ZERO {
-                                return Err(p.err_at(ut, "the up vector must not be zero"));
-                            }
-                            v.up = up;
-                        }
-                        3 => {
-                            let (a, at) = p.num("the view angle")?;
-                            if !(a > 0.0 && a < 180.0) {
-                                return Err(p.err_at(at, format!("the view angle must be between 0 and 180 degrees (exclusive), not {a}")));
-                            }
-                            v.angle = a;
-                        }
-                        4 => {
-                            let (h, ht) = p.num("hither")?;
-                            if h < 0.0 {
-                                return Err(p.err_at(ht, format!("hither must not be negative, not {h}")));
-                            }
-                            v.hither = h;
-                        }
-                        _ => {
-                            let max = crate::limits::MAX_IMAGE_SIDE as usize;
-                            let (w, _) = p.count("the resolution in x", max)?;
-                            let (h, _) = p.count("the resolution in y", max)?;
-                            v.resolution = (w as u32, h as u32);
-                        }
-                    }
-                }
-                for (i, name) in ["from", "at", "", "angle", "", "resolution"].iter().enumerate() {
-                    if !name.is_empty() && !seen[i] {
-                        return Err(p.err_at(t, format!("the view (`v`) has no `{name}`")));
-                    }
-                }
-                view = Some((v, t));
+                r.view = Some((view(&mut p, t)?, t));
             }
-            "b" => background = rgb(&mut p, "the background colour")?,
+            "b" => r.background = rgb(&mut p, "the background colour")?,
             "l" => {
                 let (pos, _) = p.vec3("the light position")?;
                 let c = if p.next_is_number() { rgb(&mut p, "the light colour")? } else { Rgb::ONE };
-                lights.push((pos, c));
+                r.lights.push((pos, c));
             }
-            "f" => {
-                let mut vals = [0.0f32; 8];
-                let names = ["red", "green", "blue", "Kd", "Ks", "Shine", "T", "index of refraction"];
-                let mut toks = Vec::with_capacity(8);
-                for (k, name) in names.iter().enumerate() {
-                    let (v, vt) = p.num(name)?;
-                    if v < 0.0 && k < 7 {
-                        return Err(p.err_at(vt, format!("{name} must not be negative, not {v}")));
-                    }
-                    vals[k] = v;
-                    toks.push(vt);
-                }
-                let [r, g, b, kd, ks, shine, tr, ior] = vals;
-                if tr > 0.0 && ior <= 0.0 {
-                    return Err(p.err_at(
-                        toks[7],
-                        format!(
-                            "a transparent surface (T > 0) needs a positive index of refraction, not {ior}"
-                        ),
-                    ));
-                }
-                let key = vals.map(f32::to_bits);
-                let id = *material_ids.entry(key).or_insert_with(|| {
-                    let kd = kd * Rgb::new(r, g, b);
-                    materials.push(Material {
-                        ka: kd,
-                        kd,
-                        ks: Rgb::splat(ks),
-                        n: shine,
-                        kr: Rgb::splat(ks),
-                        kt: Rgb::splat(tr),
-                        ior: if ior > 0.0 { ior } else { 1.0 },
-                        fresnel: false,
-                        ..Material::default()
-                    });
-                    (materials.len() - 1) as u32
-                });
-                current = Some(id);
-            }
+            "f" => r.current = Some(r.material(&mut p)?),
             "s" => {
-                let (c, _) = p.vec3("the sphere centre")?;
-                let (r, rt) = p.num("the sphere radius")?;
-                if r == 0.0 {
+                let (center, _) = p.vec3("the sphere centre")?;
+                let (radius, rt) = p.num("the sphere radius")?;
+                if radius == 0.0 {
                     return Err(p.err_at(rt, "the sphere radius must not be zero"));
                 }
-                objects.push(Object::Sphere(c, r.abs(), r < 0.0, current));
+                let (inside_only, material) = (radius < 0.0, r.current);
+                r.objects.push(Object::Sphere { center, radius: radius.abs(), inside_only, material });
             }
             "c" => {
-                let (base, _) = p.vec3("the cone base")?;
-                let (r0, r0t) = p.num("the base radius")?;
-                let (apex, _) = p.vec3("the cone apex")?;
-                let (r1, r1t) = p.num("the apex radius")?;
-                if (r0 < 0.0 && r1 > 0.0) || (r0 > 0.0 && r1 < 0.0) {
-                    return Err(p.err_at(
-                        r1t,
-                        "the cone radii must have the same sign (negative: only the inside is visible)",
-                    ));
-                }
-                let inside = r0 < 0.0 || r1 < 0.0;
-                let cone = Cone::new(base, r0.abs(), apex, r1.abs(), inside).ok_or_else(|| {
-                    if base == apex {
-                        p.err_at(r0t, "the cone's base and apex coincide")
-                    } else {
-                        p.err_at(r0t, "the cone's radii are both zero")
-                    }
-                })?;
-                objects.push(Object::Cone(cone, current));
+                let cone = cone(&mut p)?;
+                r.objects.push(Object::Cone(cone, r.current));
             }
-            "p" | "pp" => {
-                let patch = t.text == "pp";
-                let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
-                let (start, normals) = (corners.len(), patch.then_some(corner_normals.len()));
-                for _ in 0..n {
-                    corners.push(p.vec3("a vertex")?.0);
-                    if patch {
-                        let (nv, nt) = p.vec3("a vertex normal")?;
-                        let nv = nv
-                            .try_normalize()
-                            .ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?;
-                        corner_normals.push(nv);
-                    }
-                }
-                objects.push(Object::Polygon { start, n, normals, material: current });
-            }
+            "p" | "pp" => r.polygon(&mut p, t.text == "pp")?,
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
                     format!("unexpected number `{other}`: too many values for the directive before it")
@@ -411,71 +294,225 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
             }
         }
     }
+    r.into_builder(&p)
+}
 
-    let Some((v, vt)) = view else {
-        return Err(src.error(0..0, "no view (`v`): an NFF file must say where the eye is"));
+/// The view's keys after `v` (token `t`), each at most once; `from`, `at`, `angle` and
+/// `resolution` required.
+fn view(p: &mut Parser, t: Token) -> Result<View, SceneError> {
+    let mut v = View {
+        from: Vec3A::ZERO,
+        at: Vec3A::ZERO,
+        up: Vec3A::Y,
+        angle: 0.0,
+        hither: 0.0,
+        resolution: (0, 0),
     };
-    let camera = Camera::nff(v.from, v.at, v.up, v.angle, v.hither).ok_or_else(|| {
-        if v.from == v.at {
-            p.err_at(vt, "the view's `from` and `at` coincide")
-        } else {
-            p.err_at(vt, "the view's up vector is parallel to the view direction")
+    let mut seen = [false; 6];
+    while let Some(k) = p.peek() {
+        let slot = match k.text {
+            "from" => 0,
+            "at" => 1,
+            "up" => 2,
+            "angle" => 3,
+            "hither" => 4,
+            "resolution" => 5,
+            _ => break,
+        };
+        p.bump(k);
+        if seen[slot] {
+            return Err(p.err_at(k, format!("`{}` given twice in the view", k.text)));
         }
-    })?;
-    let mut b = SceneBuilder::new(camera);
-    b.image.width = v.resolution.0;
-    b.image.height = v.resolution.1;
-    b.image.samples = 1;
-    b.image.sampling = Sampling::Corners;
-    b.image.max_depth = 4; // tree depth 5 with the eye ray as depth 1
-    b.image.background = background;
-    if let Err((_, msg)) = b.image.validate() {
-        return Err(p.err_at(vt, msg));
+        seen[slot] = true;
+        match slot {
+            0 => v.from = p.vec3("the eye position (from)")?.0,
+            1 => v.at = p.vec3("the point looked at (at)")?.0,
+            2 => {
+                let (up, ut) = p.vec3("the up vector")?;
+                if up == Vec3A::ZERO {
+                    return Err(p.err_at(ut, "the up vector must not be zero"));
+                }
+                v.up = up;
+            }
+            3 => {
+                let (a, at) = p.num("the view angle")?;
+                if !(a > 0.0 && a < 180.0) {
+                    return Err(p.err_at(
+                        at,
+                        format!("the view angle must be between 0 and 180 degrees (exclusive), not {a}"),
+                    ));
+                }
+                v.angle = a;
+            }
+            4 => {
+                let (h, ht) = p.num("hither")?;
+                if h < 0.0 {
+                    return Err(p.err_at(ht, format!("hither must not be negative, not {h}")));
+                }
+                v.hither = h;
+            }
+            _ => {
+                let max = crate::limits::MAX_IMAGE_SIDE as usize;
+                let (w, _) = p.count("the resolution in x", max)?;
+                let (h, _) = p.count("the resolution in y", max)?;
+                v.resolution = (w as u32, h as u32);
+            }
+        }
+    }
+    for (i, name) in ["from", "at", "", "angle", "", "resolution"].iter().enumerate() {
+        if !name.is_empty() && !seen[i] {
+            return Err(p.err_at(t, format!("the view (`v`) has no `{name}`")));
+        }
+    }
+    Ok(v)
+}
+
+/// `c`: base, base radius, apex, apex radius; negative radii (both) for the inside only.
+fn cone(p: &mut Parser) -> Result<Cone, SceneError> {
+    let (base, _) = p.vec3("the cone base")?;
+    let (r0, r0t) = p.num("the base radius")?;
+    let (apex, _) = p.vec3("the cone apex")?;
+    let (r1, r1t) = p.num("the apex radius")?;
+    if (r0 < 0.0 && r1 > 0.0) || (r0 > 0.0 && r1 < 0.0) {
+        return Err(
+            p.err_at(r1t, "the cone radii must have the same sign (negative: only the inside is visible)")
+        );
+    }
+    let inside = r0 < 0.0 || r1 < 0.0;
+    Cone::new(base, r0.abs(), apex, r1.abs(), inside).ok_or_else(|| {
+        if base == apex {
+            p.err_at(r0t, "the cone's base and apex coincide")
+        } else {
+            p.err_at(r0t, "the cone's radii are both zero")
+        }
+    })
+}
+
+impl Reading<'_> {
+    /// `f r g b Kd Ks Shine T ior`: the material's id, one per distinct line.
+    fn material(&mut self, p: &mut Parser) -> Result<u32, SceneError> {
+        let mut vals = [0.0f32; 8];
+        let names = ["red", "green", "blue", "Kd", "Ks", "Shine", "T", "index of refraction"];
+        let mut ior_token = None;
+        for (k, name) in names.iter().enumerate() {
+            let (v, vt) = p.num(name)?;
+            if v < 0.0 && k < 7 {
+                return Err(p.err_at(vt, format!("{name} must not be negative, not {v}")));
+            }
+            vals[k] = v;
+            ior_token = Some(vt);
+        }
+        let [r, g, b, kd, ks, shine, tr, ior] = vals;
+        if let (true, Some(t)) = (tr > 0.0 && ior <= 0.0, ior_token) {
+            return Err(p.err_at(
+                t,
+                format!("a transparent surface (T > 0) needs a positive index of refraction, not {ior}"),
+            ));
+        }
+        let materials = &mut self.materials;
+        Ok(*self.material_ids.entry(vals.map(f32::to_bits)).or_insert_with(|| {
+            let kd = kd * Rgb::new(r, g, b);
+            materials.push(Material {
+                ka: kd,
+                kd,
+                ks: Rgb::splat(ks),
+                n: shine,
+                kr: Rgb::splat(ks),
+                kt: Rgb::splat(tr),
+                ior: if ior > 0.0 { ior } else { 1.0 },
+                fresnel: false,
+                ..Material::default()
+            });
+            (materials.len() - 1) as u32
+        }))
     }
 
-    // The SPD's suggestion: every light and the ambient term at √L/(2L); one light's worth (0.5)
-    // of ambient when there is no light at all, so that such a file still shows its objects.
-    let l = lights.len().max(1) as f32;
-    let share = l.sqrt() / (2.0 * l);
-    b.ambient = Rgb::splat(share);
-    for (position, c) in lights {
-        b.lights.push(Light::Point { position, intensity: c * share, kc: 1.0, kl: 0.0, kq: 0.0 });
-    }
-    for m in materials {
-        b.add_material(m);
-    }
-    let (mut degenerate, mut not_simple) = (0usize, 0usize);
-    for o in objects {
-        match o {
-            Object::Sphere(c, r, inside, m) => {
-                let m = m.unwrap_or_else(|| b.default_material());
-                b.add_sphere(c, r, inside, m);
+    /// `p n` and `n` vertices, or `pp n` and `n` vertices each with its normal.
+    fn polygon(&mut self, p: &mut Parser, patch: bool) -> Result<(), SceneError> {
+        let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
+        let (start, normals) = (self.corners.len(), patch.then_some(self.corner_normals.len()));
+        for _ in 0..n {
+            self.corners.push(p.vec3("a vertex")?.0);
+            if patch {
+                let (nv, nt) = p.vec3("a vertex normal")?;
+                let nv =
+                    nv.try_normalize().ok_or_else(|| p.err_at(nt, "a vertex normal must not be zero"))?;
+                self.corner_normals.push(nv);
             }
-            Object::Cone(cone, m) => {
-                let m = m.unwrap_or_else(|| b.default_material());
-                b.add_cone(cone, m);
+        }
+        self.objects.push(Object::Polygon { start, n, normals, material: self.current });
+        Ok(())
+    }
+
+    /// The builder of what was read: the camera, the SPD procedure's image settings and light
+    /// intensities, the materials and the objects.
+    fn into_builder(self, p: &Parser) -> Result<SceneBuilder, SceneError> {
+        let src = p.src;
+        let Some((v, vt)) = self.view else {
+            return Err(src.error(0..0, "no view (`v`): an NFF file must say where the eye is"));
+        };
+        let camera = Camera::nff(v.from, v.at, v.up, v.angle, v.hither).ok_or_else(|| {
+            if v.from == v.at {
+                p.err_at(vt, "the view's `from` and `at` coincide")
+            } else {
+                p.err_at(vt, "the view's up vector is parallel to the view direction")
             }
-            Object::Polygon { start, n, normals, material } => {
-                let m = material.unwrap_or_else(|| b.default_material());
-                let normals = normals.map(|k| &corner_normals[k..k + n]);
-                match b.add_polygon(&corners[start..start + n], normals, m) {
-                    PolygonOutcome::Added => {}
-                    PolygonOutcome::NotSimple => not_simple += 1,
-                    PolygonOutcome::Degenerate => degenerate += 1,
+        })?;
+        let mut b = SceneBuilder::new(camera);
+        b.image.width = v.resolution.0;
+        b.image.height = v.resolution.1;
+        b.image.samples = 1;
+        b.image.sampling = Sampling::Corners;
+        b.image.max_depth = 4; // tree depth 5 with the eye ray as depth 1
+        b.image.background = self.background;
+        if let Err((_, msg)) = b.image.validate() {
+            return Err(p.err_at(vt, msg));
+        }
+        // The SPD's suggestion: every light and the ambient term at √L/(2L); one light's worth
+        // (0.5) of ambient when there is no light at all, so that such a file still shows its
+        // objects.
+        let l = self.lights.len().max(1) as f32;
+        let share = l.sqrt() / (2.0 * l);
+        b.ambient = Rgb::splat(share);
+        for (position, c) in self.lights {
+            b.lights.push(Light::Point { position, intensity: c * share, kc: 1.0, kl: 0.0, kq: 0.0 });
+        }
+        for m in self.materials {
+            b.add_material(m);
+        }
+        let (mut degenerate, mut not_simple) = (0usize, 0usize);
+        for o in self.objects {
+            match o {
+                Object::Sphere { center, radius, inside_only, material } => {
+                    let m = material.unwrap_or_else(|| b.default_material());
+                    b.add_sphere(center, radius, inside_only, m);
+                }
+                Object::Cone(cone, m) => {
+                    let m = m.unwrap_or_else(|| b.default_material());
+                    b.add_cone(cone, m);
+                }
+                Object::Polygon { start, n, normals, material } => {
+                    let m = material.unwrap_or_else(|| b.default_material());
+                    let normals = normals.map(|k| &self.corner_normals[k..k + n]);
+                    match b.add_polygon(&self.corners[start..start + n], normals, m) {
+                        PolygonOutcome::Added => {}
+                        PolygonOutcome::NotSimple => not_simple += 1,
+                        PolygonOutcome::Degenerate => degenerate += 1,
+                    }
                 }
             }
         }
+        if degenerate > 0 {
+            b.warnings.push(format!("{}: {degenerate} polygon(s) without area skipped", src.file));
+        }
+        if not_simple > 0 {
+            b.warnings.push(format!(
+                "{}: {not_simple} polygon(s) are not simple (self-intersecting); triangulated as well as possible",
+                src.file
+            ));
+        }
+        Ok(b)
     }
-    if degenerate > 0 {
-        b.warnings.push(format!("{}: {degenerate} polygon(s) without area skipped", src.file));
-    }
-    if not_simple > 0 {
-        b.warnings.push(format!(
-            "{}: {not_simple} polygon(s) are not simple (self-intersecting); triangulated as well as possible",
-            src.file
-        ));
-    }
-    Ok(b)
 }
 
 fn rgb(p: &mut Parser, what: &str) -> Result<Rgb, SceneError> {

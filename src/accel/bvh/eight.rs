@@ -17,9 +17,8 @@
 
 use super::wide::{
     far_to_near, pop_and_visit, push_children, push_ordered, BinaryNode, Planes, Slot, TraversalRay,
-    WideTree, LEAF,
+    WideTree, LEAF, PACKET,
 };
-use super::PACKET;
 use glam::Vec3A;
 use std::arch::x86_64::*;
 

@@ -13,11 +13,8 @@ use crate::geometry::Ray;
 use eight::Bvh8;
 use four::Bvh4;
 use glam::Vec3A;
+pub use wide::PACKET;
 pub(crate) use wide::{BinaryNode, TraversalRay};
-
-/// Rays [`Tree::closest_packet`] takes at once (a bit each in the traversal's masks; eight fit
-/// one AVX register of `u32` masks per node).
-pub const PACKET: usize = 8;
 
 /// The ray for traversal, with its own reciprocal direction: obvhs's `safe_inverse` turns a
 /// component below f32::EPSILON (an axis-aligned ray's exact 0 among them) into ±1/EPSILON,

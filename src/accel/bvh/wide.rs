@@ -13,6 +13,10 @@
 
 use glam::Vec3A;
 
+/// Rays a packet walk takes at once (a bit each in the traversal's masks; eight fit one AVX
+/// register of `u32` masks per node).
+pub const PACKET: usize = 8;
+
 /// A node of a binary BVH as this module needs it: inner when `count` is 0 (children at `first`
 /// and `first + 1`), else a leaf of `count` primitives from `first`.
 #[derive(Clone, Copy, Debug)]

@@ -111,32 +111,7 @@ pub fn read_obj(
         }
         (mesh, fast.points, 0)
     } else {
-        // The text tobj reads, in one pass that also counts point and line elements. `l`
-        // statements are blanked: tobj parses them as faces, so a three-point polyline became a
-        // triangle. An MTL given explicitly applies even when the OBJ names none: a mtllib line is
-        // prepended and the file's own are blanked. Lines are blanked, not removed, so that line
-        // numbers stay.
-        let given = with_mtl && explicit.is_some();
-        let mut for_tobj = String::with_capacity(text.len() + 32);
-        if given {
-            for_tobj.push_str("mtllib given.mtl\n");
-        }
-        let (mut points, mut lines) = (0, 0);
-        for line in text.lines() {
-            let key = line.split_whitespace().next();
-            points += usize::from(key == Some("p"));
-            lines += usize::from(key == Some("l"));
-            let blank = key == Some("l") || given && key == Some("mtllib");
-            for_tobj.push_str(if blank { "" } else { line });
-            for_tobj.push('\n');
-        }
-        let (models, _) =
-            guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(for_tobj.as_bytes()), &opts, loader))?
-                .map_err(|e| match locate(&text, &e) {
-                Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
-                None => format!("{e}"),
-            })?;
-        (ObjMesh::from_tobj(&models), points, lines)
+        read_with_tobj(&text, &label, with_mtl && explicit.is_some(), &opts, loader)?
     };
     if points + lines > 0 {
         b.warnings.push(format!(
@@ -150,36 +125,84 @@ pub fn read_obj(
     let parsed = parsed.into_inner();
     let mut out = LoadedObj { mesh, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
     match parsed {
-        Some((p, Ok(m))) => {
-            let lib = mtl::add(&m, p.parent().unwrap_or(Path::new(".")), b);
-            if !b.denied.is_empty() {
-                return Err(std::mem::take(&mut b.denied).join("; "));
-            }
-            out.materials =
-                m.materials.iter().map(|mm| lib.ids.get(&mm.name).copied().unwrap_or(0)).collect();
-            if explicit.is_some() {
-                out.first = lib.first;
-            }
-            // `usemtl` names the library lacks, with their lines.
-            for (i, line) in text.lines().enumerate() {
-                if let Some(name) = line.trim().strip_prefix("usemtl ") {
-                    if !lib.ids.contains_key(name.trim()) {
-                        b.warnings.push(format!(
-                            "{label}:{}: usemtl \"{}\" is not in {}: the default material is used",
-                            i + 1,
-                            name.trim(),
-                            p.display()
-                        ));
-                    }
-                }
-            }
-        }
+        Some((p, Ok(m))) => add_mtl(&mut out, &p, &m, explicit.is_some(), &text, &label, b)?,
         Some((p, Err(e))) => b
             .warnings
             .push(format!("{label}: cannot read its MTL {}: {e}; the default material is used", p.display())),
         None => {}
     }
     Ok(out)
+}
+
+/// The OBJ text read by tobj, for what glint's own reader leaves to it: the mesh and the counts
+/// of point and line elements. `l` statements are blanked: tobj parses them as faces, so a
+/// three-point polyline became a triangle. An MTL given explicitly (`given`) applies even when the
+/// OBJ names none: a mtllib line is prepended and the file's own are blanked. Lines are blanked,
+/// not removed, so that line numbers stay.
+fn read_with_tobj(
+    text: &str,
+    label: &str,
+    given: bool,
+    opts: &tobj::LoadOptions,
+    loader: impl Fn(&Path) -> tobj::MTLLoadResult,
+) -> Result<(ObjMesh, usize, usize), String> {
+    let mut for_tobj = String::with_capacity(text.len() + 32);
+    if given {
+        for_tobj.push_str("mtllib given.mtl\n");
+    }
+    let (mut points, mut lines) = (0, 0);
+    for line in text.lines() {
+        let key = line.split_whitespace().next();
+        points += usize::from(key == Some("p"));
+        lines += usize::from(key == Some("l"));
+        let blank = key == Some("l") || given && key == Some("mtllib");
+        for_tobj.push_str(if blank { "" } else { line });
+        for_tobj.push('\n');
+    }
+    let (models, _) =
+        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(for_tobj.as_bytes()), opts, loader))?
+            .map_err(|e| match locate(text, &e) {
+                Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
+                None => format!("{e}"),
+            })?;
+    Ok((ObjMesh::from_tobj(&models), points, lines))
+}
+
+/// The MTL `m` read from `path` onto the scene and the read OBJ `out`: its materials by index,
+/// the first one for faces without `usemtl` when the MTL was given (`explicit`), and a warning
+/// for each `usemtl` name it lacks, with its line.
+fn add_mtl(
+    out: &mut LoadedObj,
+    path: &Path,
+    m: &mtl::Parsed,
+    explicit: bool,
+    text: &str,
+    label: &str,
+    b: &mut SceneBuilder,
+) -> Result<(), String> {
+    let p = path;
+    let lib = mtl::add(m, p.parent().unwrap_or(Path::new(".")), b);
+    if !b.denied.is_empty() {
+        return Err(std::mem::take(&mut b.denied).join("; "));
+    }
+    out.materials = m.materials.iter().map(|mm| lib.ids.get(&mm.name).copied().unwrap_or(0)).collect();
+    if explicit {
+        out.first = lib.first;
+    }
+    // `usemtl` names the library lacks, with their lines.
+    for (i, line) in text.lines().enumerate() {
+        if let Some(name) = line.trim().strip_prefix("usemtl ") {
+            if !lib.ids.contains_key(name.trim()) {
+                b.warnings.push(format!(
+                    "{label}:{}: usemtl \"{}\" is not in {}: the default material is used",
+                    i + 1,
+                    name.trim(),
+                    p.display()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where in the OBJ text tobj's error is (tobj names no place): the first statement that breaks

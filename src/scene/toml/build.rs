@@ -1,9 +1,9 @@
 //! From the TOML file model to the render model ("build smart"): defaults applied, every number
 //! checked (finite, in range), material names resolved to ids once, meshes loaded, the BVH built.
 
-use super::file::{self, Num3, SceneFile, Vec3Def};
+use super::check::Check;
+use super::file::{self, SceneFile, Vec3Def};
 use crate::camera::Camera;
-use crate::color::Rgb;
 use crate::geometry::{Cone, Triangle};
 use crate::light::Light;
 use crate::limits::MAX_POLYGON_VERTICES;
@@ -16,7 +16,6 @@ use crate::scene::obj::mesh::{self, MeshCache, MeshKey, MeshStats};
 use crate::scene::settings::{ImageField, Sampling};
 use glam::{Vec3, Vec3A};
 use std::collections::HashMap;
-use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;
 
@@ -38,69 +37,6 @@ pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
         }
         src.error(span, msg)
     })
-}
-
-/// Checks of single values, each pointing at the value's span.
-struct Check<'a> {
-    src: &'a Source<'a>,
-}
-
-impl Check<'_> {
-    fn err(&self, span: Range<usize>, msg: impl Into<String>) -> SceneError {
-        self.src.error(span, msg)
-    }
-
-    fn finite(&self, v: &Spanned<f32>, what: &str) -> Result<f32, SceneError> {
-        let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(v.span(), format!("{what} must be a finite number, not {x}")))
-        }
-    }
-
-    /// A finite number that is not negative.
-    fn non_negative(&self, v: &Spanned<f32>, what: &str) -> Result<f32, SceneError> {
-        let x = self.finite(v, what)?;
-        if x < 0.0 {
-            return Err(self.err(v.span(), format!("{what} must not be negative, not {x}")));
-        }
-        Ok(x)
-    }
-
-    fn vec3(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
-        self.triple(v.span(), *v.get_ref(), what)
-    }
-
-    fn triple(&self, span: Range<usize>, a: [f32; 3], what: &str) -> Result<Vec3A, SceneError> {
-        if a.iter().all(|x| x.is_finite()) {
-            Ok(Vec3A::from_array(a))
-        } else {
-            Err(self.err(span, format!("{what} must be finite numbers, not {a:?}")))
-        }
-    }
-
-    /// A colour or coefficient: finite and non-negative in every channel.
-    fn rgb(&self, span: Range<usize>, a: [f32; 3], what: &str) -> Result<Rgb, SceneError> {
-        let v = self.triple(span.clone(), a, what)?;
-        if v.min_element() < 0.0 {
-            return Err(self.err(span, format!("{what} must not be negative, not {a:?}")));
-        }
-        Ok(Vec3::from(v))
-    }
-
-    fn rgb_def(&self, v: &Vec3Def, what: &str) -> Result<Rgb, SceneError> {
-        self.rgb(v.span(), *v.get_ref(), what)
-    }
-
-    fn coef(&self, v: &Spanned<Num3>, what: &str) -> Result<Rgb, SceneError> {
-        self.rgb(v.span(), v.get_ref().to_array(), what)
-    }
-
-    fn direction(&self, v: &Vec3Def, what: &str) -> Result<Vec3A, SceneError> {
-        let d = self.vec3(v, what)?;
-        d.try_normalize().ok_or_else(|| self.err(v.span(), format!("{what} must not be a zero vector")))
-    }
 }
 
 /// Resolves material names to ids.

@@ -2,5 +2,6 @@
 //! checks it and resolves names to ids, `overrides` applies `--set PATH=VALUE`.
 
 pub mod build;
+mod check;
 pub mod file;
 pub mod overrides;
