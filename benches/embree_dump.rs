@@ -14,9 +14,10 @@
 //! spheres (centre, radius), primary rays (origin, direction), shadow rays (origin, direction,
 //! tmax). Scenes with cones are left out (Embree 3 has no native cone).
 
+use common::load as load_file;
 use glint::accel::{Accel, Width};
 use glint::geometry::{Ray, Shape};
-use glint::scene::{load_file, Scene};
+use glint::scene::Scene;
 use std::io::Write;
 use std::time::Instant;
 

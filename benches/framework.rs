@@ -21,8 +21,9 @@
 //! where `../shared` is present. Prints the median and the minimum of 25 rounds, and each over
 //! the traversal's (the median also over `packets`').
 
+use common::load as load_file;
 use glint::render::{render, render_pixel, RenderOptions, Worker};
-use glint::scene::{load_file, Sampling, Scene};
+use glint::scene::{Sampling, Scene};
 use glint::trace::Tracer;
 use std::time::Instant;
 

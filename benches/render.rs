@@ -7,10 +7,10 @@
 //! Besides criterion's figures each scene prints its build time, bytes per primitive and the time
 //! per phase of its render once, on stderr.
 
+use common::load as load_file;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glint::render::{render, RenderOptions};
-use glint::scene::{load_file, load_toml_str, Scene};
-use std::path::Path;
+use glint::scene::Scene;
 use std::time::Duration;
 
 #[path = "common/mod.rs"]
@@ -31,7 +31,8 @@ struct Case {
 
 fn cases() -> Vec<Case> {
     let mut out = Vec::new();
-    let (scene, times) = load_toml_str(glint::scene::DEFAULT_SCENE, "whitted.toml", Path::new(".")).unwrap();
+    let (scene, report) = glint::scene::load(glint::scene::Input::Default, &Default::default()).unwrap();
+    let times = report.times;
     out.push(Case { name: "whitted".into(), scene, times, spd: false });
     let (scene, times) = load_file(&repo("scenes/bunny.toml")).unwrap();
     out.push(Case { name: "bunny".into(), scene, times, spd: false });
@@ -43,7 +44,7 @@ fn cases() -> Vec<Case> {
         }
     }
     if let Some(p) = largest_shared_mesh() {
-        if let Ok((scene, times)) = glint::scene::load_obj_file(&p, None) {
+        if let Ok((scene, times)) = load_file(&p) {
             let name = p.file_stem().map_or("mesh".into(), |s| s.to_string_lossy().into_owned());
             out.push(Case { name, scene, times, spd: false });
         }

@@ -5,16 +5,18 @@
 //! with shadow rays, recursive reflection and refraction, and the Fresnel equation as the exact
 //! alternative to constant coefficients.
 //!
-//! Layers, bottom up: [`color`], [`geometry`] (shapes and their intersections), [`camera`],
-//! [`material`], [`light`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own
-//! traverses it with AVX, a 4-wide one where the CPU has no AVX) and [`shade`] (the model,
-//! pure); [`scene`] (the render model and its readers); [`trace`] (the recursion), [`render`]
-//! (the parallel loop), [`film`], and [`output`] (EXR and PNG).
+//! Layers, bottom up: [`color`] and [`limits`]; [`geometry`] (shapes and their intersections);
+//! [`camera`], [`shade`] (the model, pure), [`texture`], [`aov`]; [`light`], [`material`],
+//! [`film`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own traverses it with
+//! AVX, a 4-wide one where the CPU has no AVX); [`output`] (EXR and PNG); [`scene`] (the render
+//! model and its readers, behind [`scene::load`]); [`trace`] (the recursion); [`render`] (the
+//! parallel loop).
 //!
 //! ```no_run
 //! use glint::{output, render, scene};
 //! fn main() -> Result<(), Box<dyn std::error::Error>> {
-//!     let (scene, _times) = scene::load_file("scenes/whitted.toml".as_ref())?;
+//!     let input = scene::Input::Path("scenes/whitted.toml".as_ref());
+//!     let (scene, _report) = scene::load(input, &scene::LoadOptions::default())?;
 //!     let (film, counts) = render::render(&scene, &render::RenderOptions::default())?;
 //!     output::write(&film, "whitted.exr".as_ref(), output::Format::Exr)?;
 //!     println!("{} rays", counts.total());
@@ -22,7 +24,7 @@
 //! }
 //! ```
 
-// Input must never panic the renderer: no unwrap/expect outside tests (issue 7).
+// Input must never panic the renderer: no unwrap/expect outside tests.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod accel;

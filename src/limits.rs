@@ -26,8 +26,8 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 /// The most vertices a polygon may have: ear clipping is quadratic in them.
 pub const MAX_POLYGON_VERTICES: usize = 16384;
 
-/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare:
-/// measured on a 1,002,528-triangle, 38 MB OBJ, 338 MiB peak, 9.4 bytes per byte of text.
+/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare
+/// over the 9.4 measured on a 1M-triangle OBJ.
 pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
 
 /// Bytes the film needs per pixel per float of its layers, over the whole job: the corners as

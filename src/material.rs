@@ -69,7 +69,7 @@ impl Default for Material {
 impl Material {
     /// Whether anything about the material varies over the surface's texture coordinates (a
     /// checker or a texture): where nothing does, the hit's coordinates need not be computed (a
-    /// sphere's cost an `atan2` and an `acos`, 4-5% of the SPD mount's render).
+    /// sphere's cost an `atan2` and an `acos`, a twentieth of a render of spheres).
     #[inline]
     pub fn uses_uv(&self) -> bool {
         self.checker.is_some()

@@ -164,10 +164,9 @@ impl<'a> Worker<'a> {
 const NO_RAY: Ray = Ray { origin: Vec3A::ZERO, dir: Vec3A::ZERO, tmin: 0.0, tmax: 0.0 };
 
 /// The first `n` (at most [`PACKET`]) of a row's eye rays, `eye(i)`, and their nearest hits,
-/// found together ([`crate::accel::Accel::closest_hits`]): measured (`benches/framework.rs`,
-/// 512² centre rays, 1 thread, three runs), the eye rays' traversal took 0.64-0.84 of the time
-/// they take one by one on tetra, mount and the bunny. Lanes past `n`, and non-finite rays (which
-/// `Tracer` never traces), are left out of the packet.
+/// found together ([`crate::accel::Accel::closest_hits`]): neighbouring eye rays enter mostly the
+/// same nodes (`benches/framework.rs` measures the gain). Lanes past `n`, and non-finite rays
+/// (which `Tracer` never traces), are left out of the packet.
 ///
 /// The rays and their hits go into the caller's `rays` and `hits` (lanes past `n` hold
 /// whatever they held), rather than out as return values: three copies of them a packet.
@@ -208,8 +207,7 @@ pub fn render_pixel(
     };
     if n == 1 {
         // Alone, not through `packet`: making and handing back eight lanes of rays and hits for
-        // one took the framework bench's pixel loop from 28 to 39 ms on tetra (1.4 times as
-        // long), even with the one ray traced alone inside.
+        // one made the pixel loop 1.4 times as long, even with the one ray traced alone inside.
         let ray = eye(0);
         return worker.one_sample_pixel(
             ray,
@@ -242,13 +240,9 @@ pub fn use_threads(threads: usize) -> Result<(), String> {
         .map_err(|e| format!("cannot start {threads} worker threads: {e}"))
 }
 
-/// The render's own pool, started for it. Rendering in the global pool of the same size instead
-/// (started before the scene was read, asleep since) was no faster: tetra's render phase at 2
-/// threads 19.6 against 18.6 ms here (interleaved medians of 31; the 1-thread time the same,
-/// mount's level), within this host's noise but not better, so the pool stays. Timing each row
-/// of corners (tetra at 2 threads) shows why: in 4 of 6 renders in the asleep pool, one worker
-/// took its first row 2.1-4.7 ms after the other; in a new pool, 3 of 16 renders had one worker
-/// 1.0-3.0 ms late, and in the others both began within 0.1 ms.
+/// The render's own pool, started for it, rather than the global pool of the same size: that one
+/// was started before the scene was read and has slept since, and its workers, woken, often
+/// began their first rows some milliseconds apart.
 ///
 /// A caller may start the pool itself ([`pool`]) and render in it (`install`), to use the same
 /// workers afterwards while they are awake: the CLI converts the PNG's rows in it.
@@ -328,9 +322,8 @@ fn render_rows(
     }
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0; w as usize * h as usize * lw];
-    // Rows rather than the 16 × 16 tiles this used to render: a tile went to a buffer of its own
-    // and was then copied into the film, so every pixel's memory was touched (and page-faulted in)
-    // twice (with the corners' change, tetra's render phase at 2 threads 24.5 → 22.1 ms). Rows
+    // Rows rather than tiles: a tile would go to a buffer of its own and then be copied into the
+    // film, so every pixel's memory would be touched (and page-faulted in) twice. Rows
     // cost-balance as well.
     let init = || Worker::new(scene, layout);
     let rows = map_runs(&mut film, w as usize, lw, init, |worker, y, pixels, layers| {
@@ -380,8 +373,8 @@ fn map_runs<T, R: Send>(
     f: impl Fn(&mut T, usize, &mut [[f32; 4]], &mut [f32]) -> R + Sync + Send,
 ) -> Vec<R> {
     // One run per task: rayon's adaptive splitting of a range gave long runs of rows to each
-    // thread, and the rows of a scene differ in cost (sky above, mountains below): mount_std
-    // measured 1.68x on 2 threads with it, 1.9-2.0x with single-row tasks.
+    // thread, and the rows of a scene differ in cost (sky above, mountains below): 2 threads
+    // scaled 1.68x on the SPD mount with it.
     let runs = film.pixels.par_chunks_mut(n).with_max_len(1).enumerate();
     if lw == 0 {
         runs.map_init(init, |t, (k, pixels)| f(t, k, pixels, &mut [])).collect()
@@ -399,8 +392,7 @@ type Corner = [f32; 4];
 /// Pixel row `pixels` from its rows of corners `top` and `bottom` (one longer), without layers:
 /// the four corners summed as four lanes, the colour and the hit flag (1 or 0, so that its sum is
 /// the count of hits), in the order of `render_corners`' general loop, without its gathers and
-/// bounds checks (measured: tetra's pixel rows 40.7M → 14.2M instructions, its whole run 351M →
-/// 323M).
+/// bounds checks (a third of the instructions).
 #[inline]
 fn mean_row(top: &[Corner], bottom: &[Corner], pixels: &mut [[f32; 4]], c: &mut RayCounts) {
     for ((pixel, t), b) in pixels.iter_mut().zip(top.windows(2)).zip(bottom.windows(2)) {
@@ -416,9 +408,8 @@ const BAND: usize = 64;
 /// The pixels of a `w × h` image without layers from its `(w + 1) × (h + 1)` corners, written
 /// over the corners themselves: pixel `(x, y)`, the mean of corners `(x, y)` to `(x + 1, y + 1)`,
 /// goes to index `y·w + x`, at or before the first of them (`y·(w + 1) + x`), so that the film
-/// needs no buffer of its own. Why: a fresh 4 MB film cost every 512 × 512 render 1,024 page
-/// faults (each zeroed by the kernel, about 2 µs apiece on this project's machines) on top of the
-/// 4.2 MB of corners.
+/// needs no buffer of its own. Why: a fresh film costs a page fault (and a page zeroed by the
+/// kernel) every 4 KiB on top of the corners' own.
 ///
 /// Bands of [`BAND`] pixel rows run in parallel, each over its own part of the buffer: from its
 /// first pixel `y0·w` to the next band's. Taken in order, a band never writes over a corner it
@@ -436,10 +427,17 @@ fn means_in_place(mut corners: Vec<Corner>, w: usize, h: usize) -> (Vec<[f32; 4]
     (corners, total)
 }
 
-/// One band of `means_in_place`: its first pixel row `y0`, its part of the buffer (from pixel
-/// `y0·w` to the next band's first), the first corner row it reads from its copy (past the last
-/// row: none) and the copy.
-type Band<'a> = (usize, &'a mut [Corner], usize, Vec<Corner>);
+/// One band of `means_in_place`.
+struct Band<'a> {
+    /// Its first pixel row.
+    y0: usize,
+    /// Its part of the buffer: from pixel `y0·w` to the next band's first.
+    pixels: &'a mut [Corner],
+    /// The first corner row it reads from `copy` (past the last row: none).
+    first_aside: usize,
+    /// Those corner rows, copied before the next band writes over them.
+    copy: Vec<Corner>,
+}
 
 /// The bands of `means_in_place` over `corners`, their copies taken.
 fn bands(corners: &mut [Corner], w: usize, h: usize) -> Vec<Band<'_>> {
@@ -458,7 +456,7 @@ fn bands(corners: &mut [Corner], w: usize, h: usize) -> Vec<Band<'_>> {
     for ((i, &y0), (first_aside, copy)) in starts.iter().enumerate().zip(aside) {
         let end = starts.get(i + 1).map_or(cw * (h + 1), |&y1| y1 * w);
         let (band, tail) = rest.split_at_mut(end - y0 * w);
-        out.push((y0, band, first_aside, copy));
+        out.push(Band { y0, pixels: band, first_aside, copy });
         rest = tail;
     }
     out
@@ -466,7 +464,8 @@ fn bands(corners: &mut [Corner], w: usize, h: usize) -> Vec<Band<'_>> {
 
 /// The pixel rows of one band of `means_in_place`, each written over its corners once the two
 /// rows it needs have been read.
-fn mean_band((y0, band, first_aside, copy): Band<'_>, w: usize, h: usize) -> RayCounts {
+fn mean_band(b: Band<'_>, w: usize, h: usize) -> RayCounts {
+    let Band { y0, pixels: band, first_aside, copy } = b;
     let (cw, base) = (w + 1, y0 * w);
     let mut c = RayCounts::default();
     // Corner row `r`, into `out`: from the copy or from the band, which no pixel has been
@@ -544,8 +543,7 @@ fn render_corners(
     }
     // Each pixel row from the two rows of corners around it, written in place into the film,
     // rows in parallel (done serially, this took a tenth of a small scene's render; built as
-    // separate rows and then copied into the film, the copy was 3 ms of tetra's 24 ms at 2
-    // threads).
+    // separate rows, the copy into the film cost as much again).
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0f32; w as usize * h as usize * lw];
     let scratch = || vec![0.0f32; 4 * lw];

@@ -80,27 +80,36 @@ pub fn highlight_cos(h: Highlight, n: Vec3A, l: Vec3A, v: Vec3A) -> f32 {
     }
 }
 
+/// What a surface does with the light that reaches it, as the local model's terms see it: `kd`,
+/// the specular coefficient in effect `ks_eff` (the constant `ks`, or with the Fresnel equation
+/// `F(angle between L and N)`), the exponent `n` and the highlight's form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lobe {
+    pub kd: Rgb,
+    pub ks_eff: Rgb,
+    pub n: f32,
+    pub highlight: Highlight,
+}
+
+/// The unit vectors at a shading point: the normal `N`, towards the light `L`, towards the
+/// viewer `V`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub n: Vec3A,
+    pub l: Vec3A,
+    pub v: Vec3A,
+}
+
 /// One light's local contribution:
 /// `local = S · Ip / d' · ( kd (N·L) + ks_eff · max(0, R·V)^n )` (or `(N·H)^n` with Blinn's
-/// highlight), where `ks_eff` is the constant `ks`
-/// or, with the Fresnel equation, `F(angle between L and N)`; zero unless `N·L > 0`.
+/// highlight), `S` the light's visibility and `ip_over_d` its `Ip / d'`; zero unless `N·L > 0`.
 ///
 /// Returned as the two weighted terms (diffuse, specular) so that callers can keep them apart.
 /// With `ks_eff = 0` the specular term is exactly 0, whatever `(R·V)^n` would be (even where a
 /// huge `n` would overflow it to infinity, and `0·∞` would be NaN).
 #[inline]
-#[allow(clippy::too_many_arguments)]
-pub fn local(
-    s: Rgb,
-    ip_over_d: Rgb,
-    kd: Rgb,
-    ks_eff: Rgb,
-    n_exp: f32,
-    n: Vec3A,
-    l: Vec3A,
-    v: Vec3A,
-    highlight: Highlight,
-) -> (Rgb, Rgb) {
+pub fn local(s: Rgb, ip_over_d: Rgb, lobe: &Lobe, frame: &Frame) -> (Rgb, Rgb) {
+    let (Lobe { kd, ks_eff, n: n_exp, highlight }, Frame { n, l, v }) = (*lobe, *frame);
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return (Rgb::ZERO, Rgb::ZERO);
@@ -185,7 +194,8 @@ mod tests {
         let (l, v) = over.expect("some L whose mirror direction has |R|² > 1 in f32");
         assert_eq!(specular(Rgb::ONE, v.dot(phong_reflect(n, l)), 1e30).x, f32::INFINITY);
         let kd = Rgb::new(0.5, 0.25, 1.0);
-        let (d, sp) = local(Rgb::ONE, Rgb::ONE, kd, Rgb::ZERO, 1e30, n, l, v, Highlight::Phong);
+        let lobe = Lobe { kd, ks_eff: Rgb::ZERO, n: 1e30, highlight: Highlight::Phong };
+        let (d, sp) = local(Rgb::ONE, Rgb::ONE, &lobe, &Frame { n, l, v });
         assert_eq!(sp, Rgb::ZERO);
         assert_eq!(d, kd * n.dot(l));
     }

@@ -57,14 +57,23 @@ struct Pending {
     tmax: f32,
     depth: u32,
     kind: RayKind,
-    /// Which ray of the primary hit this one descends from, for the term layers.
-    branch: Branch,
+    /// Which ray of the primary hit this one descends from, for the term layers (`Primary` for
+    /// the primary ray itself).
+    branch: RayKind,
 }
 
 impl Pending {
-    fn new(ray: Ray, weight: Rgb, depth: u32, kind: RayKind, branch: Branch) -> Self {
+    fn new(ray: Ray, weight: Rgb, lineage: Lineage) -> Self {
         let Ray { origin, dir, tmin, tmax } = ray;
+        let Lineage { depth, kind, branch } = lineage;
         Pending { origin, dir, weight, tmin, tmax, depth, kind, branch }
+    }
+
+    /// The lineage of a ray of `kind` spawned at this ray's hit: one level deeper, in the branch
+    /// of the primary hit's ray it descends from.
+    fn child(&self, kind: RayKind) -> Lineage {
+        let branch = if self.branch == RayKind::Primary { kind } else { self.branch };
+        Lineage { depth: self.depth + 1, kind, branch }
     }
 
     fn ray(&self) -> Ray {
@@ -72,20 +81,22 @@ impl Pending {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u16)]
-enum Branch {
-    Primary,
-    Reflected,
-    Refracted,
-}
-
+/// What a ray is: the eye's, or spawned by reflection or refraction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u16)]
 enum RayKind {
     Primary,
     Reflected,
     Refracted,
+}
+
+/// Where a spawned ray stands in the ray tree: its depth, its kind, and the branch of the primary
+/// hit it descends from.
+#[derive(Clone, Copy, Debug)]
+struct Lineage {
+    depth: u32,
+    kind: RayKind,
+    branch: RayKind,
 }
 
 /// Traces rays through a scene. Holds the pending-ray list so that it is allocated once per thread.
@@ -140,8 +151,7 @@ impl<'a> Tracer<'a> {
     pub fn trace_primary_hit(&mut self, ray: Ray, hit: Option<Hit>, terms: Option<&mut Terms>) -> Sample {
         // An eye ray that missed, without terms to record (most eye rays of many scenes), is
         // answered here, inlined into the pixel loop: the call into the whole shading function
-        // cost its prologue and epilogue alone 21 instructions (tetra: 213,219 of 263,169 eye
-        // rays miss).
+        // cost 21 instructions of prologue and epilogue alone.
         if hit.is_none() && terms.is_none() && ray.is_valid() {
             self.counts.primary += 1;
             return missed(self.scene.image.background);
@@ -162,11 +172,14 @@ impl<'a> Tracer<'a> {
         let background = self.scene.image.background;
         self.stack.clear();
         // The eye ray is shaded first and apart, not through the stack: popping the item just
-        // pushed stalled on the store (measured: a quarter of this function's time in a render
-        // without secondary rays, at the load after `pop`), and an eye ray that misses, most of
-        // them in many scenes, is done without the loop.
+        // pushed stalled on the store (a quarter of this function's time in a render without
+        // secondary rays), and an eye ray that misses is done without the loop.
         self.counts.primary += 1;
-        let eye = Pending::new(ray, Rgb::ONE, 0, RayKind::Primary, Branch::Primary);
+        let eye = Pending::new(
+            ray,
+            Rgb::ONE,
+            Lineage { depth: 0, kind: RayKind::Primary, branch: RayKind::Primary },
+        );
         let Some(local) = hit.map(|hit| self.shade_hit(&eye, &hit, terms.as_deref_mut())) else {
             if let Some(t) = terms {
                 t.background = background;
@@ -185,9 +198,9 @@ impl<'a> Tracer<'a> {
             let c = p.weight * self.shade(&p, None).unwrap_or(background);
             color += c;
             match p.branch {
-                Branch::Primary => {}
-                Branch::Reflected => branches[0] += c,
-                Branch::Refracted => branches[1] += c,
+                RayKind::Primary => {}
+                RayKind::Reflected => branches[0] += c,
+                RayKind::Refracted => branches[1] += c,
             }
         }
         if let Some(t) = terms {
@@ -251,7 +264,8 @@ impl<'a> Tracer<'a> {
                 continue;
             }
             let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
-            let (d, sp) = shade::local(sv, inc.ip_over_d, kd, ks, m.n, n, inc.l, v, m.highlight);
+            let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
+            let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
             local += d + sp;
             if let Some(t) = terms.as_deref_mut() {
                 t.diffuse += d;
@@ -282,44 +296,25 @@ impl<'a> Tracer<'a> {
                     }
                 }
             }
-            let depth = p.depth + 1;
             if let Some(t) = refracted.filter(|_| !is_black(kt)) {
-                let branch = if p.branch == Branch::Primary { Branch::Refracted } else { p.branch };
-                self.spawn(s.p, -ng, t, depth, p.weight * kt, RayKind::Refracted, branch);
+                self.spawn(s.p, -ng, t, p.weight * kt, p.child(RayKind::Refracted));
             }
             if !is_black(kr) {
-                let branch = if p.branch == Branch::Primary { Branch::Reflected } else { p.branch };
-                self.spawn(
-                    s.p,
-                    ng,
-                    shade::reflect(ray.dir, n),
-                    depth,
-                    p.weight * kr,
-                    RayKind::Reflected,
-                    branch,
-                );
+                self.spawn(s.p, ng, shade::reflect(ray.dir, n), p.weight * kr, p.child(RayKind::Reflected));
             }
         }
         local
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn spawn(
-        &mut self,
-        p: Vec3A,
-        side: Vec3A,
-        dir: Vec3A,
-        depth: u32,
-        weight: Rgb,
-        kind: RayKind,
-        branch: Branch,
-    ) {
+    /// A ray from `p` (moved off the surface to the side `side`) along `dir`, pending with its
+    /// weight and lineage.
+    fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb, lineage: Lineage) {
         let ray = Ray::new(offset_ray_origin(p, side), dir);
         // A ray that degenerate input made non-finite is never traced (it contributes nothing), nor
         // one whose weight has underflowed to zero: it cannot add anything, and without this a ray
         // trapped inside a glass sphere (10% reflected at each hit) would bounce on to max_depth.
         if ray.is_valid() && weight.is_finite() && !is_black(weight) {
-            self.stack.push(Pending::new(ray, weight, depth, kind, branch));
+            self.stack.push(Pending::new(ray, weight, lineage));
         }
     }
 

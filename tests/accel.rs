@@ -2,13 +2,17 @@
 //! reintersection of spawned rays, and watertightness of shared edges and closed meshes.
 
 use glam::{vec3a, Vec3A};
-use glint::accel::{brute_force_closest, Accel, Width};
+use glint::accel::{Accel, Width};
 use glint::geometry::{offset_ray_origin, Ray, Shape, Sphere, Triangle};
 use glint::scene::SceneBuilder;
 
 #[path = "common/rng.rs"]
 mod rng;
 use rng::Rng;
+
+#[path = "common/brute.rs"]
+mod brute;
+use brute::brute_force_closest;
 
 fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {
     (0..n)
@@ -155,7 +159,7 @@ fn scene_of(shape: Shape) -> glint::Scene {
         Shape::Cone(c) => b.add_cone(c, m),
         Shape::Triangle(t) => assert!(b.add_triangle(t, None, None, m)),
     }
-    b.finish()
+    b.finish().0
 }
 
 #[test]
@@ -313,7 +317,7 @@ fn instances_agree_with_their_flattened_copies() {
         })
         .collect();
     let instances: Vec<Instance> = transforms.iter().map(|&t| Instance { mesh: 0, to_world: t }).collect();
-    let accel = Accel::build_with_instances(&[], vec![Accel::build(&mesh)], &instances);
+    let accel = Accel::build_with_instances(&[], &[&mesh[..]], &instances);
     // The flattened twin: every triangle of every copy, in world space.
     let mut flat = Vec::new();
     for t in &transforms {
@@ -468,7 +472,7 @@ fn packets_agree_with_brute_force() {
         }
     }
     let accel = Accel::build_width(&shapes, Width::Widest);
-    let (mut hits, mut packets, mut alone, mut all_missed) = (0, 0, 0, 0);
+    let (mut hits, mut all_missed) = (0, 0);
     for i in 0..6_000 {
         let eye = rng.point(35.0);
         // Every fifth packet looks away from the scene, so that whole packets miss its box.
@@ -495,14 +499,8 @@ fn packets_agree_with_brute_force() {
             active &= !1;
             rays[0].dir = -rays[0].dir;
         }
-        let got = accel.closest_hits(&rays, active);
-        match accel.closest_packet(&rays, active) {
-            Some(p) => {
-                packets += 1;
-                assert_eq!(format!("{p:?}"), format!("{got:?}"), "packet {i}: closest_hits differs");
-            }
-            None => alone += 1,
-        }
+        let mut got = [None; PACKET];
+        accel.closest_hits(&rays, active, &mut got);
         all_missed += got.iter().all(Option::is_none) as usize;
         for k in 0..PACKET {
             if active & (1 << k) == 0 {
@@ -519,10 +517,7 @@ fn packets_agree_with_brute_force() {
         }
     }
     assert!(hits > 8_000, "too few hits ({hits}) to mean anything");
-    // The packet path ran where the CPU has an 8-wide tree; mixed directions went one by one.
-    if accel.node_width() == 8 {
-        assert!(packets > 3_000, "only {packets} packets traced together");
-    }
-    assert!(alone > 1_000, "only {alone} packets traced one ray at a time");
+    // That the packet path ran (where the CPU has an 8-wide tree) and mixed directions went one
+    // by one is the unit test `accel::tests::packets_go_together_where_they_can`.
     assert!(all_missed > 300, "only {all_missed} packets missed everything");
 }

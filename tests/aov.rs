@@ -2,11 +2,16 @@
 //! to the local term; geometric layers by hand; the EXR holds them by name; PNG display options.
 
 use glint::aov::AovSet;
-use glint::scene::{load_file, load_toml_str, Scene};
+use glint::scene::Scene;
 use std::path::Path;
 
 fn scene(name: &str) -> Scene {
-    load_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap().0
+    glint::scene::load(
+        glint::scene::Input::Path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)),
+        &Default::default(),
+    )
+    .unwrap()
+    .0
 }
 
 fn render_all(mut s: Scene, w: u32, h: u32) -> glint::Film {
@@ -111,7 +116,16 @@ center = [0.0, 0.0, -3.0]
 radius = 1.0
 material = "m"
 "#;
-    let (s, _) = load_toml_str(toml, "t.toml", Path::new(".")).unwrap();
+    let (s, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: toml,
+            label: "t.toml",
+            format: glint::scene::Format::Toml,
+            base: Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     let film = glint::render::render(&s, &Default::default()).unwrap().0;
     assert!((film.layer("Z", 1, 1).unwrap()[0] - 2.0).abs() < 1e-6);
     assert_eq!(film.layer("Z", 0, 0).unwrap()[0], f32::INFINITY);
@@ -173,7 +187,17 @@ fn the_exr_holds_every_layer_by_name_and_png_shows_one() {
     sorted.sort();
     assert_eq!(names, sorted, "channels must be sorted");
     // The same render in the library: the EXR's diffuse.G is the film's, and the PNG is its sRGB.
-    let mut s = load_toml_str(glint::scene::DEFAULT_SCENE, "w", Path::new(".")).unwrap().0;
+    let mut s = glint::scene::load(
+        glint::scene::Input::Text {
+            text: glint::scene::DEFAULT_SCENE,
+            label: "w",
+            format: glint::scene::Format::Toml,
+            base: Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap()
+    .0;
     s.image.width = 32;
     s.image.height = 24;
     s.image.aov = AovSet::all();

@@ -6,6 +6,9 @@ use glam::{vec3a, DVec3, Vec3A};
 use glint::accel::Accel;
 use glint::geometry::{offset_ray_origin, Cone, Ray, Shape};
 
+#[path = "common/brute.rs"]
+mod brute;
+
 fn cyl() -> Cone {
     Cone::new(Vec3A::ZERO, 1.0, vec3a(0.0, 2.0, 0.0), 1.0, false).unwrap()
 }
@@ -215,7 +218,8 @@ fn spawned_rays_leave_the_outside_of_a_cone() {
 /// the axis), whether the ray starts off the cones or on one of them.
 #[test]
 fn cones_cut_for_the_bvh_answer_as_whole_ones() {
-    use glint::accel::{brute_force_closest, Visit, Width};
+    use brute::brute_force_closest;
+    use glint::accel::{Visit, Width};
     let mut rng = Rng(29);
     let mut shapes = Vec::new();
     while shapes.len() < 300 {

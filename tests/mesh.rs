@@ -4,11 +4,29 @@ use glam::{vec3a, Vec3A};
 use glint::geometry::{Ray, Shape};
 
 fn load(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> glint::Scene {
+    load_reported(dir, obj, mesh_keys).0
+}
+
+/// The scene of a camera and `obj` as its one mesh, with what loading it reported.
+fn load_reported(
+    dir: &std::path::Path,
+    obj: &str,
+    mesh_keys: &str,
+) -> (glint::Scene, glint::scene::LoadReport) {
     std::fs::write(dir.join("m.obj"), obj).unwrap();
     let toml = format!(
         "[camera]\neye = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[mesh]]\nfile = \"m.obj\"\n{mesh_keys}\n"
     );
-    glint::scene::load_toml_str(&toml, "t.toml", dir).unwrap_or_else(|e| panic!("{e}")).0
+    glint::scene::load(
+        glint::scene::Input::Text {
+            text: &toml,
+            label: "t.toml",
+            format: glint::scene::Format::Toml,
+            base: dir,
+        },
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn tri(s: &glint::Scene, i: usize) -> [Vec3A; 3] {
@@ -81,10 +99,10 @@ fn vertex_normals_are_interpolated() {
 fn degenerate_and_non_finite_triangles_are_dropped_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv nan 0 0\nf 1 2 3\nf 1 2 4\nf 1 5 3\n";
-    let s = load(dir.path(), obj, "");
+    let (s, report) = load_reported(dir.path(), obj, "");
     assert_eq!(s.shapes().len(), 1);
-    assert_eq!(s.warnings.len(), 1);
-    assert!(s.warnings[0].contains("dropped 2 degenerate"), "{}", s.warnings[0]);
+    assert_eq!(report.warnings.len(), 1);
+    assert!(report.warnings[0].contains("dropped 2 degenerate"), "{}", report.warnings[0]);
 }
 
 #[test]
@@ -92,7 +110,15 @@ fn bad_obj_is_a_located_error() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.obj"), "v 0 0 0\nf 1 2 3\n").unwrap();
     let toml = "[camera]\neye = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[mesh]]\nfile = \"m.obj\"\n";
-    let e = match glint::scene::load_toml_str(toml, "t.toml", dir.path()) {
+    let e = match glint::scene::load(
+        glint::scene::Input::Text {
+            text: toml,
+            label: "t.toml",
+            format: glint::scene::Format::Toml,
+            base: dir.path(),
+        },
+        &Default::default(),
+    ) {
         Err(e) => e,
         Ok(_) => panic!("out-of-range face indices were accepted"),
     };

@@ -32,13 +32,8 @@ fn lambert_at_known_angles() {
     let (d, s) = shade::local(
         glam::Vec3::ONE,
         glam::Vec3::splat(2.0),
-        kd,
-        glam::Vec3::ZERO,
-        10.0,
-        n,
-        l,
-        n,
-        shade::Highlight::Phong,
+        &shade::Lobe { kd, ks_eff: glam::Vec3::ZERO, n: 10.0, highlight: shade::Highlight::Phong },
+        &shade::Frame { n, l, v: n },
     );
     assert!(close(d.x, 0.8 * 2.0 * 0.5f64.sqrt(), 1e-6));
     assert_eq!(s, glam::Vec3::ZERO);
@@ -68,8 +63,12 @@ fn phong_peak_and_falloff() {
     assert!((r - vec3a(-1.0, 1.0, 0.0).normalize()).length() < 1e-6);
     // The highlight through `local`: viewer exactly along R gets kd(N·L) + ks, times Ip/d'.
     let kd = glam::Vec3::splat(0.2);
-    let (d, s) =
-        shade::local(glam::Vec3::ONE, glam::Vec3::ONE, kd, ks, 40.0, n, l, r, shade::Highlight::Phong);
+    let (d, s) = shade::local(
+        glam::Vec3::ONE,
+        glam::Vec3::ONE,
+        &shade::Lobe { kd, ks_eff: ks, n: 40.0, highlight: shade::Highlight::Phong },
+        &shade::Frame { n, l, v: r },
+    );
     assert!(close(d.x, 0.2 * 0.5f64.sqrt(), 1e-6));
     assert!(close(s.x, 0.5, 1e-5));
 }
@@ -367,7 +366,7 @@ material = "glass"
 #[test]
 fn the_contract_example_scene_matches_reference() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/example.toml");
-    let (mut scene, _) = glint::scene::load_file(&path).unwrap();
+    let (mut scene, _) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
     assert_eq!(scene.shapes().len(), 1 + 1 + 69_451);
     let (w, h) = (64, 48);
     scene.image.width = w;
@@ -420,9 +419,16 @@ fn the_contract_example_scene_matches_reference() {
 /// once every path's weight has underflowed: depth 10^6 equals depth 10^4 bit for bit.
 #[test]
 fn huge_max_depth_is_safe() {
-    let (mut scene, _) =
-        glint::scene::load_toml_str(glint::scene::DEFAULT_SCENE, "whitted.toml", std::path::Path::new("."))
-            .unwrap();
+    let (mut scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: glint::scene::DEFAULT_SCENE,
+            label: "whitted.toml",
+            format: glint::scene::Format::Toml,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     scene.image.width = 24;
     scene.image.height = 18;
     scene.image.max_depth = 1_000_000;
@@ -441,11 +447,21 @@ fn blinn_peak_and_falloff() {
     let l = vec3a(60f32.to_radians().sin(), 60f32.to_radians().cos(), 0.0);
     let c = shade::highlight_cos(Blinn, n, l, n);
     assert!(close(c, 30f64.to_radians().cos(), 1e-6));
-    let (_, s) = shade::local(glam::Vec3::ONE, glam::Vec3::ONE, glam::Vec3::ZERO, ks, 8.0, n, l, n, Blinn);
+    let (_, s) = shade::local(
+        glam::Vec3::ONE,
+        glam::Vec3::ONE,
+        &shade::Lobe { kd: glam::Vec3::ZERO, ks_eff: ks, n: 8.0, highlight: Blinn },
+        &shade::Frame { n, l, v: n },
+    );
     assert!(close(s.x, 0.5 * 0.75f64.powi(4), 1e-6), "{}", s.x); // cos²30° = 0.75
                                                                  // The peak: V the mirror of L, so H = N and (N·H)^n = 1 whatever n.
     let v = vec3a(-l.x, l.y, 0.0);
-    let (_, s) = shade::local(glam::Vec3::ONE, glam::Vec3::ONE, glam::Vec3::ZERO, ks, 500.0, n, l, v, Blinn);
+    let (_, s) = shade::local(
+        glam::Vec3::ONE,
+        glam::Vec3::ONE,
+        &shade::Lobe { kd: glam::Vec3::ZERO, ks_eff: ks, n: 500.0, highlight: Blinn },
+        &shade::Frame { n, l, v },
+    );
     assert!(close(s.x, 0.5, 1e-4));
     // Phong's cosine for the same L and V is R·V = cos 60°: it falls off twice as fast in angle.
     assert!(close(shade::highlight_cos(shade::Highlight::Phong, n, l, n), 60f64.to_radians().cos(), 1e-6));
@@ -489,7 +505,16 @@ edge1 = [40.0, 0.0, 0.0]
 edge2 = [0.0, 0.0, -40.0]
 material = "white"
 "#;
-    let (scene, _) = glint::scene::load_toml_str(toml, "t", std::path::Path::new(".")).unwrap();
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: toml,
+            label: "t",
+            format: glint::scene::Format::Toml,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     let film = glint_render(toml, Some(1));
     let raster = scene.camera.raster(9, 1, false);
     let mut inside = 0;

@@ -68,9 +68,16 @@ fn setup(dir: &Path) {
     img.save(dir.join("tex.png")).unwrap();
 }
 
-fn load(dir: &Path, mesh: &str) -> glint::Scene {
+/// The scene of a camera and `mesh`, with what loading it reported.
+fn load_reported(dir: &Path, mesh: &str) -> (glint::Scene, glint::scene::LoadReport) {
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{mesh}");
-    glint::scene::load_toml_str(&toml, "t.toml", dir).unwrap_or_else(|e| panic!("{e}")).0
+    let input = glint::scene::Input::Text {
+        text: &toml,
+        label: "t.toml",
+        format: glint::scene::Format::Toml,
+        base: dir,
+    };
+    glint::scene::load(input, &Default::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The material of the k-th face (in file order: m0 .. m10, then the unknown one).
@@ -82,7 +89,7 @@ fn mat(s: &glint::Scene, k: usize) -> &Material {
 fn every_illum_row_by_hand() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let s = load(dir.path(), "[[mesh]]\nfile = \"m.obj\"\n");
+    let (s, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"m.obj\"\n");
     let v = Vec3::splat;
     // 0: the colour is kd, unlit.
     assert!(mat(&s, 0).unlit && mat(&s, 0).kd == Vec3::new(0.5, 0.4, 0.3));
@@ -113,7 +120,7 @@ fn every_illum_row_by_hand() {
     assert_eq!((t.scale, t.offset), ([2.0, 3.0], [0.5, 0.25]));
     // The unknown usemtl: the default material.
     assert_eq!(*mat(&s, 11), Material::default());
-    let w = s.warnings.join("\n");
+    let w = report.warnings.join("\n");
     for want in [
         "m.mtl:37: material \"m8\": illum 8",
         "m.mtl:41: material \"m9\": illum 9",
@@ -133,12 +140,12 @@ fn a_missing_mtl_warns_and_the_faces_stay_visible() {
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
     )
     .unwrap();
-    let s = load(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
+    let (s, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
     assert_eq!(*mat(&s, 0), Material::default());
     assert!(
-        s.warnings.iter().any(|w| w.contains("a.obj: cannot read its MTL") && w.contains("gone.mtl")),
+        report.warnings.iter().any(|w| w.contains("a.obj: cannot read its MTL") && w.contains("gone.mtl")),
         "{:?}",
-        s.warnings
+        report.warnings
     );
 }
 
@@ -148,12 +155,15 @@ fn a_mesh_used_twice_is_read_once() {
     setup(dir.path());
     let two = "[[mesh]]\nfile = \"m.obj\"\n[[mesh]]\nfile = \"m.obj\"\ntranslate = [5.0, 0.0, 0.0]\n";
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{two}");
-    let src = glint::scene::Source { file: "t.toml", text: &toml };
-    let def = glint::scene::build::parse(&src).unwrap();
-    // Count reads through the builder the build uses: load twice, expect one read and both copies.
-    let s = glint::scene::build::build(def, &src, dir.path(), &glint::scene::Files::default()).unwrap();
+    let input = glint::scene::Input::Text {
+        text: &toml,
+        label: "t.toml",
+        format: glint::scene::Format::Toml,
+        base: dir.path(),
+    };
+    let (s, report) = glint::scene::load(input, &Default::default()).unwrap();
     // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
-    assert_eq!(s.meshes_read, 1);
+    assert_eq!(report.meshes_read, 1);
     assert_eq!((s.meshes.len(), s.instances.len(), s.shapes().len()), (1, 2, 0));
     assert_eq!(s.meshes[0].shapes.len(), 12);
     assert_eq!(s.primitive_counts().1, 24);
@@ -179,7 +189,19 @@ fn an_instanced_mesh_renders_as_its_flattened_copies() {
              [[quad]]\ncorner = [-4.0, 0.0, 4.0]\nedge1 = [8.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, -8.0]\nmaterial = \"red\"\n"
         )
     };
-    let load = |text: String| glint::scene::load_toml_str(&text, "t.toml", dir.path()).unwrap().0;
+    let load = |text: String| {
+        glint::scene::load(
+            glint::scene::Input::Text {
+                text: &text,
+                label: "t.toml",
+                format: glint::scene::Format::Toml,
+                base: dir.path(),
+            },
+            &Default::default(),
+        )
+        .unwrap()
+        .0
+    };
     let inst = load(scene("a.obj"));
     let flat = load(scene("b.obj"));
     assert_eq!((inst.instances.len(), flat.instances.len()), (2, 0));
@@ -201,14 +223,15 @@ fn an_instanced_mesh_renders_as_its_flattened_copies() {
 #[test]
 fn an_explicit_mtl_textures_a_mesh_that_names_none() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let (s, _) = glint::scene::load_file(&dir.join("spot.toml")).unwrap();
+    let (s, report) =
+        glint::scene::load(glint::scene::Input::Path(&dir.join("spot.toml")), &Default::default()).unwrap();
     assert_eq!(s.textures.len(), 1, "the texture is read once for both cows");
-    assert_eq!(s.meshes_read, 1);
+    assert_eq!(report.meshes_read, 1);
     // Both cows are instances of one mesh, every face textured.
     assert_eq!((s.meshes.len(), s.instances.len()), (1, 2));
     assert_eq!(s.meshes[0].shapes.len(), 5856);
     assert!(s.meshes[0].prims.iter().all(|p| s.materials[p.material as usize].kd_texture.is_some()));
-    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
 }
 
 #[test]
@@ -232,7 +255,11 @@ fn a_bare_obj_is_framed_lit_and_rendered_in_one_command() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The whole bunny in view: some pixels hit, the border does not, the background is grey.
-    let (s, _) = glint::scene::load_obj_file(&bunny, None).unwrap();
+    let (s, _) = glint::scene::load(
+        glint::scene::Input::Path(&bunny),
+        &glint::scene::LoadOptions { mtl: None, ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(s.image.background, Vec3::splat(0.18));
     assert_eq!(s.lights.len(), 2);
     let mut s = s;
@@ -253,9 +280,11 @@ fn a_bare_obj_is_framed_lit_and_rendered_in_one_command() {
 #[test]
 fn the_cow_with_the_shipped_mtl_is_textured() {
     let spot = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/spot");
-    let (s, _) =
-        glint::scene::load_obj_file(&spot.join("spot_triangulated.obj"), Some(&spot.join("spot.mtl")))
-            .unwrap();
+    let (s, _) = glint::scene::load(
+        glint::scene::Input::Path(&spot.join("spot_triangulated.obj")),
+        &glint::scene::LoadOptions { mtl: Some(spot.join("spot.mtl")), ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(s.textures.len(), 1);
     assert!(s.prims.iter().all(|p| s.materials[p.material as usize].kd_texture.is_some()));
 }
@@ -286,7 +315,11 @@ fn plate_obj() -> String {
 fn the_automatic_camera_fits_the_box_at_any_aspect() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("plate.obj"), plate_obj()).unwrap();
-    let (s, _) = glint::scene::load_obj_file(&dir.path().join("plate.obj"), None).unwrap();
+    let (s, _) = glint::scene::load(
+        glint::scene::Input::Path(&dir.path().join("plate.obj")),
+        &glint::scene::LoadOptions { mtl: None, ..Default::default() },
+    )
+    .unwrap();
     let (lo, hi) = s.accel.bounds().unwrap();
     for aspect in [4.0 / 3.0, 16.0 / 9.0, 1.0, 0.5, 0.2] {
         let c = glint::scene::auto_camera(lo, hi, aspect).unwrap();

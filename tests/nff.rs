@@ -5,16 +5,34 @@ mod common;
 
 use glam::{vec3a, Vec3A};
 use glint::geometry::Shape;
-use glint::scene::{load_nff_str, Sampling, Scene};
+use glint::scene::{Sampling, Scene};
 
 const VIEW: &str = "v\nfrom 0 0 10\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 6\n";
 
 fn nff(body: &str) -> Scene {
-    load_nff_str(&format!("{VIEW}{body}"), "t.nff").unwrap_or_else(|e| panic!("{e}")).0
+    glint::scene::load(
+        glint::scene::Input::Text {
+            text: &format!("{VIEW}{body}"),
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .0
 }
 
 fn nff_err(text: &str) -> String {
-    match load_nff_str(text, "t.nff") {
+    match glint::scene::load(
+        glint::scene::Input::Text {
+            text,
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    ) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("accepted:\n{text}"),
     }
@@ -41,7 +59,17 @@ fn up_need_not_be_perpendicular() {
 }
 
 fn nff_body_view(text: &str) -> Scene {
-    load_nff_str(text, "t.nff").unwrap_or_else(|e| panic!("{e}")).0
+    glint::scene::load(
+        glint::scene::Input::Text {
+            text,
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .0
 }
 
 fn angle_between(a: Vec3A, b: Vec3A) -> f64 {
@@ -71,8 +99,26 @@ fn hither_hides_what_is_nearer() {
     let text = |h: f32| {
         format!("v from 0 0 10 at 0 0 0 up 0 1 0 angle 10 hither {h} resolution 1 1\nl 0 0 10\n{body}")
     };
-    let (near, _) = load_nff_str(&text(0.0), "t.nff").unwrap();
-    let (far, _) = load_nff_str(&text(5.0), "t.nff").unwrap();
+    let (near, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: &text(0.0),
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
+    let (far, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: &text(5.0),
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     let px = |s: &Scene| glint::render::render(s, &Default::default()).unwrap().0.get(0, 0);
     let (a, b) = (px(&near), px(&far));
     assert!(a[1] > 0.1 && a[0] == 0.0, "{a:?}");
@@ -279,7 +325,16 @@ fn nff_render_matches_reference() {
             *ip = mul(*ip, share);
         }
     }
-    let (scene, _) = load_nff_str(&text, "t.nff").unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: &text,
+            label: "t.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}\n{text}"));
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     let (bad, worst) = compare(&film, &s.render(), 5e-4);
     assert!(bad <= 2, "{bad} pixels differ, worst {worst}");
@@ -290,8 +345,12 @@ fn nff_render_matches_reference() {
 #[test]
 fn the_toml_equivalent_renders_the_same() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let (a, _) = glint::scene::load_file(&dir.join("spd_mini.nff")).unwrap();
-    let (b, _) = glint::scene::load_file(&dir.join("spd_mini.toml")).unwrap();
+    let (a, _) =
+        glint::scene::load(glint::scene::Input::Path(&dir.join("spd_mini.nff")), &Default::default())
+            .unwrap();
+    let (b, _) =
+        glint::scene::load(glint::scene::Input::Path(&dir.join("spd_mini.toml")), &Default::default())
+            .unwrap();
     assert_eq!(a.image, b.image);
     assert_eq!(a.camera, b.camera);
     assert_eq!(a.primitive_counts(), b.primitive_counts());

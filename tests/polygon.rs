@@ -2,7 +2,7 @@
 //! generated gear outline and for every polygon of the SPD's gears scenes when ../shared is there.
 
 use glam::{vec3a, DVec2, Vec3A};
-use glint::polygon::triangulate;
+use glint::geometry::polygon::triangulate;
 
 /// Shoelace area of the polygon projected onto the plane orthogonal to `drop` (absolute).
 fn projected(v: &[Vec3A], drop: usize) -> Vec<DVec2> {
@@ -31,7 +31,7 @@ fn inside(p: &[DVec2], q: DVec2) -> bool {
 fn check(v: &[Vec3A]) {
     let t = triangulate(v).expect("polygon with area");
     assert!(!t.not_simple);
-    let n = glint::polygon::newell_normal(v);
+    let n = glint::geometry::polygon::newell_normal(v);
     let drop = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
         0
     } else if n.y.abs() >= n.z.abs() {

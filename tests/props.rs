@@ -1,4 +1,4 @@
-//! Property tests (issue 7): intersections against float64 solutions written here from scratch,
+//! Property tests: intersections against float64 solutions written here from scratch,
 //! at scales from 1e-3 to 1e4 and far from the origin; watertightness of closed meshes over 10^6
 //! rays; rays exactly through shared edges and vertices; reintersection of spawned rays; and the
 //! invariants of every shading term.
@@ -267,7 +267,7 @@ proptest! {
                 b.add_cone(c, m);
             }
         }
-        let scene = b.finish();
+        let (scene, _) = b.finish();
         let ray = Ray::new(origin, dir);
         let Some(hit) = scene.accel.closest_hit(&ray) else { return Ok(()) };
         let surf = scene.surface(&hit, &ray);
@@ -321,7 +321,7 @@ proptest! {
         let dprime = glint::shade::attenuation(1.0 + att[0], att[1], att[2], dist);
         prop_assert!(dprime.is_finite() && dprime >= 1.0);
         let hl = if blinn { glint::shade::Highlight::Blinn } else { glint::shade::Highlight::Phong };
-        let (dt, st) = glint::shade::local(Rgb::ONE, rgb(ip) / dprime, rgb(kd), rgb(ks), n_exp, n, l, v, hl);
+        let (dt, st) = glint::shade::local(Rgb::ONE, rgb(ip) / dprime, &glint::shade::Lobe { kd: rgb(kd), ks_eff: rgb(ks), n: n_exp, highlight: hl }, &glint::shade::Frame { n, l, v });
         prop_assert!(ok(dt, rgb(kd) * rgb(ip) / dprime) && ok(st, rgb(ks) * rgb(ip) / dprime));
         for (c, m) in [(n.dot(v).abs(), mu), (n.dot(v).abs(), 1.0 / mu)] {
             let f = glint::shade::fresnel(c, m);
@@ -488,7 +488,11 @@ fn no_ray_escapes_a_closed_mesh() {
 #[test]
 fn no_ray_leaks_through_the_bunny() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/bunny.obj");
-    let (scene, _) = glint::scene::load_obj_file(&path, None).unwrap();
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Path(&path),
+        &glint::scene::LoadOptions { mtl: None, ..Default::default() },
+    )
+    .unwrap();
     let tris: Vec<[Vec3A; 3]> = scene
         .shapes()
         .iter()
@@ -584,7 +588,16 @@ fn camera_inside_a_cube_sees_no_background() {
             f(t[2])
         ));
     }
-    let (scene, _) = glint::scene::load_toml_str(&text, "cube.toml", std::path::Path::new(".")).unwrap();
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: &text,
+            label: "cube.toml",
+            format: glint::scene::Format::Toml,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     let (film, _) = glint::render::render(&scene, &glint::render::RenderOptions::default()).unwrap();
     let red = film.pixels.iter().filter(|p| p[0] > 0.0).count();
     assert_eq!(red, 0, "{red} pixels saw the background");

@@ -36,7 +36,10 @@ fn channels(path: &Path) -> Channels {
 #[test]
 fn a_crop_is_that_window_of_the_full_render() {
     for (file, extra) in [("whitted.toml", &["--samples", "4"][..]), ("spd_mini.nff", &[][..])] {
-        let mut s = glint::scene::load_file(Path::new(&scene(file))).unwrap().0;
+        let mut s =
+            glint::scene::load(glint::scene::Input::Path(Path::new(&scene(file))), &Default::default())
+                .unwrap()
+                .0;
         s.image.width = 50;
         s.image.height = 40;
         if !extra.is_empty() {

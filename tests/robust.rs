@@ -1,4 +1,4 @@
-//! Robustness of the renderer itself (issue 7): bounded recursion, non-finite values, resources
+//! Robustness of the renderer itself: bounded recursion, non-finite values, resources
 //! checked before they are spent, hostile text, degenerate geometry, outputs that survive a kill,
 //! and `--restrict-paths`.
 
@@ -21,7 +21,16 @@ fn stderr(o: &Output) -> String {
 }
 
 fn load(text: &str) -> Result<scene::Scene, scene::SceneError> {
-    scene::load_toml_str(text, "test.toml", Path::new(".")).map(|(s, _)| s)
+    glint::scene::load(
+        glint::scene::Input::Text {
+            text,
+            label: "test.toml",
+            format: glint::scene::Format::Toml,
+            base: Path::new("."),
+        },
+        &Default::default(),
+    )
+    .map(|(s, _)| s)
 }
 
 const CAMERA: &str = "[camera]\neye = [0, 0, 0]\nlook_at = [0, 0, -1]\nfov = 20\n";
@@ -37,16 +46,22 @@ fn facing_mirrors_at_a_million_levels_are_capped() {
          [[quad]]\ncorner = [-1000, -1000, -1]\nedge1 = [2000, 0, 0]\nedge2 = [0, 2000, 0]\nmaterial = \"mirror\"\n\
          [[quad]]\ncorner = [-1000, -1000, 1]\nedge1 = [0, 2000, 0]\nedge2 = [2000, 0, 0]\nmaterial = \"mirror\"\n"
     );
-    let s = load(&text).unwrap();
-    assert_eq!(s.image.max_depth, scene::MAX_DEPTH);
+    let input = scene::Input::Text {
+        text: &text,
+        label: "test.toml",
+        format: scene::Format::Toml,
+        base: Path::new("."),
+    };
+    let (s, report) = scene::load(input, &Default::default()).unwrap();
+    assert_eq!(s.image.max_depth, glint::limits::MAX_DEPTH);
     assert!(
-        s.warnings.iter().any(|w| w.contains("test.toml:4:13") && w.contains("capped at 256")),
+        report.warnings.iter().any(|w| w.contains("test.toml:4:13") && w.contains("capped at 256")),
         "{:?}",
-        s.warnings
+        report.warnings
     );
     let (_, counts) = render(&s, &RenderOptions::default()).unwrap();
     assert_eq!(counts.primary, 64);
-    assert_eq!(counts.reflected, 64 * scene::MAX_DEPTH as u64);
+    assert_eq!(counts.reflected, 64 * glint::limits::MAX_DEPTH as u64);
 }
 
 /// The CLI's --max-depth is capped the same way, with a warning.
@@ -121,7 +136,7 @@ fn nan_geometry_through_the_builder_renders_finite() {
         .push(glint::light::Light::Directional { direction: Vec3A::ZERO, intensity: glint::color::Rgb::ONE });
     b.lights
         .push(glint::light::Light::Directional { direction: -Vec3A::Z, intensity: glint::color::Rgb::ONE });
-    let s = b.finish();
+    let (s, _) = b.finish();
     let (film, counts) = render(&s, &RenderOptions::default()).unwrap();
     assert!(film.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
     assert!(counts.primary_hits > 0, "the finite sphere is still seen");
@@ -188,19 +203,32 @@ fn truncated_bom_and_crlf_scenes() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("lf.toml"), text).unwrap();
     std::fs::write(dir.path().join("crlf.toml"), format!("\u{feff}{}", text.replace('\n', "\r\n"))).unwrap();
-    let a = scene::load_file(&dir.path().join("lf.toml")).unwrap().0;
-    let b = scene::load_file(&dir.path().join("crlf.toml")).unwrap().0;
+    let a = glint::scene::load(glint::scene::Input::Path(&dir.path().join("lf.toml")), &Default::default())
+        .unwrap()
+        .0;
+    let b = glint::scene::load(glint::scene::Input::Path(&dir.path().join("crlf.toml")), &Default::default())
+        .unwrap()
+        .0;
     let fa = render(&a, &RenderOptions::default()).unwrap().0;
     let fb = render(&b, &RenderOptions::default()).unwrap().0;
     assert!(fa.pixels == fb.pixels);
 
     let nff = include_str!("../scenes/spd_mini.nff");
     for i in (0..nff.len()).filter(|&i| nff.is_char_boundary(i)) {
-        let _ = scene::load_nff_str(&nff[..i], "cut.nff");
+        let _ = glint::scene::load(
+            glint::scene::Input::Text {
+                text: &nff[..i],
+                label: "cut.nff",
+                format: glint::scene::Format::Nff,
+                base: std::path::Path::new("."),
+            },
+            &Default::default(),
+        );
     }
     let crlf = format!("\u{feff}{}", nff.replace('\n', "\r\n"));
     std::fs::write(dir.path().join("crlf.nff"), crlf).unwrap();
-    assert!(scene::load_file(&dir.path().join("crlf.nff")).is_ok());
+    assert!(glint::scene::load(glint::scene::Input::Path(&dir.path().join("crlf.nff")), &Default::default())
+        .is_ok());
 }
 
 /// Random bytes, numbers beyond f32, 20000-deep nesting and 20000 materials.
@@ -218,17 +246,33 @@ fn hostile_text() {
         let data: Vec<u8> = (0..512).map(|_| bytes()).collect();
         let text = String::from_utf8_lossy(&data);
         let _ = load(&text);
-        let _ = scene::load_nff_str(&text, "r.nff");
+        let _ = glint::scene::load(
+            glint::scene::Input::Text {
+                text: &text,
+                label: "r.nff",
+                format: glint::scene::Format::Nff,
+                base: std::path::Path::new("."),
+            },
+            &Default::default(),
+        );
         let files = Files::memory_only().with_file("/r/m.obj", data.clone());
-        let _ = scene::load_obj_with(Path::new("/r/m.obj"), None, &files);
+        let _ = glint::scene::load(
+            glint::scene::Input::Path(Path::new("/r/m.obj")),
+            &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+        );
     }
 
     let e =
         load(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, -3]\nradius = 1e39\n")).err().unwrap().to_string();
     assert!(e.starts_with("test.toml:7:10:"), "{e}");
-    let e = scene::load_nff_str(
-        "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 8\ns 0 0 0 1e39\n",
-        "n.nff",
+    let e = glint::scene::load(
+        glint::scene::Input::Text {
+            text: "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 8\ns 0 0 0 1e39\n",
+            label: "n.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
     )
     .err()
     .unwrap()
@@ -257,25 +301,45 @@ fn degenerate_obj_geometry() {
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv nan 0 0\n\
                f 1 2 3\nf 1 2 4\nf 1 2 5\np 1\nl 1 2\nl 2 3\n";
     let files = Files::memory_only().with_file("/d/m.obj", obj);
-    let (s, _) = scene::load_obj_with(Path::new("/d/m.obj"), None, &files).unwrap();
+    let (s, report) = glint::scene::load(
+        glint::scene::Input::Path(Path::new("/d/m.obj")),
+        &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(s.shapes().len(), 1, "the collinear and the NaN triangle are dropped");
-    let w = s.warnings.join("\n");
+    let w = report.warnings.join("\n");
     assert!(w.contains("dropped 2 degenerate triangle(s)"), "{w}");
     assert!(w.contains("dropped 1 point and 2 line element(s)"), "{w}");
     // A polyline of three points is a line too, not a triangle (tobj reads `l` as it reads `f`).
     let poly = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nl 1 2 4\n";
     let files = Files::memory_only().with_file("/d/l.obj", poly);
-    let (s, _) = scene::load_obj_with(Path::new("/d/l.obj"), None, &files).unwrap();
+    let (s, report) = glint::scene::load(
+        glint::scene::Input::Path(Path::new("/d/l.obj")),
+        &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(s.shapes().len(), 1, "the polyline became a triangle");
-    assert!(s.warnings.join("\n").contains("dropped 0 point and 1 line element(s)"));
+    assert!(report.warnings.join("\n").contains("dropped 0 point and 1 line element(s)"));
 
     let bad = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2  7\n";
     let files = Files::memory_only().with_file("/d/b.obj", bad);
-    let e = scene::load_obj_with(Path::new("/d/b.obj"), None, &files).err().unwrap().to_string();
+    let e = glint::scene::load(
+        glint::scene::Input::Path(Path::new("/d/b.obj")),
+        &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+    )
+    .err()
+    .unwrap()
+    .to_string();
     assert!(e.contains("/d/b.obj:5:8: face vertex index out of bounds"), "{e}");
     let rel = "v 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n";
     let files = Files::memory_only().with_file("/d/r.obj", rel);
-    let e = scene::load_obj_with(Path::new("/d/r.obj"), None, &files).err().unwrap().to_string();
+    let e = glint::scene::load(
+        glint::scene::Input::Path(Path::new("/d/r.obj")),
+        &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+    )
+    .err()
+    .unwrap()
+    .to_string();
     assert!(e.contains("/d/r.obj:2:"), "{e}");
 }
 
@@ -286,7 +350,10 @@ fn mtl_that_would_panic_tobj_is_an_error_or_read() {
     let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
     for mtl in ["newmtl a\nKs 0.5\n", "newmtl a\nKd 1 2\n", "newmtl a\nKa\n", "newmtl\nNs x\n"] {
         let files = Files::memory_only().with_file("/p/m.obj", obj).with_file("/p/m.mtl", mtl);
-        let _ = scene::load_obj_with(Path::new("/p/m.obj"), None, &files);
+        let _ = glint::scene::load(
+            glint::scene::Input::Path(Path::new("/p/m.obj")),
+            &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+        );
     }
 }
 
@@ -398,10 +465,13 @@ fn restrict_paths() {
 fn malformed_obj_and_mtl_statements_are_located() {
     let obj = |text: &str| {
         let files = Files::memory_only().with_file("/m/x.obj", text);
-        scene::load_obj_with(Path::new("/m/x.obj"), None, &files)
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default()
+        glint::scene::load(
+            glint::scene::Input::Path(Path::new("/m/x.obj")),
+            &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default()
     };
     assert!(obj("v 0 0 0\nv 1 0\nf 1 1 1\n").contains("/m/x.obj:2:6: position parse error"));
     assert!(obj("v 0 0 0\nv 1 0 x\n").contains("/m/x.obj:2:7: position parse error"));
@@ -414,8 +484,12 @@ fn malformed_obj_and_mtl_statements_are_located() {
     let mtl_warnings = |mtl: &str| {
         let o = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
         let files = Files::memory_only().with_file("/m/x.obj", o).with_file("/m/m.mtl", mtl);
-        let (s, _) = scene::load_obj_with(Path::new("/m/x.obj"), None, &files).unwrap();
-        (s.warnings.join("\n"), s.materials.iter().map(|m| m.kd.to_array()).collect::<Vec<_>>())
+        let (s, report) = glint::scene::load(
+            glint::scene::Input::Path(Path::new("/m/x.obj")),
+            &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
+        )
+        .unwrap();
+        (report.warnings.join("\n"), s.materials.iter().map(|m| m.kd.to_array()).collect::<Vec<_>>())
     };
     let (w, kd) = mtl_warnings("newmtl a\nKd 1 2\nKs 0.5\nNi\nillum 300\nKd 0.25 0.5 0.75\n");
     assert!(

@@ -19,8 +19,9 @@ fn every_shipped_scene_renders() {
     let files = scene_files();
     assert!(files.len() >= 12, "scenes/ holds only {} scenes", files.len());
     for path in files {
-        let (mut scene, _) = glint::scene::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
+        let (mut scene, report) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(report.warnings.is_empty(), "{}: {:?}", path.display(), report.warnings);
         // Small, to keep the test quick; the aspect ratio does not matter here.
         scene.image.width = 40;
         scene.image.height = 30;
@@ -41,7 +42,7 @@ fn the_default_scene_is_the_shipped_whitted_scene() {
 #[test]
 fn the_bunny_mesh_is_all_there() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bunny.toml");
-    let (scene, _) = glint::scene::load_file(&path).unwrap();
+    let (scene, _) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
     // 69,451 faces in the OBJ, plus one sphere and the two triangles of the floor quad.
     assert_eq!(scene.shapes().len(), 69_451 + 1 + 2);
 }
@@ -56,7 +57,16 @@ fn renders_in_a_callers_pool_equal_their_own_pools() {
         .unwrap()
         .replace("width = 640", "width = 64")
         .replace("height = 480", "height = 48");
-    let (scene, _) = glint::scene::load_toml_str(&text, "whitted.toml", Path::new(".")).unwrap();
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: &text,
+            label: "whitted.toml",
+            format: glint::scene::Format::Toml,
+            base: Path::new("."),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     let bits = |threads: Option<usize>, in_pool: Option<usize>| {
         let opts = RenderOptions { threads, ..Default::default() };
         let film = match in_pool {

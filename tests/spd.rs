@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 fn render_checked(path: &Path) -> glint::trace::RayCounts {
-    let (scene, _) = glint::scene::load_file(path).unwrap_or_else(|e| panic!("{e}"));
+    let (scene, _) = glint::scene::load(glint::scene::Input::Path(path), &Default::default())
+        .unwrap_or_else(|e| panic!("{e}"));
     let (film, counts) = glint::render::render(&scene, &Default::default()).unwrap();
     assert_eq!(counts.nonfinite_pixels, 0, "{}", path.display());
     assert_eq!(counts.primary, (scene.image.width as u64 + 1) * (scene.image.height as u64 + 1));

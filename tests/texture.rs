@@ -26,7 +26,7 @@ fn texels_decode_from_srgb_and_filter_bilinearly() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.png");
     write_png(&path, 2, 1, &[[0, 128, 255], [255, 64, 10]]);
-    let t = glint::texture::Texture::load(&path, &glint::scene::Files::default()).unwrap();
+    let t = glint::texture::Texture::decode(&std::fs::read(&path).unwrap()).unwrap();
     for (k, code) in [0u8, 128, 255].into_iter().enumerate() {
         assert!((t.texels[0][k] as f64 - linear(code)).abs() < 1e-6);
     }
@@ -68,7 +68,16 @@ edge1 = [2.0, 0.0, 0.0]
 edge2 = [0.0, 2.0, 0.0]
 material = "tex"
 "#;
-    let (scene, _) = glint::scene::load_toml_str(toml, "t.toml", dir.path()).unwrap();
+    let (scene, _) = glint::scene::load(
+        glint::scene::Input::Text {
+            text: toml,
+            label: "t.toml",
+            format: glint::scene::Format::Toml,
+            base: dir.path(),
+        },
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(scene.textures.len(), 1);
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     for (i, (x, y)) in [(1, 1), (4, 1), (1, 4), (4, 4)].into_iter().enumerate() {
@@ -89,7 +98,15 @@ material = "tex"
 fn a_missing_texture_is_a_located_error() {
     let dir = tempfile::tempdir().unwrap();
     let toml = "[camera]\neye = [0.0, 0.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 90.0\n[material.t]\nkd_texture = \"nope.png\"\n";
-    let e = match glint::scene::load_toml_str(toml, "t.toml", dir.path()) {
+    let e = match glint::scene::load(
+        glint::scene::Input::Text {
+            text: toml,
+            label: "t.toml",
+            format: glint::scene::Format::Toml,
+            base: dir.path(),
+        },
+        &Default::default(),
+    ) {
         Err(e) => e,
         Ok(_) => panic!("accepted"),
     };

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use glint::geometry::{offset_ray_origin, Ray};
-use glint::scene::Scene;
+use glint::scene::{Input, LoadOptions, LoadTimes, Scene, SceneError};
 use std::path::{Path, PathBuf};
 
 pub fn repo(p: &str) -> PathBuf {
@@ -45,7 +45,7 @@ pub fn million() -> Scene {
         intensity: glint::color::Rgb::ONE,
     });
     b.ambient = glint::color::Rgb::splat(0.1);
-    b.finish()
+    b.finish().0
 }
 
 /// The primary rays of a `w × h` pinhole view, through the pixel centres.
@@ -76,6 +76,11 @@ pub fn shadow_rays(scene: &Scene, primary: &[Ray]) -> Vec<Ray> {
         .collect()
 }
 
+/// The scene file at `path`, through the library's one loader, with its load times.
+pub fn load(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    glint::scene::load(Input::Path(path), &LoadOptions::default()).map(|(s, r)| (s, r.times))
+}
+
 /// How many of `rays` hit something, their nearest hits found [`PACKET`] consecutive rays at a
 /// time (`Accel::closest_hits`), as the render traces its eye rays.
 pub fn hits_in_packets(scene: &Scene, rays: &[Ray]) -> usize {
@@ -84,7 +89,8 @@ pub fn hits_in_packets(scene: &Scene, rays: &[Ray]) -> usize {
         .map(|c| {
             let mut packet = [c[0]; PACKET];
             packet[..c.len()].copy_from_slice(c);
-            let found = scene.accel.closest_hits(&packet, (1u32 << c.len()) - 1);
+            let mut found = [None; PACKET];
+            scene.accel.closest_hits(&packet, (1u32 << c.len()) - 1, &mut found);
             found.iter().filter(|h| h.is_some()).count()
         })
         .sum()

@@ -561,4 +561,51 @@ mod tests {
         }
         assert!(hits > 2000, "hits {hits}");
     }
+
+    /// Coherent packets of eye rays go through the 8-wide tree together, where the CPU has one;
+    /// rays of mixed directions go one by one; and either way each answer is `closest_hit`'s,
+    /// bit for bit.
+    #[test]
+    fn packets_go_together_where_they_can() {
+        let mut rng = crate::test_rng::Rng(0xd1b5_4a32_d192_ed03);
+        let mut v = |s: f32| rng.v(s);
+        let shapes: Vec<Shape> = (0..2400)
+            .filter_map(|i| {
+                let c = v(40.0);
+                match i % 8 {
+                    0 => Some(Shape::Sphere(Sphere::new(c, 0.2 + v(1.0).x.abs()))),
+                    1 => Cone::new(c, 0.3, c + v(4.0), 0.1, false).map(Shape::Cone),
+                    _ => Some(Shape::Triangle(Triangle::new(c, c + v(3.0), c + v(3.0)))),
+                }
+            })
+            .collect();
+        let accel = Accel::build(&shapes);
+        let (mut together, mut alone) = (0, 0);
+        for i in 0..4000 {
+            let eye = v(70.0);
+            let (aim, du, dv) = (v(20.0), v(0.1), v(0.1));
+            let rays: [Ray; PACKET] = std::array::from_fn(|k| {
+                let d = if i % 4 == 0 { v(2.0) } else { aim + du * k as f32 + dv * (k % 3) as f32 - eye };
+                Ray::new(eye, d.normalize_or(Vec3A::X))
+            });
+            let mut out = [None; PACKET];
+            if accel.closest_packet(&rays, (1 << PACKET) - 1, &mut out) {
+                together += 1;
+            } else {
+                alone += 1;
+                accel.closest_hits(&rays, (1 << PACKET) - 1, &mut out);
+            }
+            for (k, r) in rays.iter().enumerate() {
+                assert_eq!(
+                    format!("{:?}", out[k]),
+                    format!("{:?}", accel.closest_hit(r)),
+                    "packet {i} lane {k}"
+                );
+            }
+        }
+        if accel.node_width() == 8 {
+            assert!(together > 2_000, "only {together} packets traced together");
+        }
+        assert!(alone > 800, "only {alone} packets traced one ray at a time");
+    }
 }

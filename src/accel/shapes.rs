@@ -226,7 +226,9 @@ impl Packed {
             // This leaf's shapes with their caller ids, reused from leaf to leaf.
             let (mut tris, mut spheres, mut cones) = (Vec::new(), Vec::new(), Vec::new());
             for &(first, count) in run {
-                (tris.clear(), spheres.clear(), cones.clear());
+                tris.clear();
+                spheres.clear();
+                cones.clear();
                 let span = first as usize..(first + count) as usize;
                 for (j, &c) in span.clone().zip(&ids[span]) {
                     match shape_of(j, c) {

@@ -69,8 +69,7 @@ impl Reporter {
     }
 
     /// Stops the display (clearing the bar). The thread is woken, not waited for: a sleep of its
-    /// 100 ms period here added 50 ms on average to every render (measured: tetra 0.125 s whole
-    /// process against 0.07 s with `--quiet`).
+    /// 100 ms period here added 50 ms on average to every render.
     pub fn finish(mut self) {
         self.stop.store(true, Ordering::Relaxed);
         if let Some(t) = self.thread.take() {

@@ -62,17 +62,14 @@ impl Cone {
     /// Ernst and Greiner, "Early Split Clipping for Bounding Volume Hierarchies" (2007), cut
     /// triangles' boxes the same way.
     ///
-    /// Measured (cachegrind, whole render at 1 thread, the cost 0.2 against no cut): the SPD rings
-    /// 4.077G → 3.715G instructions, 26.1M → 23.8M mispredicts; its render at 1 thread 0.591 →
-    /// 0.556 s (interleaved medians of 15); the tree within 0.2%. A cost of 0.08 or 0.15 cut the
-    /// rings as well but the tree's cones too finely (+1.7%, +0.7%); 0.3 left the rings nearly
-    /// whole.
+    /// The cost 0.2 is where the SPD rings gain most (9% fewer instructions) without cutting the
+    /// SPD tree's cones too finely.
     ///
     /// The boxes are weighed as `bounds` makes them, less its thousandth at each cut: the box of
     /// the end circles of radius `r0` and `r1` a length `l` apart along the axis `a` extends
     /// `max(e r0, l a + e r1) - min(-e r0, l a - e r1)` along each axis (`e` the circle extent, `a`
-    /// taken positive), with no square root per piece (evaluated through `bounds`, the 36 boxes of
-    /// the SPD rings' 4,200 cones were 13.4M instructions, a third of the BVH build).
+    /// taken positive), with no square root per piece (evaluated through `bounds`, the boxes were
+    /// a third of the BVH build).
     pub fn piece_count(&self) -> u8 {
         let axis = Vec3A::from(self.axis);
         let e = self.circle_extent();
@@ -156,9 +153,9 @@ impl Cone {
     ///
     /// Without a square root: the slack takes the sums of magnitudes `|w|₁` and `|d|₁` (at most √3
     /// times the lengths, a slack still far below the margin), and the test is squared,
-    /// `(|w·m| - slack)² > (1.0001 R)² |m|²` where `|w·m|` exceeds the slack. Three square roots a
-    /// test had been a tenth of the SPD rings' render: 11.2M tests, 2.8M passed on. The
-    /// arithmetic is [`cone_bound`]'s, which `cone4` runs on four cones at once.
+    /// `(|w·m| - slack)² > (1.0001 R)² |m|²` where `|w·m|` exceeds the slack: three square roots a
+    /// test had been a tenth of the SPD rings' render. The arithmetic is [`cone_bound`]'s, which
+    /// `cone4` runs on four cones at once.
     #[inline]
     pub(crate) fn misses_bound(&self, ray: &Ray) -> bool {
         let w = (ray.origin - Vec3A::from(self.base)).to_array();

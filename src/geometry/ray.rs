@@ -80,9 +80,9 @@ fn offset_ray_origin_scalar(p: Vec3A, n: Vec3A) -> Vec3A {
 }
 
 /// [`offset_ray_origin_scalar`] in the three lanes of one SSE2 register: the same bits for every
-/// `p` and for every `n` whose coordinates are NaN or within ±2^23 (a unit normal's are). The
-/// scalar `as i32` of each coordinate, saturating and NaN-checked, was 1.7% of mount's render
-/// (cachegrind), one conversion instruction here.
+/// `p` and for every `n` whose coordinates are NaN or within ±2^23 (a unit normal's are). Why: the
+/// scalar `as i32` of each coordinate is saturating and NaN-checked, a branchy sequence each;
+/// here it is one conversion instruction for all three.
 #[cfg(target_arch = "x86_64")]
 fn offset_ray_origin_sse2(p: Vec3A, n: Vec3A) -> Vec3A {
     use std::arch::x86_64::*;

@@ -18,9 +18,7 @@ pub fn srgb8(c: f32) -> u8 {
 /// smallest value `srgb8` gives code `k + 1` or more (the last entry a sentinel above 1). The
 /// input's bucket of width 1/4096 gives the code at the bucket's start, and at most one threshold
 /// lies inside a bucket (the curve rises by at most 0.8 codes a bucket: `255·12.92/4096` at the
-/// steepest), so one or two comparisons finish it. Measured: a 512² PNG's codes took 11 ms with
-/// `srgb8`; a branch-free binary search over the thresholds still took 5.6% of the tetra
-/// scene's whole process.
+/// steepest), so one or two comparisons finish it: a `powf` per channel took 11 ms of a 512² PNG.
 #[inline]
 pub fn srgb8_fast(c: f32) -> u8 {
     srgb8_table().code(c)
@@ -64,8 +62,8 @@ fn srgb8_table() -> &'static Srgb8Table {
             let code = k as u8 + 1;
             // Bisect on the bit patterns (non-negative floats order as their bits do) for the
             // smallest value not `below`: first within 256 units in the last place of where the
-            // inverse transfer function puts the rounding point, else over all of [0, 1]. Over
-            // all of it every threshold took 30 steps, and the table 0.23 ms of every PNG write.
+            // inverse transfer function puts the rounding point, else over all of [0, 1] (30
+            // steps a threshold).
             let below = |bits: u32| srgb8(f32::from_bits(bits)) < code;
             let guess = crate::color::srgb_decode((k as f32 + 0.5) / 255.0).to_bits().min(one);
             let near = (guess.saturating_sub(256), (guess + 256).min(one));
@@ -146,8 +144,8 @@ pub struct PngOptions {
 
 /// The 8-bit sRGB RGB bytes a PNG of the film shows.
 ///
-/// Rows are converted in parallel (each row's bytes depend on its pixels alone): measured,
-/// tetra's write phase 5.3 → 5.1 ms at 2 threads (median of 7); the deflate after it is serial.
+/// Rows are converted in parallel (each row's bytes depend on its pixels alone); the deflate
+/// after it is serial.
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     let scale = png.exposure.exp2();
     let table = srgb8_table();
@@ -170,11 +168,8 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
     if spec.is_none() && png.alpha_background.is_none() {
         // The beauty as RGB, the common case, straight through the film's rows. A pixel of the
         // same value as the one before it (the background, most of many images) takes that one's
-        // codes, compared bit for bit. Measured, the write phase at 2 threads (interleaved
-        // medians of 15): tetra 5.0 → 3.2 ms, teapot_12 4.7 → 3.9, mount 4.6 → 4.0, balls (no
-        // background) 5.0 → 4.5, the default scene 6.0 → 4.5 (of 11); the same copy of codes in
-        // the general loop below instead, with its per-pixel layer and alpha checks, gave back
-        // half of it (tetra 3.0 → 3.5 ms).
+        // codes, compared bit for bit (a third of a small scene's write phase saved). Kept out of
+        // the general loop below, whose per-pixel layer and alpha checks gave half of it back.
         let rows = out.par_chunks_mut(width * 3).zip(film.pixels.par_chunks(width));
         rows.for_each(|(bytes, pixels)| {
             let mut last: Option<([u32; 3], [u8; 3])> = None;

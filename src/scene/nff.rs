@@ -112,12 +112,10 @@ fn decimal_prefix(b: &[u8]) -> Option<(f32, usize)> {
     Some((if negative { -v } else { v }, i))
 }
 
-/// The largest vertex count accepted for one polygon (the SPD's largest has 144).
 use crate::limits::MAX_POLYGON_VERTICES;
 
-/// Reads the tokens as it goes. A list of them all, made first, took 24 bytes a token (4.4 MB
-/// for teapot_12's 184,475, grown by doubling), and its page faults and copies were a quarter of
-/// the parse: teapot_12's parse phase 13.0 -> 9.3 ms without it (interleaved medians of 15).
+/// Reads the tokens as it goes: a list of them all, made first, took 24 bytes a token, and its
+/// page faults and copies were a quarter of the parse.
 struct Parser<'a> {
     src: &'a Source<'a>,
     /// Where the next token is looked for.
@@ -151,9 +149,8 @@ impl<'a> Parser<'a> {
         self.at = t.at + t.text.len();
     }
 
-    /// A finite number. A plain decimal is read in the one scan that finds its end (teapot_12's
-    /// parse 78.1M → 67.2M instructions, its parse phase 9.1 → 7.7 ms, interleaved medians of
-    /// 15); anything else goes through its token, as before.
+    /// A finite number. A plain decimal is read in the one scan that finds its end (a sixth of
+    /// the parse's instructions saved); anything else goes through its token.
     #[inline]
     fn num(&mut self, what: &str) -> Result<(f32, Token<'a>), SceneError> {
         let text = self.src.text;

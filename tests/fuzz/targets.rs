@@ -14,13 +14,29 @@ const DIR: &str = "/glint-fuzz";
 /// A TOML scene through the reader and the builder.
 pub fn toml_scene(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let _ = scene::load_toml_with(text, "fuzz.toml", Path::new(DIR), &Files::memory_only());
+    let _ = glint::scene::load(
+        glint::scene::Input::Text {
+            text,
+            label: "fuzz.toml",
+            format: glint::scene::Format::Toml,
+            base: Path::new(DIR),
+        },
+        &glint::scene::LoadOptions { files: Some(Files::memory_only()), ..Default::default() },
+    );
 }
 
 /// An NFF scene through the reader and the builder.
 pub fn nff_scene(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let _ = scene::load_nff_str(text, "fuzz.nff");
+    let _ = glint::scene::load(
+        glint::scene::Input::Text {
+            text,
+            label: "fuzz.nff",
+            format: glint::scene::Format::Nff,
+            base: std::path::Path::new("."),
+        },
+        &Default::default(),
+    );
 }
 
 /// An OBJ and its MTL (the bytes before and after the first NUL) through the mesh loader, with
@@ -36,7 +52,14 @@ pub fn obj_mtl(data: &[u8]) {
     let obj_path = format!("{DIR}/m.obj");
     let mtl_path = format!("{DIR}/m.mtl");
     let explicit = data.first().is_some_and(|b| b % 2 == 1);
-    let _ = scene::load_obj_with(Path::new(&obj_path), explicit.then_some(Path::new(&mtl_path)), &files);
+    let _ = glint::scene::load(
+        glint::scene::Input::Path(Path::new(&obj_path)),
+        &glint::scene::LoadOptions {
+            mtl: (explicit.then_some(Path::new(&mtl_path))).map(std::path::Path::to_path_buf),
+            files: Some(files.clone()),
+            ..Default::default()
+        },
+    );
 }
 
 /// A tiny render (at most 8 x 8 pixels, 4 samples, depth 3) of any TOML (first byte even) or NFF
@@ -45,9 +68,25 @@ pub fn tiny_render(data: &[u8]) {
     let Some((&first, rest)) = data.split_first() else { return };
     let Ok(text) = std::str::from_utf8(rest) else { return };
     let loaded = if first % 2 == 0 {
-        scene::load_toml_with(text, "fuzz.toml", Path::new(DIR), &Files::memory_only())
+        glint::scene::load(
+            glint::scene::Input::Text {
+                text,
+                label: "fuzz.toml",
+                format: glint::scene::Format::Toml,
+                base: Path::new(DIR),
+            },
+            &glint::scene::LoadOptions { files: Some(Files::memory_only()), ..Default::default() },
+        )
     } else {
-        scene::load_nff_str(text, "fuzz.nff")
+        glint::scene::load(
+            glint::scene::Input::Text {
+                text,
+                label: "fuzz.nff",
+                format: glint::scene::Format::Nff,
+                base: std::path::Path::new("."),
+            },
+            &Default::default(),
+        )
     };
     let Ok((mut s, _)) = loaded else { return };
     let img = &mut s.image;

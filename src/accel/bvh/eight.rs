@@ -1,11 +1,9 @@
 //! The 8-wide tree for CPUs with AVX: the 4-wide tree's layout with eight children a node, tested
 //! in the eight lanes of one AVX register.
 //!
-//! Why: on this project's machines (Intel Xeon with AVX-512) Embree picks its BVH8 at run time,
-//! and its SSE2 BVH4 is 20-80% slower on the same rays. A step through an 8-wide node costs
-//! about what a 4-wide one does in SSE, and a ray takes fewer of them: measured (`embree_dump`,
-//! 1 thread, interleaved), primary rays 14-23% faster on balls, bunny, gears and the 1M grid,
-//! shadow rays 12-24%, tetra level. The build stays portable: the AVX code is compiled for AVX
+//! Why: a step through an 8-wide node costs about what a 4-wide one does in SSE, and a ray takes
+//! fewer of them (Embree picks its BVH8 on such CPUs for the same reason); `benches/embree.sh`
+//! measures both trees on the same rays. The build stays portable: the AVX code is compiled for AVX
 //! alone (`#[target_feature]`), and a [`Bvh8`] can only be made by [`Bvh8::from_binary`], which
 //! checks that the CPU has AVX: holding one is the proof that its walks may run.
 //!
@@ -51,8 +49,8 @@ const INLINE: usize = 96;
 /// lanes whose box the ray enters before `$tmax` (all bits set). The arithmetic of
 /// `Bvh4::hit_children` lane for lane: the near and far plane of each axis picked by the ray's
 /// direction, no fused multiply-add. A macro, so that it is written in the AVX traversal loops
-/// themselves: as a function (with `#[target_feature]` and `#[inline]`) it stayed a call per node
-/// (gears' whole render 3.81G → 4.10G instructions).
+/// themselves: as a function (with `#[target_feature]` and `#[inline]`) it stayed a call per
+/// node, 8% more instructions in a render.
 macro_rules! slab {
     ($p:expr, $ray:expr, $planes:expr, $tmax:expr) => {{
         let (p, ray) = ($p, $ray);

@@ -177,9 +177,8 @@ macro_rules! pop_and_visit {
 pub(crate) use pop_and_visit;
 
 /// A traversal stack entry, left unwritten until pushed: zeroing the whole stack first cost
-/// every walk a memset (384 bytes a single-ray walk of the 8-wide tree, 768 a packet's; tetra's
-/// whole render at 1 thread 282.6M → 278.5M instructions without them, mount -0.7%, rings and
-/// gears -0.4%). Only entries below the stack's top are read, and each was written by its push.
+/// every walk a memset (384 bytes a single-ray walk of the 8-wide tree). Only entries below the
+/// stack's top are read, and each was written by its push.
 pub(crate) type Slot<T> = std::mem::MaybeUninit<T>;
 
 /// A child of a wide node: its box and its code (a node index, or `LEAF | leaf index`).

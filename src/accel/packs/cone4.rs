@@ -2,8 +2,8 @@
 //! rejects rays by, as structure of arrays, tested in the lanes of glam's `Vec4`, as `sphere4`
 //! tests spheres. The lanes a ray may meet go on to each cone's own double-precision solve.
 //!
-//! Why: the SPD rings' 4,200 cylinders, cut into pieces for the BVH, lie about three to a leaf,
-//! and a leaf tested them one at a time: 11.2M bound tests in a render, of which 2.8M passed.
+//! Why: thin cylinders, cut into pieces for the BVH, lie about three to a leaf, and a leaf tested
+//! them one at a time, though only a quarter of the bound tests pass.
 //!
 //! Exactness: each lane runs [`cone_bound`], the scalar test's own arithmetic, on the same `f32`
 //! values, so a lane rejects exactly the rays the scalar test rejects.

@@ -4,7 +4,7 @@
 /// How glint has tobj read an OBJ: triangulated (a fan, as `obj` triangulates too), one index per
 /// corner, points and lines dropped.
 pub(crate) fn tobj_options() -> tobj::LoadOptions {
-    // Keep `..Default::default()`: some fields exist only with some tobj features (NOTES-obvhs.md).
+    // Keep `..Default::default()`: some fields exist only with some of tobj's features.
     #[allow(clippy::needless_update)]
     tobj::LoadOptions {
         triangulate: true,

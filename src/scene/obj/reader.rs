@@ -2,8 +2,7 @@
 //! nearly every OBJ file is made of: `v`, `vt`, `vn`, `f`, `usemtl`, `mtllib`, `o`, `g`, `s`, `p`
 //! and comments.
 //!
-//! Why a reader of its own: tobj reads one line at a time on one thread (about 100 MB/s here:
-//! 0.38 s of a 38 MB, 1M-triangle file) and gives each `(v, vt, vn)` corner a single index through
+//! Why a reader of its own: tobj reads one line at a time on one thread (about 100 MB/s) and gives each `(v, vt, vn)` corner a single index through
 //! a hash map. This reader cuts the text into pieces at line ends, counts the vertex statements of
 //! every piece (so that each piece knows how many came before it, for relative indices), then
 //! parses the pieces in parallel and keeps the three index lists as the file writes them.
