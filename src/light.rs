@@ -40,6 +40,7 @@ pub struct Incident {
 
 impl Light {
     /// The light arriving at `p`; `None` where it is undefined (a point light exactly at `p`).
+    #[inline]
     pub fn illuminate(&self, p: Vec3A) -> Option<Incident> {
         match *self {
             Light::Point { position, intensity, kc, kl, kq } => {

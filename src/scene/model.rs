@@ -83,6 +83,7 @@ pub struct Scene {
 
 /// The surface of a triangle at barycentrics `(b1, b2)`, with its optional vertex normals and
 /// texture coordinates looked up in `normals` and `uvs`.
+#[inline]
 fn triangle_surface(
     t: &Triangle,
     info: PrimInfo,
