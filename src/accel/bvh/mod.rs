@@ -213,4 +213,121 @@ mod tests {
             reaches_every_leaf(n, &r8, |f| b8.closest(&ray, |l, _| f(l)), |f| b8.any(&ray, f));
         }
     }
+
+    /// A binary BVH over `boxes` by median splits on the longest axis (leaves of one or two
+    /// boxes), every parent's box the union of its children's; returns the nodes and the boxes in
+    /// the order the leaves' ranges index.
+    fn median_tree(mut boxes: Vec<(Vec3A, Vec3A)>) -> (Vec<BinaryNode>, Vec<(Vec3A, Vec3A)>) {
+        let union = |b: &[(Vec3A, Vec3A)]| {
+            b.iter().fold((Vec3A::INFINITY, Vec3A::NEG_INFINITY), |(lo, hi), x| (lo.min(x.0), hi.max(x.1)))
+        };
+        let (lo, hi) = union(&boxes);
+        let mut nodes = vec![BinaryNode { min: lo, max: hi, first: 0, count: boxes.len() as u32 }];
+        let mut todo = vec![0usize];
+        while let Some(k) = todo.pop() {
+            let (first, count) = (nodes[k].first as usize, nodes[k].count as usize);
+            if count <= 2 {
+                continue;
+            }
+            let part = &mut boxes[first..first + count];
+            let axis = (nodes[k].max - nodes[k].min).max_position();
+            part.sort_by(|a, b| (a.0[axis] + a.1[axis]).total_cmp(&(b.0[axis] + b.1[axis])));
+            let half = count / 2;
+            let children = nodes.len() as u32;
+            for (f, c) in [(first, half), (first + half, count - half)] {
+                let (lo, hi) = union(&boxes[f..f + c]);
+                todo.push(nodes.len());
+                nodes.push(BinaryNode { min: lo, max: hi, first: f as u32, count: c as u32 });
+            }
+            nodes[k].first = children;
+            nodes[k].count = 0;
+        }
+        (nodes, boxes)
+    }
+
+    /// A walk of one tree that shows its visitor every leaf it enters.
+    type Walk<'a> = dyn Fn(&mut dyn FnMut(u32)) + 'a;
+
+    /// Whether the ray enters the box before `tmax`, in the walks' own arithmetic, one lane.
+    fn enters(ray: &TraversalRay, lo: Vec3A, hi: Vec3A) -> bool {
+        let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
+        for a in 0..3 {
+            let (n, f) = if ray.inv_dir[a] < 0.0 { (hi[a], lo[a]) } else { (lo[a], hi[a]) };
+            near = near.max((n - ray.origin[a]) * ray.inv_dir[a]);
+            far = far.min((f - ray.origin[a]) * ray.inv_dir[a]);
+        }
+        far >= near && far >= 0.0 && near < ray.tmax
+    }
+
+    /// The 8-wide tree (where the CPU has AVX) and its portable twin, the 4-wide one, enter
+    /// exactly the leaves whose boxes the ray enters (each parent's box holds its children's, so
+    /// no ancestor can turn a ray away from a leaf it enters), in both walks.
+    #[test]
+    fn both_widths_enter_exactly_the_leaves_a_scalar_slab_test_enters() {
+        let mut rng = crate::test_rng::Rng(0x5851_f42d_4c95_7f2d);
+        let boxes: Vec<(Vec3A, Vec3A)> = (0..3000)
+            .map(|_| {
+                let c = rng.v(40.0);
+                let e = rng.v(3.0).abs();
+                (c - e, c + e)
+            })
+            .collect();
+        let (nodes, _) = median_tree(boxes);
+        let leaf_boxes: Vec<(u32, Vec3A, Vec3A)> =
+            nodes.iter().filter(|n| n.count > 0).map(|n| (n.first, n.min, n.max)).collect();
+        let (b4, r4) = Bvh4::from_binary(&nodes);
+        #[cfg(target_arch = "x86_64")]
+        let b8 = Bvh8::from_binary(&nodes);
+        let mut entered_some = 0;
+        for i in 0..4000 {
+            let o = rng.v(100.0);
+            let d = (rng.v(60.0) - o).normalize_or(Vec3A::X);
+            let tmax = if i % 3 == 0 { 10.0 + 60.0 * rng.f() } else { f32::INFINITY };
+            let ray = traversal_ray(&Ray { origin: o, dir: d, tmin: 0.0, tmax });
+            let mut want: Vec<u32> =
+                leaf_boxes.iter().filter(|(_, lo, hi)| enters(&ray, *lo, *hi)).map(|l| l.0).collect();
+            want.sort();
+            entered_some += !want.is_empty() as usize;
+            let walked = |ranges: &[(u32, u32)], walk: &Walk| {
+                let mut seen = Vec::new();
+                walk(&mut |leaf| seen.push(ranges[leaf as usize].0));
+                seen.sort();
+                seen
+            };
+            assert_eq!(
+                walked(&r4, &|f| b4.closest(&ray, |l, _| f(l))),
+                want,
+                "ray {i}: 4-wide nearest-hit walk"
+            );
+            assert_eq!(
+                walked(&r4, &|f| {
+                    b4.any(&ray, |l| {
+                        f(l);
+                        false
+                    });
+                }),
+                want,
+                "ray {i}: 4-wide any-hit walk"
+            );
+            #[cfg(target_arch = "x86_64")]
+            if let Some((b8, r8)) = &b8 {
+                assert_eq!(
+                    walked(r8, &|f| b8.closest(&ray, |l, _| f(l))),
+                    want,
+                    "ray {i}: 8-wide nearest-hit walk"
+                );
+                assert_eq!(
+                    walked(r8, &|f| {
+                        b8.any(&ray, |l| {
+                            f(l);
+                            false
+                        });
+                    }),
+                    want,
+                    "ray {i}: 8-wide any-hit walk"
+                );
+            }
+        }
+        assert!(entered_some > 1000, "only {entered_some} rays entered a leaf");
+    }
 }
