@@ -19,9 +19,8 @@ trap 'rm -rf "$tmp"' EXIT
 mid() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 # Wall seconds of running "$@" once, its output to $tmp/out.log; a program that fails stops the
 # script (its output shown), rather than giving a time for nothing. The clock is bash's own
-# $EPOCHREALTIME: timed through `date`, the start of the second `date` process fell inside every
-# interval (measured: /bin/true 3.4 ms that way, 1.2 ms this way, the fork and exec that any
-# program costs), a constant that made every ratio look closer to 1 than it is.
+# $EPOCHREALTIME: timed through `date`, the start of the second `date` process would fall inside
+# every interval (about 2 ms), a constant that makes every ratio look closer to 1 than it is.
 export LC_ALL=C # $EPOCHREALTIME's decimal point follows the locale
 [ -n "${EPOCHREALTIME:-}" ] || { echo "peers.sh needs bash 5 (\$EPOCHREALTIME)" >&2; exit 1; }
 wall() {
@@ -30,7 +29,7 @@ wall() {
   if [ "$rc" -ne 0 ]; then echo "peers.sh: $1 failed ($rc):" >&2; cat "$tmp/out.log" >&2; exit 1; fi
   awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.4f\n", b - a}'
 }
-# POV-Ray on scene file $1, as the speed issue gives its command line.
+# POV-Ray on scene file $1: 512 x 512, no anti-aliasing, full quality, the SPD camera include.
 pov_run() { povray +I"$1" +O"$tmp/p.png" +W512 +H512 -A +Q8 +WT"$threads" -D +FN +HI"$spd/pov/whitted.inc"; }
 have() { command -v "$1" >/dev/null 2>&1; }
 echo "| scene | glint s | POV-Ray s | Tachyon s | faster peer / glint |"
@@ -61,8 +60,7 @@ for s in balls gears mount rings teapot tetra tree; do
   [ -s "$tmp/p" ] && p=$(mid < "$tmp/p")
   if [ -s "$tmp/t" ]; then
     t=$(mid < "$tmp/t")
-    # The issue says to compare Tachyon where its image is right; on gears it renders every pixel
-    # white. Its TGA is uncompressed 24-bit (an 18-byte header): white when no byte is not 0xff.
+    # Tachyon is compared only where its image is right; on gears it renders every pixel white. Its TGA is uncompressed 24-bit (an 18-byte header): white when no byte is not 0xff.
     if [ "$(tail -c +19 "$tmp/t.tga" | tr -d '\377' | wc -c)" -eq 0 ]; then tw=" (image all white: left out)"; fi
   fi
   best=$(printf '%s\n%s\n' "$p" "$([ -z "$tw" ] && echo "$t" || echo -)" | grep -v '^-$' | sort -g | head -1)

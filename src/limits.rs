@@ -27,7 +27,7 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 pub const MAX_POLYGON_VERTICES: usize = 16384;
 
 /// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare
-/// over the 9.4 measured on a 1M-triangle OBJ.
+/// over the 8.3 measured on a 1M-triangle OBJ.
 pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
 
 /// Bytes the film needs per pixel per float of its layers, over the whole job: the corners as

@@ -116,16 +116,9 @@ center = [0.0, 0.0, -3.0]
 radius = 1.0
 material = "m"
 "#;
-    let (s, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "t.toml",
-            format: glint::scene::Format::Toml,
-            base: Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap();
+    let (s, _) =
+        glint::scene::load(glint::scene::Input::toml(toml, "t.toml", Path::new(".")), &Default::default())
+            .unwrap();
     let film = glint::render::render(&s, &Default::default()).unwrap().0;
     assert!((film.layer("Z", 1, 1).unwrap()[0] - 2.0).abs() < 1e-6);
     assert_eq!(film.layer("Z", 0, 0).unwrap()[0], f32::INFINITY);
@@ -188,12 +181,7 @@ fn the_exr_holds_every_layer_by_name_and_png_shows_one() {
     assert_eq!(names, sorted, "channels must be sorted");
     // The same render in the library: the EXR's diffuse.G is the film's, and the PNG is its sRGB.
     let mut s = glint::scene::load(
-        glint::scene::Input::Text {
-            text: glint::scene::DEFAULT_SCENE,
-            label: "w",
-            format: glint::scene::Format::Toml,
-            base: Path::new("."),
-        },
+        glint::scene::Input::toml(glint::scene::DEFAULT_SCENE, "w", Path::new(".")),
         &Default::default(),
     )
     .unwrap()

@@ -17,16 +17,8 @@ fn load_reported(
     let toml = format!(
         "[camera]\neye = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[mesh]]\nfile = \"m.obj\"\n{mesh_keys}\n"
     );
-    glint::scene::load(
-        glint::scene::Input::Text {
-            text: &toml,
-            label: "t.toml",
-            format: glint::scene::Format::Toml,
-            base: dir,
-        },
-        &Default::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
+    glint::scene::load(glint::scene::Input::toml(&toml, "t.toml", dir), &Default::default())
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn tri(s: &glint::Scene, i: usize) -> [Vec3A; 3] {
@@ -111,12 +103,7 @@ fn bad_obj_is_a_located_error() {
     std::fs::write(dir.path().join("m.obj"), "v 0 0 0\nf 1 2 3\n").unwrap();
     let toml = "[camera]\neye = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[mesh]]\nfile = \"m.obj\"\n";
     let e = match glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "t.toml",
-            format: glint::scene::Format::Toml,
-            base: dir.path(),
-        },
+        glint::scene::Input::toml(toml, "t.toml", dir.path()),
         &Default::default(),
     ) {
         Err(e) => e,

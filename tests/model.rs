@@ -420,12 +420,7 @@ fn the_contract_example_scene_matches_reference() {
 #[test]
 fn huge_max_depth_is_safe() {
     let (mut scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: glint::scene::DEFAULT_SCENE,
-            label: "whitted.toml",
-            format: glint::scene::Format::Toml,
-            base: std::path::Path::new("."),
-        },
+        glint::scene::Input::toml(glint::scene::DEFAULT_SCENE, "whitted.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap();
@@ -506,12 +501,7 @@ edge2 = [0.0, 0.0, -40.0]
 material = "white"
 "#;
     let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "t",
-            format: glint::scene::Format::Toml,
-            base: std::path::Path::new("."),
-        },
+        glint::scene::Input::toml(toml, "t", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap();

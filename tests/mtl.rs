@@ -71,12 +71,7 @@ fn setup(dir: &Path) {
 /// The scene of a camera and `mesh`, with what loading it reported.
 fn load_reported(dir: &Path, mesh: &str) -> (glint::Scene, glint::scene::LoadReport) {
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{mesh}");
-    let input = glint::scene::Input::Text {
-        text: &toml,
-        label: "t.toml",
-        format: glint::scene::Format::Toml,
-        base: dir,
-    };
+    let input = glint::scene::Input::toml(&toml, "t.toml", dir);
     glint::scene::load(input, &Default::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -155,12 +150,7 @@ fn a_mesh_used_twice_is_read_once() {
     setup(dir.path());
     let two = "[[mesh]]\nfile = \"m.obj\"\n[[mesh]]\nfile = \"m.obj\"\ntranslate = [5.0, 0.0, 0.0]\n";
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{two}");
-    let input = glint::scene::Input::Text {
-        text: &toml,
-        label: "t.toml",
-        format: glint::scene::Format::Toml,
-        base: dir.path(),
-    };
+    let input = glint::scene::Input::toml(&toml, "t.toml", dir.path());
     let (s, report) = glint::scene::load(input, &Default::default()).unwrap();
     // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
     assert_eq!(report.meshes_read, 1);
@@ -190,17 +180,9 @@ fn an_instanced_mesh_renders_as_its_flattened_copies() {
         )
     };
     let load = |text: String| {
-        glint::scene::load(
-            glint::scene::Input::Text {
-                text: &text,
-                label: "t.toml",
-                format: glint::scene::Format::Toml,
-                base: dir.path(),
-            },
-            &Default::default(),
-        )
-        .unwrap()
-        .0
+        glint::scene::load(glint::scene::Input::toml(&text, "t.toml", dir.path()), &Default::default())
+            .unwrap()
+            .0
     };
     let inst = load(scene("a.obj"));
     let flat = load(scene("b.obj"));

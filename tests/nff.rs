@@ -10,29 +10,13 @@ use glint::scene::{Sampling, Scene};
 const VIEW: &str = "v\nfrom 0 0 10\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 6\n";
 
 fn nff(body: &str) -> Scene {
-    glint::scene::load(
-        glint::scene::Input::Text {
-            text: &format!("{VIEW}{body}"),
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
-    .0
+    glint::scene::load(glint::scene::Input::nff(&format!("{VIEW}{body}"), "t.nff"), &Default::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
 }
 
 fn nff_err(text: &str) -> String {
-    match glint::scene::load(
-        glint::scene::Input::Text {
-            text,
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    ) {
+    match glint::scene::load(glint::scene::Input::nff(text, "t.nff"), &Default::default()) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("accepted:\n{text}"),
     }
@@ -59,17 +43,9 @@ fn up_need_not_be_perpendicular() {
 }
 
 fn nff_body_view(text: &str) -> Scene {
-    glint::scene::load(
-        glint::scene::Input::Text {
-            text,
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
-    .0
+    glint::scene::load(glint::scene::Input::nff(text, "t.nff"), &Default::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
 }
 
 fn angle_between(a: Vec3A, b: Vec3A) -> f64 {
@@ -99,26 +75,10 @@ fn hither_hides_what_is_nearer() {
     let text = |h: f32| {
         format!("v from 0 0 10 at 0 0 0 up 0 1 0 angle 10 hither {h} resolution 1 1\nl 0 0 10\n{body}")
     };
-    let (near, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: &text(0.0),
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap();
-    let (far, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: &text(5.0),
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap();
+    let (near, _) =
+        glint::scene::load(glint::scene::Input::nff(&text(0.0), "t.nff"), &Default::default()).unwrap();
+    let (far, _) =
+        glint::scene::load(glint::scene::Input::nff(&text(5.0), "t.nff"), &Default::default()).unwrap();
     let px = |s: &Scene| glint::render::render(s, &Default::default()).unwrap().0.get(0, 0);
     let (a, b) = (px(&near), px(&far));
     assert!(a[1] > 0.1 && a[0] == 0.0, "{a:?}");
@@ -325,16 +285,8 @@ fn nff_render_matches_reference() {
             *ip = mul(*ip, share);
         }
     }
-    let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: &text,
-            label: "t.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let (scene, _) = glint::scene::load(glint::scene::Input::nff(&text, "t.nff"), &Default::default())
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     let (bad, worst) = compare(&film, &s.render(), 5e-4);
     assert!(bad <= 2, "{bad} pixels differ, worst {worst}");

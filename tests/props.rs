@@ -589,12 +589,7 @@ fn camera_inside_a_cube_sees_no_background() {
         ));
     }
     let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: &text,
-            label: "cube.toml",
-            format: glint::scene::Format::Toml,
-            base: std::path::Path::new("."),
-        },
+        glint::scene::Input::toml(&text, "cube.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap();

@@ -21,16 +21,8 @@ fn stderr(o: &Output) -> String {
 }
 
 fn load(text: &str) -> Result<scene::Scene, scene::SceneError> {
-    glint::scene::load(
-        glint::scene::Input::Text {
-            text,
-            label: "test.toml",
-            format: glint::scene::Format::Toml,
-            base: Path::new("."),
-        },
-        &Default::default(),
-    )
-    .map(|(s, _)| s)
+    glint::scene::load(glint::scene::Input::toml(text, "test.toml", Path::new(".")), &Default::default())
+        .map(|(s, _)| s)
 }
 
 const CAMERA: &str = "[camera]\neye = [0, 0, 0]\nlook_at = [0, 0, -1]\nfov = 20\n";
@@ -46,12 +38,7 @@ fn facing_mirrors_at_a_million_levels_are_capped() {
          [[quad]]\ncorner = [-1000, -1000, -1]\nedge1 = [2000, 0, 0]\nedge2 = [0, 2000, 0]\nmaterial = \"mirror\"\n\
          [[quad]]\ncorner = [-1000, -1000, 1]\nedge1 = [0, 2000, 0]\nedge2 = [2000, 0, 0]\nmaterial = \"mirror\"\n"
     );
-    let input = scene::Input::Text {
-        text: &text,
-        label: "test.toml",
-        format: scene::Format::Toml,
-        base: Path::new("."),
-    };
+    let input = scene::Input::toml(&text, "test.toml", Path::new("."));
     let (s, report) = scene::load(input, &Default::default()).unwrap();
     assert_eq!(s.image.max_depth, glint::limits::MAX_DEPTH);
     assert!(
@@ -215,15 +202,7 @@ fn truncated_bom_and_crlf_scenes() {
 
     let nff = include_str!("../scenes/spd_mini.nff");
     for i in (0..nff.len()).filter(|&i| nff.is_char_boundary(i)) {
-        let _ = glint::scene::load(
-            glint::scene::Input::Text {
-                text: &nff[..i],
-                label: "cut.nff",
-                format: glint::scene::Format::Nff,
-                base: std::path::Path::new("."),
-            },
-            &Default::default(),
-        );
+        let _ = glint::scene::load(glint::scene::Input::nff(&nff[..i], "cut.nff"), &Default::default());
     }
     let crlf = format!("\u{feff}{}", nff.replace('\n', "\r\n"));
     std::fs::write(dir.path().join("crlf.nff"), crlf).unwrap();
@@ -246,15 +225,7 @@ fn hostile_text() {
         let data: Vec<u8> = (0..512).map(|_| bytes()).collect();
         let text = String::from_utf8_lossy(&data);
         let _ = load(&text);
-        let _ = glint::scene::load(
-            glint::scene::Input::Text {
-                text: &text,
-                label: "r.nff",
-                format: glint::scene::Format::Nff,
-                base: std::path::Path::new("."),
-            },
-            &Default::default(),
-        );
+        let _ = glint::scene::load(glint::scene::Input::nff(&text, "r.nff"), &Default::default());
         let files = Files::memory_only().with_file("/r/m.obj", data.clone());
         let _ = glint::scene::load(
             glint::scene::Input::Path(Path::new("/r/m.obj")),
@@ -266,12 +237,10 @@ fn hostile_text() {
         load(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, -3]\nradius = 1e39\n")).err().unwrap().to_string();
     assert!(e.starts_with("test.toml:7:10:"), "{e}");
     let e = glint::scene::load(
-        glint::scene::Input::Text {
-            text: "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 8\ns 0 0 0 1e39\n",
-            label: "n.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
+        glint::scene::Input::nff(
+            "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 8\ns 0 0 0 1e39\n",
+            "n.nff",
+        ),
         &Default::default(),
     )
     .err()

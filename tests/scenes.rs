@@ -58,12 +58,7 @@ fn renders_in_a_callers_pool_equal_their_own_pools() {
         .replace("width = 640", "width = 64")
         .replace("height = 480", "height = 48");
     let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: &text,
-            label: "whitted.toml",
-            format: glint::scene::Format::Toml,
-            base: Path::new("."),
-        },
+        glint::scene::Input::toml(&text, "whitted.toml", Path::new(".")),
         &Default::default(),
     )
     .unwrap();

@@ -68,16 +68,9 @@ edge1 = [2.0, 0.0, 0.0]
 edge2 = [0.0, 2.0, 0.0]
 material = "tex"
 "#;
-    let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "t.toml",
-            format: glint::scene::Format::Toml,
-            base: dir.path(),
-        },
-        &Default::default(),
-    )
-    .unwrap();
+    let (scene, _) =
+        glint::scene::load(glint::scene::Input::toml(toml, "t.toml", dir.path()), &Default::default())
+            .unwrap();
     assert_eq!(scene.textures.len(), 1);
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     for (i, (x, y)) in [(1, 1), (4, 1), (1, 4), (4, 4)].into_iter().enumerate() {
@@ -99,12 +92,7 @@ fn a_missing_texture_is_a_located_error() {
     let dir = tempfile::tempdir().unwrap();
     let toml = "[camera]\neye = [0.0, 0.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 90.0\n[material.t]\nkd_texture = \"nope.png\"\n";
     let e = match glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "t.toml",
-            format: glint::scene::Format::Toml,
-            base: dir.path(),
-        },
+        glint::scene::Input::toml(toml, "t.toml", dir.path()),
         &Default::default(),
     ) {
         Err(e) => e,

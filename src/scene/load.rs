@@ -50,6 +50,18 @@ pub enum Input<'a> {
     Default,
 }
 
+impl<'a> Input<'a> {
+    /// A glint TOML scene in memory; relative paths start in `base`.
+    pub fn toml(text: &'a str, label: &'a str, base: &'a Path) -> Input<'a> {
+        Input::Text { text, label, format: Format::Toml, base }
+    }
+
+    /// An NFF scene in memory (NFF refers to no other file).
+    pub fn nff(text: &'a str, label: &'a str) -> Input<'a> {
+        Input::Text { text, label, format: Format::Nff, base: Path::new(".") }
+    }
+}
+
 /// How a scene is loaded, beyond where it comes from.
 #[derive(Clone, Debug, Default)]
 pub struct LoadOptions {

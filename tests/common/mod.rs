@@ -381,12 +381,7 @@ pub fn fresnel_sin_tan(phi: f64, mu: f64) -> f64 {
 /// Renders TOML text with glint at the given thread count; returns the film.
 pub fn glint_render(toml: &str, threads: Option<usize>) -> glint::Film {
     let (scene, _) = glint::scene::load(
-        glint::scene::Input::Text {
-            text: toml,
-            label: "test.toml",
-            format: glint::scene::Format::Toml,
-            base: std::path::Path::new("."),
-        },
+        glint::scene::Input::toml(toml, "test.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap_or_else(|e| panic!("scene did not load: {e}\n{toml}"));

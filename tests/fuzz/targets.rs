@@ -15,12 +15,7 @@ const DIR: &str = "/glint-fuzz";
 pub fn toml_scene(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let _ = glint::scene::load(
-        glint::scene::Input::Text {
-            text,
-            label: "fuzz.toml",
-            format: glint::scene::Format::Toml,
-            base: Path::new(DIR),
-        },
+        glint::scene::Input::toml(text, "fuzz.toml", Path::new(DIR)),
         &glint::scene::LoadOptions { files: Some(Files::memory_only()), ..Default::default() },
     );
 }
@@ -28,15 +23,7 @@ pub fn toml_scene(data: &[u8]) {
 /// An NFF scene through the reader and the builder.
 pub fn nff_scene(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let _ = glint::scene::load(
-        glint::scene::Input::Text {
-            text,
-            label: "fuzz.nff",
-            format: glint::scene::Format::Nff,
-            base: std::path::Path::new("."),
-        },
-        &Default::default(),
-    );
+    let _ = glint::scene::load(glint::scene::Input::nff(text, "fuzz.nff"), &Default::default());
 }
 
 /// An OBJ and its MTL (the bytes before and after the first NUL) through the mesh loader, with
@@ -69,24 +56,11 @@ pub fn tiny_render(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(rest) else { return };
     let loaded = if first % 2 == 0 {
         glint::scene::load(
-            glint::scene::Input::Text {
-                text,
-                label: "fuzz.toml",
-                format: glint::scene::Format::Toml,
-                base: Path::new(DIR),
-            },
+            glint::scene::Input::toml(text, "fuzz.toml", Path::new(DIR)),
             &glint::scene::LoadOptions { files: Some(Files::memory_only()), ..Default::default() },
         )
     } else {
-        glint::scene::load(
-            glint::scene::Input::Text {
-                text,
-                label: "fuzz.nff",
-                format: glint::scene::Format::Nff,
-                base: std::path::Path::new("."),
-            },
-            &Default::default(),
-        )
+        glint::scene::load(glint::scene::Input::nff(text, "fuzz.nff"), &Default::default())
     };
     let Ok((mut s, _)) = loaded else { return };
     let img = &mut s.image;
