@@ -95,29 +95,66 @@ impl AovKind {
     }
 }
 
-/// A set of layer kinds.
+/// A set of layer kinds, and of the lights whose own layers are asked for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct AovSet(u16);
+pub struct AovSet {
+    kinds: u16,
+    /// Bit `k - 1` for `light<k>`; [`ALL_LIGHTS`] for every light (`lights`).
+    lights: u64,
+}
+
+/// `AovSet::lights` of every light, however many the scene has.
+const ALL_LIGHTS: u64 = u64::MAX;
+
+/// The highest `k` of a `light<k>` named alone; more lights are asked for with `lights`.
+pub const MAX_NAMED_LIGHT: usize = 64;
 
 impl AovSet {
     pub fn all() -> AovSet {
-        AovSet(AovKind::ALL.iter().fold(0, |m, k| m | k.bit()))
+        AovSet { kinds: AovKind::ALL.iter().fold(0, |m, k| m | k.bit()), lights: ALL_LIGHTS }
     }
 
     pub fn is_empty(self) -> bool {
-        self.0 == 0
+        self.kinds == 0
     }
 
     pub fn contains(self, k: AovKind) -> bool {
-        self.0 & k.bit() != 0
+        self.kinds & k.bit() != 0
     }
 
+    /// Adds a kind; `Lights` adds every light's layer.
     pub fn insert(&mut self, k: AovKind) {
-        self.0 |= k.bit();
+        self.kinds |= k.bit();
+        if k == AovKind::Lights {
+            self.lights = ALL_LIGHTS;
+        }
     }
 
     pub fn union(self, o: AovSet) -> AovSet {
-        AovSet(self.0 | o.0)
+        AovSet { kinds: self.kinds | o.kinds, lights: self.lights | o.lights }
+    }
+
+    /// Whether the layer of light `k` (from 1) is asked for.
+    pub fn has_light(self, k: usize) -> bool {
+        self.lights == ALL_LIGHTS || (1..=MAX_NAMED_LIGHT).contains(&k) && self.lights & (1 << (k - 1)) != 0
+    }
+
+    /// Checks the layers against a scene of `lights` lights: a `light<k>` past the last light is
+    /// an error that says how many there are.
+    pub fn check_lights(self, lights: usize) -> Result<(), String> {
+        if self.lights == ALL_LIGHTS || self.lights == 0 {
+            return Ok(());
+        }
+        let highest = 64 - self.lights.leading_zeros() as usize;
+        if highest > lights {
+            let have = match lights {
+                0 => "no lights".to_string(),
+                1 => "1 light (light1)".to_string(),
+                n => format!("{n} lights (light1 to light{n})"),
+            };
+            return Err(format!("layer \"light{highest}\" asked for, but the scene has {have}"));
+        }
+        Ok(())
     }
 
     /// One name: a kind (`diffuse`, `Z`, ...), `light`/`lights`/`light<k>` for the light layers,
@@ -128,14 +165,24 @@ impl AovSet {
             *self = self.union(AovSet::all());
             return Ok(());
         }
-        let lights = name == "light"
-            || name == "lights"
-            || name
-                .strip_prefix("light")
-                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()));
-        let kind = if lights {
-            Some(AovKind::Lights)
-        } else {
+        if name == "light" || name == "lights" {
+            self.insert(AovKind::Lights);
+            return Ok(());
+        }
+        if let Some(k) = name.strip_prefix("light").filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit())) {
+            return match k.parse::<usize>() {
+                Ok(k) if (1..=MAX_NAMED_LIGHT).contains(&k) => {
+                    self.kinds |= AovKind::Lights.bit();
+                    self.lights |= 1 << (k - 1);
+                    Ok(())
+                }
+                _ => Err(format!(
+                    "layer \"{}\": lights are numbered from 1, and named one by one up to light{MAX_NAMED_LIGHT} (use lights for all)",
+                    crate::names::quote(name)
+                )),
+            };
+        }
+        let kind = {
             AovKind::ALL
                 .iter()
                 .copied()
@@ -148,7 +195,12 @@ impl AovSet {
             }
             None => {
                 let names: Vec<&str> = AovKind::ALL.iter().map(|k| k.name()).collect();
-                Err(format!("unknown layer \"{name}\" (use {}, light<k> or all)", names.join(", ")))
+                let quoted = crate::names::quote(name);
+                let candidates = names.iter().copied().chain(["all"]);
+                Err(match crate::names::closest_name(name, candidates) {
+                    Some(best) => format!("unknown layer \"{quoted}\" (did you mean \"{best}\"?)"),
+                    None => format!("unknown layer \"{quoted}\" (use {}, light<k> or all)", names.join(", ")),
+                })
             }
         }
     }
@@ -205,7 +257,7 @@ pub fn layout(set: AovSet, lights: usize) -> Vec<LayerSpec> {
         }
         match k {
             AovKind::Lights => {
-                for i in 1..=lights {
+                for i in (1..=lights).filter(|&i| set.has_light(i)) {
                     out.push(spec(&format!("light{i}"), RGB, Combine::MeanAll));
                 }
             }

@@ -36,6 +36,7 @@ pub mod geometry;
 pub mod light;
 pub mod limits;
 pub mod material;
+pub mod names;
 pub mod output;
 pub mod render;
 pub mod scene;

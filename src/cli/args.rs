@@ -1,6 +1,8 @@
 //! The command line as clap reads it.
 
 use clap::{Args, Parser, Subcommand};
+use glint::aov::AovSet;
+use glint::output::Tonemap;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -63,17 +65,18 @@ pub struct RenderArgs {
     pub threads: Option<u32>,
     /// Extra EXR layers, comma separated: ambient, diffuse, specular, reflected, refracted,
     /// background, lights (light<k> for each light), Z, N, albedo, shadow, or all.
-    #[arg(long, value_name = "LIST")]
-    pub aov: Option<String>,
-    /// PNG output shows this layer instead of the beauty (e.g. diffuse).
-    #[arg(long, value_name = "NAME")]
+    #[arg(long, value_name = "LIST", value_parser = AovSet::parse_list)]
+    pub aov: Option<AovSet>,
+    /// PNG output shows this layer instead of the beauty (e.g. diffuse); EXR outputs get it as a
+    /// layer too.
+    #[arg(long, value_name = "NAME", value_parser = layer_name)]
     pub layer: Option<String>,
     /// PNG output only: scale values by 2^EV before tone mapping.
-    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
     pub exposure: f32,
     /// PNG output only: clamp, reinhard or aces.
-    #[arg(long, value_name = "MAP", default_value = "clamp")]
-    pub tonemap: String,
+    #[arg(long, value_name = "MAP", default_value = "clamp", value_parser = Tonemap::parse)]
+    pub tonemap: Tonemap,
     /// PNG output with straight (un-premultiplied) alpha: the primary rays' coverage.
     #[arg(long)]
     pub alpha: bool,
@@ -81,12 +84,12 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     pub stats_json: Option<PathBuf>,
     /// Render only the window X0,X1,Y0,Y1 (pixels, half-open, 0-based) of the image.
-    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with = "tile")]
-    pub crop: Option<String>,
+    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with = "tile", value_parser = crop)]
+    pub crop: Option<[u32; 4]>,
     /// Render tile I of N: the image cut into N bands of whole rows, I from 0. I may be `auto`,
     /// read from $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
-    #[arg(long, value_name = "I/N")]
-    pub tile: Option<String>,
+    #[arg(long, value_name = "I/N", value_parser = tile)]
+    pub tile: Option<Tile>,
     /// Override a value of the scene, VALUE in TOML syntax: --set material.red.kd=[1,0,0],
     /// --set image.width=1920, --set point_light.0.intensity=[2,2,2]. Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -104,4 +107,53 @@ pub struct RenderArgs {
     /// Print nothing but errors and warnings.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `--tile I/N`: tile `index` of `count` (`None`: `auto`, from the batch scheduler's index).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    pub index: Option<u32>,
+    pub count: u32,
+}
+
+fn finite(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) => Err(format!("must be a finite number, not {v}")),
+        Err(_) => Err(format!("\"{}\" is not a number", glint::names::quote(s))),
+    }
+}
+
+fn layer_name(s: &str) -> Result<String, String> {
+    AovSet::default().add_name(s)?;
+    Ok(s.trim().to_string())
+}
+
+fn crop(s: &str) -> Result<[u32; 4], String> {
+    let v: Vec<u32> = s.split(',').map(|t| t.trim().parse::<u32>()).collect::<Result<_, _>>().map_err(|_| {
+        format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{}\"", glint::names::quote(s))
+    })?;
+    let [x0, x1, y0, y1] = v[..] else {
+        return Err(format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{}\"", glint::names::quote(s)));
+    };
+    if x0 >= x1 || y0 >= y1 {
+        return Err(format!("the window {x0},{x1},{y0},{y1} is empty (X0 < X1 and Y0 < Y1, half-open)"));
+    }
+    Ok([x0, x1, y0, y1])
+}
+
+fn tile(s: &str) -> Result<Tile, String> {
+    let (i, n) = s.split_once('/').ok_or_else(|| format!("expected I/N, not \"{}\"", glint::names::quote(s)))?;
+    let count: u32 = n.trim().parse().map_err(|_| format!("tile count \"{}\" is not a whole number", glint::names::quote(n)))?;
+    if count == 0 {
+        return Err("the tile count must be at least 1".into());
+    }
+    let index = match i.trim() {
+        "auto" => None,
+        i => Some(i.parse::<u32>().map_err(|_| format!("tile index \"{}\" is not a whole number or auto", glint::names::quote(i)))?),
+    };
+    if let Some(i) = index.filter(|&i| i >= count) {
+        return Err(format!("tile {i} of {count}: the index runs from 0 to {}", count - 1));
+    }
+    Ok(Tile { index, count })
 }

@@ -1,12 +1,12 @@
 //! `glint render`: the scene loaded, the command line's image settings applied, rendered in a
 //! pool of its own, every output written at once, and what the render did reported.
 
-use super::args::RenderArgs;
+use super::args::{RenderArgs, Tile};
 use super::load::load;
 use super::progress::Reporter;
 use super::stats::Stats;
 use glint::aov::AovSet;
-use glint::output::{self, Format, PngOptions, Tonemap};
+use glint::output::{self, Format, PngOptions};
 use glint::render::{self, Progress, RenderOptions};
 use glint::scene::{self, LoadOptions, Scene};
 use std::path::{Path, PathBuf};
@@ -15,7 +15,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// What the command line asks to be written, checked before any work so that a typo costs
-/// nothing: the files with their formats, the PNG's display options, and the layers to render.
+/// nothing: the files with their formats (each writable, none named twice), the PNG's display
+/// options, and the layers to render.
 struct Outputs {
     targets: Vec<(PathBuf, Format)>,
     png: PngOptions,
@@ -29,43 +30,57 @@ fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
             .file_stem()
             .map_or("whitted".into(), |s| s.to_string_lossy().into()),
     };
-    let paths = if args.outputs.is_empty() {
-        vec![PathBuf::from(format!("{stem}.png"))]
-    } else {
-        args.outputs.clone()
-    };
+    let paths =
+        if args.outputs.is_empty() { vec![PathBuf::from(format!("{stem}.png"))] } else { args.outputs.clone() };
     let formats = paths.iter().map(|p| Format::from_path(p)).collect::<Result<Vec<_>, _>>()?;
-    let tonemap = Tonemap::parse(&args.tonemap).map_err(|e| format!("glint: --tonemap: {e}"))?;
-    if !args.exposure.is_finite() {
-        return Err(format!("glint: --exposure must be a finite number, not {}", args.exposure));
-    }
-    let mut aov = match &args.aov {
-        Some(list) => AovSet::parse_list(list).map_err(|e| format!("glint: --aov: {e}"))?,
-        None => AovSet::default(),
-    };
+    let mut aov = args.aov.unwrap_or_default();
     if let Some(name) = &args.layer {
-        // The layer a PNG shows is rendered even when --aov does not name it.
+        // The layer a PNG shows is rendered (and so written to EXR outputs too) even when --aov
+        // does not name it.
         aov.add_name(name).map_err(|e| format!("glint: --layer: {e}"))?;
     }
-    let png =
-        PngOptions { exposure: args.exposure, tonemap, layer: args.layer.clone(), ..Default::default() };
+    let png = PngOptions {
+        exposure: args.exposure,
+        tonemap: args.tonemap,
+        layer: args.layer.clone(),
+        ..Default::default()
+    };
     Ok(Outputs { targets: paths.into_iter().zip(formats).collect(), png, aov })
 }
 
-/// `I/N`, with `I` a number or `auto` (from the batch scheduler's array index).
-fn parse_tile(t: &str, width: u32, height: u32) -> Result<scene::Window, String> {
-    let (i, n) = t.split_once('/').ok_or_else(|| format!("expected I/N, not \"{t}\""))?;
-    let i = if i == "auto" {
-        ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
-            .iter()
-            .find_map(|v| std::env::var(v).ok())
-            .ok_or("I is auto but neither $SLURM_ARRAY_TASK_ID nor $JOB_COMPLETION_INDEX is set")?
-    } else {
-        i.to_string()
+/// Every file the render will write (the outputs, then the statistics), checked writable and
+/// distinct, before the scene is read.
+fn check_paths(targets: &[(PathBuf, Format)], stats: Option<&Path>) -> Result<(), String> {
+    let all: Vec<&Path> = targets.iter().map(|(p, _)| p.as_path()).chain(stats).collect();
+    let mut seen: Vec<PathBuf> = Vec::new();
+    for p in &all {
+        output::check_writable(p).map_err(|e| format!("glint: {e}"))?;
+        // The same file by another spelling (`./a.png`, `dir/../a.png`) is the same file.
+        let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let same = dir.canonicalize().map(|d| d.join(p.file_name().unwrap_or_default())).unwrap_or(p.to_path_buf());
+        if seen.contains(&same) {
+            return Err(format!("glint: {} is named twice as an output", p.display()));
+        }
+        seen.push(same);
+    }
+    Ok(())
+}
+
+/// The window of `--tile I/N`, `I` taken from the batch scheduler's array index where it is `auto`.
+fn tile_window(t: Tile, width: u32, height: u32) -> Result<scene::Window, String> {
+    let i = match t.index {
+        Some(i) => i,
+        None => {
+            let (var, v) = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+                .iter()
+                .find_map(|var| std::env::var(var).ok().map(|v| (var, v)))
+                .ok_or("I is auto but neither $SLURM_ARRAY_TASK_ID nor $JOB_COMPLETION_INDEX is set")?;
+            v.trim()
+                .parse()
+                .map_err(|_| format!("${var} is \"{}\", not a whole number", glint::names::quote(&v)))?
+        }
     };
-    let i: u32 = i.trim().parse().map_err(|_| format!("tile index \"{i}\" is not a whole number"))?;
-    let n: u32 = n.trim().parse().map_err(|_| format!("tile count \"{n}\" is not a whole number"))?;
-    scene::Window::band(i, n, width, height)
+    scene::Window::band(i, t.count, width, height)
 }
 
 /// The command line's image settings over the scene's own, checked.
@@ -92,13 +107,16 @@ fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result
         eprintln!("warning: {w}");
     }
     img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
-    if let Some(c) = &args.crop {
-        img.crop =
-            Some(scene::Window::parse(c, img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?);
+    if let Some([x0, x1, y0, y1]) = args.crop {
+        let w = scene::Window { x0, x1, y0, y1 };
+        w.check(img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?;
+        img.crop = Some(w);
     }
-    if let Some(t) = &args.tile {
-        img.crop = Some(parse_tile(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
+    if let Some(t) = args.tile {
+        img.crop = Some(tile_window(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
     }
+    let lights = scene.lights.len();
+    img.aov.check_lights(lights).map_err(|e| format!("glint: {e}"))?;
     Ok(())
 }
 
@@ -110,6 +128,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         }
         return Ok(());
     }
+    check_paths(&targets, args.stats_json.as_deref())?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
         mtl: args.mtl.clone(),
@@ -149,7 +168,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let interrupted = progress.cancel.load(Ordering::Relaxed);
 
     let t_write = Instant::now();
-    pool.install(|| output::write_all(&film, &targets, &png))?;
+    let mut staged = pool.install(|| output::stage(&film, &targets, &png))?;
     let write_time = t_write.elapsed();
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
@@ -157,8 +176,10 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         Stats::new(&scene, &counts, &report.times, render_time, write_time, pool.current_num_threads())
     });
     if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
-        output::write_bytes(path, stats.to_json().as_bytes())?;
+        // The statistics are an output too: written with the images, or none of them is.
+        staged.add_bytes(path, stats.to_json().as_bytes())?;
     }
+    staged.commit()?;
     if counts.nonfinite_pixels > 0 {
         eprintln!(
             "warning: {} pixel(s) came out NaN or infinite and were written black",

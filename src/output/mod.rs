@@ -39,45 +39,81 @@ pub fn write(film: &Film, path: &Path, format: Format) -> Result<(), String> {
     write_all(film, &[(path.to_path_buf(), format)], &PngOptions::default())
 }
 
-/// Writes the film to every `(path, format)`: all of them or none. Each is written to a temporary
-/// file beside it first; only when every one has been written are they renamed into place, so a
-/// failure (a full disk, a missing folder) leaves every existing file as it was.
+/// Writes the film to every `(path, format)`: all of them or none (see [`Staged`]).
 pub fn write_all(film: &Film, outputs: &[(PathBuf, Format)], png: &PngOptions) -> Result<(), String> {
-    for (path, _) in outputs {
+    stage(film, outputs, png)?.commit()
+}
+
+/// Outputs written to temporary files beside their paths, not yet in place: [`Staged::commit`]
+/// renames every one of them into place, and a `Staged` dropped uncommitted removes them, so
+/// that a failure anywhere (a full disk, a folder that vanished) leaves every existing file as it
+/// was.
+pub struct Staged {
+    /// (temporary file, final path).
+    written: Vec<(PathBuf, PathBuf)>,
+}
+
+/// Writes the film to a temporary file beside each of `outputs`.
+pub fn stage(film: &Film, outputs: &[(PathBuf, Format)], png: &PngOptions) -> Result<Staged, String> {
+    let mut staged = Staged { written: Vec::new() };
+    for (path, format) in outputs {
+        staged.add(path, |tmp| match format {
+            Format::Exr => exr::write_exr(film, tmp),
+            Format::Png => png::write_png(film, tmp, png),
+        })?;
+    }
+    Ok(staged)
+}
+
+impl Staged {
+    /// Adds a file of `bytes` at `path` (the statistics, say) to the outputs.
+    pub fn add_bytes(&mut self, path: &Path, bytes: &[u8]) -> Result<(), String> {
+        self.add(path, |tmp| fs::write(tmp, bytes).map_err(|e| e.to_string()))
+    }
+
+    fn add(&mut self, path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
         clean_stale_temps(path);
-    }
-    let mut written: Vec<(PathBuf, &Path)> = Vec::new();
-    let mut result = Ok(());
-    for (i, (path, format)) in outputs.iter().enumerate() {
-        let tmp = match temp_path(path, i) {
-            Ok(t) => t,
-            Err(e) => {
-                result = Err(e);
-                break;
-            }
-        };
-        let r = match format {
-            Format::Exr => exr::write_exr(film, &tmp),
-            Format::Png => png::write_png(film, &tmp, png),
-        };
-        if let Err(e) = r {
+        let tmp = temp_path(path, self.written.len())?;
+        if let Err(e) = write(&tmp) {
             let _ = fs::remove_file(&tmp);
-            result = Err(format!("{}: cannot write: {e}", path.display()));
-            break;
+            return Err(format!("{}: cannot write: {e}", path.display()));
         }
-        written.push((tmp, path));
+        self.written.push((tmp, path.to_path_buf()));
+        Ok(())
     }
-    if result.is_ok() {
-        for (tmp, path) in &written {
-            if let Err(e) = fs::rename(tmp, path) {
-                result = Err(format!("{}: cannot write: {e}", path.display()));
-                break;
+
+    /// Renames every output into place.
+    pub fn commit(mut self) -> Result<(), String> {
+        for (tmp, path) in std::mem::take(&mut self.written) {
+            if let Err(e) = fs::rename(&tmp, &path) {
+                return Err(format!("{}: cannot write: {e}", path.display()));
             }
         }
+        Ok(())
     }
-    // Whatever was not renamed is left over: remove it.
-    for (tmp, _) in &written {
-        let _ = fs::remove_file(tmp);
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.written {
+            let _ = fs::remove_file(tmp);
+        }
     }
-    result
+}
+
+/// Checks, before any work, that `path` can be written: not a folder, its folder there, and a
+/// file can be made in it (made and removed at once).
+pub fn check_writable(path: &Path) -> Result<(), String> {
+    let say = |why: String| format!("{}: cannot write: {why}", path.display());
+    if path.is_dir() {
+        return Err(say("it is a folder".into()));
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(say(format!("there is no folder {}", dir.display())));
+    }
+    let probe = temp_path(path, usize::MAX)?;
+    fs::OpenOptions::new().write(true).create_new(true).open(&probe).map_err(|e| say(e.to_string()))?;
+    let _ = fs::remove_file(&probe);
+    Ok(())
 }

@@ -159,6 +159,14 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
                 .ok_or_else(|| format!("no layer \"{name}\" in this render (ask for it with --aov)"))?,
         ),
     };
+    // Depth is shown from the nearest finite distance (white) to the farthest (black), linearly
+    // in the display's codes; where the eye ray missed, black. Displayed as it is stored, depth
+    // is nearly everywhere far beyond 1, and a PNG of it all white.
+    let depth_range = spec.filter(|l| l.name == "Z").map(|_| {
+        let z = film.channel("Z").unwrap_or_default();
+        let finite = z.iter().copied().filter(|v| v.is_finite());
+        finite.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+    });
     let channels = if png.alpha_background.is_some() { 4 } else { 3 };
     let width = film.width as usize;
     let mut out = vec![0u8; width * film.height as usize * channels];
@@ -210,7 +218,20 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
                 }
                 px[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
             }
-            px[..3].copy_from_slice(&c.map(code));
+            match depth_range {
+                Some((near, far)) => {
+                    let z = c[0];
+                    let v = if !z.is_finite() {
+                        0.0
+                    } else if far > near {
+                        1.0 - (z - near) / (far - near)
+                    } else {
+                        1.0
+                    };
+                    px[..3].fill((v.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+                None => px[..3].copy_from_slice(&c.map(code)),
+            }
         }
     };
     out.par_chunks_mut(width * channels).enumerate().for_each(|(y, bytes)| row(y, bytes));

@@ -147,35 +147,3 @@ impl Source<'_> {
         SceneError::at(self.file, line, col, message, &self.text[line_start..line_end], len)
     }
 }
-
-/// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.
-pub(crate) fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    /// Edit distance with adjacent transpositions counted as one edit (optimal string alignment,
-    /// Damerau 1964): "rde" is one edit from "red".
-    fn edit_distance(a: &str, b: &str) -> usize {
-        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
-        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-        for (i, row) in d.iter_mut().enumerate() {
-            row[0] = i;
-        }
-        for (j, v) in d[0].iter_mut().enumerate() {
-            *v = j;
-        }
-        for i in 1..=a.len() {
-            for j in 1..=b.len() {
-                let cost = usize::from(a[i - 1] != b[j - 1]);
-                let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
-                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                    v = v.min(d[i - 2][j - 2] + 1);
-                }
-                d[i][j] = v;
-            }
-        }
-        d[a.len()][b.len()]
-    }
-    names
-        .map(|n| (edit_distance(name, n), n))
-        .filter(|&(d, n)| d <= (n.chars().count().max(name.chars().count()) / 2).max(1))
-        .min()
-        .map(|(_, n)| n)
-}

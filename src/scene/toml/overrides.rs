@@ -6,7 +6,8 @@
 //! error they cause is reported against the override that caused it:
 //! `--set:1:COL: message (in PATH=VALUE)`, the column counting within PATH=VALUE.
 
-use crate::scene::error::{closest_name, SceneError};
+use crate::names::closest_name;
+use crate::scene::error::SceneError;
 use toml::{Table, Value};
 
 fn set_error(set: &str, col: usize, msg: impl std::fmt::Display) -> SceneError {

@@ -1,0 +1,54 @@
+//! Names a user may misspell (keys, materials, layers): the closest valid one, for "did you mean",
+//! and values quoted short in messages.
+
+/// The most characters of a value a message quotes; longer values are cut with an ellipsis.
+pub const QUOTE_MAX: usize = 60;
+
+/// `value` as a message quotes it: whole when short, else its first [`QUOTE_MAX`] characters and
+/// an ellipsis with the full length, so that a message stays a line however long the input.
+pub fn quote(value: &str) -> String {
+    match value.char_indices().nth(QUOTE_MAX) {
+        None => value.to_string(),
+        Some((end, _)) => format!("{}… ({} characters)", &value[..end], value.chars().count()),
+    }
+}
+
+/// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.
+pub fn closest_name<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    /// Edit distance with adjacent transpositions counted as one edit (optimal string alignment,
+    /// Damerau 1964): "rde" is one edit from "red".
+    fn edit_distance(a: &str, b: &str) -> usize {
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+        for (i, row) in d.iter_mut().enumerate() {
+            row[0] = i;
+        }
+        for (j, v) in d[0].iter_mut().enumerate() {
+            *v = j;
+        }
+        for i in 1..=a.len() {
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    v = v.min(d[i - 2][j - 2] + 1);
+                }
+                d[i][j] = v;
+            }
+        }
+        d[a.len()][b.len()]
+    }
+    // Two names of which one is more than twice as long as the other are more edits apart than
+    // the limit below allows: they are skipped unmeasured, since measuring costs the product of
+    // their lengths (and a name of megabytes would cost gigabytes).
+    let len = name.chars().count();
+    names
+        .filter(|n| {
+            let m = n.chars().count();
+            m <= 2 * len.max(1) && len <= 2 * m.max(1)
+        })
+        .map(|n| (edit_distance(name, n), n))
+        .filter(|&(d, n)| d <= (n.chars().count().max(name.chars().count()) / 2).max(1))
+        .min()
+        .map(|(_, n)| n)
+}
