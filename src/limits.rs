@@ -34,27 +34,45 @@ pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
 /// traced (corner sampling), the film, and the copy an output writer makes.
 pub const FILM_COPIES: u64 = 3;
 
+/// The cap `GLINT_MAX_MEMORY` sets, if it is set; a value that is not a size is an error.
+pub fn memory_cap() -> Result<Option<u64>, String> {
+    match std::env::var("GLINT_MAX_MEMORY") {
+        Err(_) => Ok(None),
+        Ok(s) => parse_bytes(&s).map(Some).ok_or_else(|| {
+            format!(
+                "GLINT_MAX_MEMORY is \"{}\": give a number of bytes, or one with K, M, G or T (512M, 4G)",
+                crate::names::quote(&s)
+            )
+        }),
+    }
+}
+
 /// The bytes this process may still allocate, if anything says.
-pub fn available_memory() -> Option<u64> {
+pub fn available_memory() -> Result<Option<u64>, String> {
     let mut best: Option<u64> = None;
     let mut take = |v: Option<u64>| {
         if let Some(v) = v {
             best = Some(best.map_or(v, |b| b.min(v)));
         }
     };
-    take(std::env::var("GLINT_MAX_MEMORY").ok().and_then(|s| parse_bytes(&s)));
+    take(memory_cap()?);
     take(meminfo_available());
     take(cgroup_room());
-    best
+    Ok(best)
 }
 
-/// Refuses `bytes` for `what` when they exceed the share of the available memory.
+/// Refuses `bytes` for `what` when they exceed the share of the available memory that glint
+/// allows itself.
 pub fn check_memory(what: &str, bytes: u64) -> Result<(), String> {
-    let Some(avail) = available_memory() else { return Ok(()) };
-    if bytes as f64 > SHARE * avail as f64 {
+    let Some(avail) = available_memory()? else { return Ok(()) };
+    let allowed = SHARE * avail as f64;
+    if bytes as f64 > allowed {
         return Err(format!(
-            "{what} needs about {}, more than the {} of memory available (limits: README, \"Limits\")",
+            "{what} needs about {}, more than the {} glint allows itself ({:.0}% of the {} of memory \
+             available; see Limits in the README)",
             human(bytes),
+            human(allowed as u64),
+            SHARE * 100.0,
             human(avail)
         ));
     }

@@ -281,9 +281,13 @@ impl Accel {
         self.tree().map(Tree::bounds)
     }
 
-    /// Number of BVH nodes (for statistics).
+    /// Number of BVH nodes (for statistics): the scene's tree and every instanced mesh's.
     pub fn node_count(&self) -> usize {
-        self.tree().map_or(0, Tree::node_count)
+        let meshes = match &self.layout {
+            Layout::Instanced(i) => i.meshes.iter().flatten().map(|m| m.tree.node_count()).sum(),
+            _ => 0,
+        };
+        self.tree().map_or(0, Tree::node_count) + meshes
     }
 
     /// The shape at `slot` (`None` for an instance or no slot of this BVH). The scene keeps no

@@ -5,6 +5,11 @@ use super::load::load;
 use glint::light::Light;
 use glint::scene::{self, LoadOptions};
 
+/// `n` and the noun, singular for one: "1 sphere", "2 spheres".
+fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 pub fn run(args: CheckArgs) -> Result<(), String> {
     let opts = LoadOptions { restrict_paths: args.restrict_paths, ..Default::default() };
     let (scene, report) = load(&args.scene, &opts)?;
@@ -13,10 +18,26 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     let img = &scene.image;
     println!("{name}: ok");
     println!(
-        "  image: {}x{}, {} sample(s), {:?} sampling, max_depth {}",
-        img.width, img.height, img.samples, img.sampling, img.max_depth
+        "  image: {}x{}, {}, {:?} sampling, max_depth {}",
+        img.width,
+        img.height,
+        count(img.samples as usize, "sample", "samples"),
+        img.sampling,
+        img.max_depth
     );
-    println!("  primitives: {spheres} spheres, {triangles} triangles, {cones} cones and cylinders");
+    println!(
+        "  primitives: {}, {}, {}",
+        count(spheres, "sphere", "spheres"),
+        count(triangles, "triangle", "triangles"),
+        count(cones, "cone or cylinder", "cones and cylinders")
+    );
+    if !scene.instances.is_empty() {
+        println!(
+            "  instances: {} of {}",
+            count(scene.instances.len(), "instance", "instances"),
+            count(scene.meshes.len(), "mesh", "meshes")
+        );
+    }
     let kinds = |f: fn(&Light) -> bool| scene.lights.iter().filter(|l| f(l)).count();
     println!(
         "  lights: {} ({} point, {} directional, {} spot)",
@@ -26,7 +47,7 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
         kinds(|l| matches!(l, Light::Spot { .. }))
     );
     println!("  materials: {}", scene.materials.len());
-    match glint::accel::bounds(&scene.shapes()) {
+    match scene.bounds() {
         Some((lo, hi)) => {
             println!("  bounds: [{}, {}, {}] to [{}, {}, {}]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z)
         }

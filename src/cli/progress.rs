@@ -27,20 +27,37 @@ impl Reporter {
         let stop2 = stop.clone();
         let terminal = std::io::stderr().is_terminal();
         let thread = std::thread::spawn(move || {
+            // Nothing is shown until the render has said how much work there is: a bar of length
+            // 0 reads 100%.
+            while progress.total.load(Ordering::Relaxed) == 0 {
+                if stop2.load(Ordering::Relaxed) {
+                    return;
+                }
+                std::thread::park_timeout(Duration::from_millis(20));
+            }
             let t0 = Instant::now();
+            let total = progress.total.load(Ordering::Relaxed);
             let rate = |p: &Progress| {
                 p.rays.load(Ordering::Relaxed) as f64 / t0.elapsed().as_secs_f64().max(1e-9) / 1e6
             };
+            // The time left from the share of rows done so far at the pace so far; indicatif's
+            // own estimate follows the last few steps, which run fast where rows are cheap (the
+            // sky) and so ran short.
+            let eta = |done: u64| {
+                let frac = done as f64 / total as f64;
+                (frac > 0.0).then(|| t0.elapsed().as_secs_f64() * (1.0 - frac) / frac)
+            };
+            let eta_words = |done: u64| eta(done).map_or("ETA -".to_string(), |s| format!("ETA {s:.0} s"));
             if terminal {
-                let bar = indicatif::ProgressBar::new(0);
+                let bar = indicatif::ProgressBar::new(total);
                 bar.set_style(
-                    indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg} ETA {eta}")
+                    indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
                         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
                 );
                 while !stop2.load(Ordering::Relaxed) {
-                    bar.set_length(progress.total.load(Ordering::Relaxed));
-                    bar.set_position(progress.done.load(Ordering::Relaxed));
-                    bar.set_message(format!("{:.2} Mrays/s", rate(&progress)));
+                    let done = progress.done.load(Ordering::Relaxed);
+                    bar.set_position(done);
+                    bar.set_message(format!("{:.2} Mrays/s, {}", rate(&progress), eta_words(done)));
                     std::thread::park_timeout(Duration::from_millis(100));
                 }
                 bar.finish_and_clear();
@@ -52,15 +69,12 @@ impl Reporter {
                         continue;
                     }
                     last = Instant::now();
-                    let (done, total) =
-                        (progress.done.load(Ordering::Relaxed), progress.total.load(Ordering::Relaxed));
-                    let frac = if total > 0 { done as f64 / total as f64 } else { 0.0 };
-                    let eta =
-                        if frac > 0.0 { t0.elapsed().as_secs_f64() * (1.0 - frac) / frac } else { f64::NAN };
+                    let done = progress.done.load(Ordering::Relaxed);
                     eprintln!(
-                        "glint: {:.0}% ({done} of {total}), {:.2} Mrays/s, ETA {eta:.0} s",
-                        frac * 100.0,
-                        rate(&progress)
+                        "glint: {:.0}% ({done} of {total} rows), {:.2} Mrays/s, {}",
+                        done as f64 / total as f64 * 100.0,
+                        rate(&progress),
+                        eta_words(done)
                     );
                 }
             }

@@ -89,7 +89,7 @@ fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
     // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
-    let bare_obj = args.scene.as_deref().is_some_and(|p| scene::Format::of(p) == scene::Format::Obj);
+    let bare_obj = args.scene.as_deref().is_some_and(|p| scene::Format::of(p) == Some(scene::Format::Obj));
     if bare_obj && (args.width.is_some() || args.height.is_some()) {
         let aspect = img.width as f32 / img.height as f32;
         if let Some(c) = scene.accel.bounds().and_then(|(lo, hi)| scene::auto_camera(lo, hi, aspect)) {
@@ -100,7 +100,9 @@ fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result
     img.aov = img.aov.union(aov);
     if let Some(n) = args.samples {
         img.samples = n;
-        img.sampling = scene::Sampling::for_samples(n);
+        if !img.sampling_given {
+            img.sampling = scene::Sampling::for_samples(n);
+        }
     }
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
     if let Some(w) = img.cap_depth() {
@@ -129,6 +131,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         return Ok(());
     }
     check_paths(&targets, args.stats_json.as_deref())?;
+    glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
         mtl: args.mtl.clone(),
@@ -164,7 +167,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if let Some(r) = reporter {
         r.finish();
     }
-    let (film, counts) = result?;
+    let (film, counts) = result.map_err(|e| format!("glint: {e}"))?;
     let interrupted = progress.cancel.load(Ordering::Relaxed);
 
     let t_write = Instant::now();

@@ -95,16 +95,18 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
             }
             Some(d0) if d0 != d => {
                 return Err(format!(
-                    "{}: a part of another image (display window {:?}, not {:?})",
+                    "{}: a part of another image: its display window is {}, the first part's {}",
                     part.display(),
-                    d,
-                    d0
+                    window_words(d),
+                    window_words(d0)
                 ))
             }
             Some(_) if these != names => {
                 return Err(format!(
-                    "{}: a part of another image (channels {these:?}, not {names:?})",
-                    part.display()
+                    "{}: a part of another image: its channels are {}, the first part's {}",
+                    part.display(),
+                    these.join(", "),
+                    names.join(", ")
                 ))
             }
             Some(_) => {}
@@ -152,4 +154,9 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
     }
     result.map_err(|e| format!("{}: cannot write: {e}", out.display()))?;
     Ok(report)
+}
+
+/// A display window in words: "0,0 to 100x120" (its corner, then its size).
+fn window_words(w: exr::meta::attribute::IntegerBounds) -> String {
+    format!("{},{} to {}x{}", w.position.0, w.position.1, w.size.0, w.size.1)
 }

@@ -75,27 +75,63 @@ impl Files {
         Ok(path)
     }
 
-    /// The bytes of `path`, from memory when served from there.
+    /// A file the user named on the command line (`--mtl`): it must exist as a regular file and,
+    /// under `--restrict-paths`, lie inside the scene's folder.
+    pub fn given(&self, path: &Path) -> Result<(), String> {
+        if self.memory.contains_key(&normalise(path)) {
+            return Ok(());
+        }
+        self.len(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        if let Some((_, canonical)) = &self.root {
+            let real = path.canonicalize().map_err(|e| format!("{}: {e}", path.display()))?;
+            if !real.starts_with(canonical) {
+                return Err(format!(
+                    "{} lies outside the scene's folder, which --restrict-paths forbids",
+                    path.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The bytes of `path`, from memory when served from there. On disk it must be a regular
+    /// file (a FIFO or a device is refused before it is opened, so that it cannot block or run
+    /// on), and no more than its size is read, nor more than [`MAX_FILE_BYTES`].
     pub fn read(&self, path: &Path) -> Result<Vec<u8>, String> {
+        use std::io::Read;
         if let Some(b) = self.memory.get(&normalise(path)) {
             return Ok(b.clone());
         }
-        if self.sealed {
-            return Err("no such file (files are served from memory)".into());
+        let len = self.len(path)?;
+        let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+        // The size was read before the open; a file that grows meanwhile is cut at one byte past
+        // it, and refused.
+        let mut bytes = Vec::with_capacity(len as usize);
+        file.take(len + 1).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+        if bytes.len() as u64 > len {
+            return Err("the file grew while it was read".into());
         }
-        let len = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
-        if len > MAX_FILE_BYTES {
-            return Err(format!("{len} bytes is more than the {MAX_FILE_BYTES} bytes glint reads"));
-        }
-        std::fs::read(path).map_err(|e| e.to_string())
+        Ok(bytes)
     }
 
-    /// The size of `path` in bytes.
+    /// The size of `path` in bytes: a regular file's (what is not one is an error), at most
+    /// [`MAX_FILE_BYTES`].
     pub fn len(&self, path: &Path) -> Result<u64, String> {
         match self.memory.get(&normalise(path)) {
             Some(b) => Ok(b.len() as u64),
             None if self.sealed => Err("no such file (files are served from memory)".into()),
-            None => Ok(std::fs::metadata(path).map_err(|e| e.to_string())?.len()),
+            None => {
+                // `metadata` follows links but opens nothing, so a FIFO cannot block here.
+                let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+                if !meta.is_file() {
+                    let what = if meta.is_dir() { "a folder" } else { "not a regular file (a device, a FIFO or a socket)" };
+                    return Err(format!("{what}: glint reads regular files only"));
+                }
+                if meta.len() > MAX_FILE_BYTES {
+                    return Err(format!("{} bytes is more than the {MAX_FILE_BYTES} bytes glint reads", meta.len()));
+                }
+                Ok(meta.len())
+            }
         }
     }
 

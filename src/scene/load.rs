@@ -27,14 +27,24 @@ pub enum Format {
 }
 
 impl Format {
-    /// `.nff` files are NFF, `.obj` files bare meshes; everything else is read as a glint TOML
-    /// scene.
-    pub fn of(path: &Path) -> Format {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("nff") => Format::Nff,
-            Some(e) if e.eq_ignore_ascii_case("obj") => Format::Obj,
-            _ => Format::Toml,
-        }
+    /// Every format with the extension that names it.
+    pub const ALL: [(Format, &'static str); 3] = [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj")];
+
+    /// The format a file's extension names (in any case); `None` for any other extension.
+    pub fn of(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?;
+        Format::ALL.iter().find(|(_, e)| ext.eq_ignore_ascii_case(e)).map(|&(f, _)| f)
+    }
+
+    /// The format of the scene file `path`, or an error that lists the extensions glint reads.
+    pub fn of_scene(path: &Path) -> Result<Format, SceneError> {
+        Format::of(path).ok_or_else(|| {
+            let exts: Vec<String> = Format::ALL.iter().map(|(_, e)| format!(".{e}")).collect();
+            SceneError::whole(
+                &path.display().to_string(),
+                format!("not a scene file glint reads: scenes are known by their extension ({})", exts.join(", ")),
+            )
+        })
     }
 }
 
@@ -111,11 +121,14 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
         Input::Path(path) => {
             let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
             label = path.display().to_string();
-            format = Format::of(path);
+            format = Format::of_scene(path)?;
             base = folder;
             files = gate(opts, folder, &label)?;
             if format == Format::Obj {
                 check_options(opts, format)?;
+                if let Some(mtl) = &opts.mtl {
+                    files.given(mtl).map_err(|e| SceneError::whole("--mtl", e))?;
+                }
                 return finish_timed(Instant::now(), || bare::read(path, opts.mtl.as_deref(), &files));
             }
             owned = Files::default()
@@ -209,8 +222,13 @@ fn apply_overrides(
         overrides::apply(&mut doc, o)?;
         let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
         let loaded = load_toml(&modified, label, base, files).map_err(|e| {
-            let len = o.text.chars().count().saturating_sub(o.value_col - 1);
-            SceneError::at("--set", 1, o.value_col, format!("{} (in {})", e.message, o.text), &o.text, len)
+            // An unknown key is the path's fault: the caret goes under its last part.
+            let (col, len) = if e.message.starts_with("unknown key") {
+                (o.key_col, o.path.last().map_or(1, |k| k.chars().count()))
+            } else {
+                (o.value_col, o.text.chars().count().saturating_sub(o.value_col - 1))
+            };
+            SceneError::at("--set", 1, col, format!("{} (in {})", e.message, o.text), &o.text, len)
         })?;
         result = Some(loaded);
     }

@@ -225,6 +225,18 @@ impl Scene {
             + self.instances.capacity() * size_of::<InstanceInfo>()
     }
 
+    /// The bounds of everything the scene renders: its own shapes and every instance's mesh
+    /// (the box of the mesh's box corners, placed); `None` for an empty scene.
+    pub fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
+        let own = crate::accel::bounds(&self.shapes());
+        let placed = self.instances.iter().filter_map(|i| {
+            let (lo, hi) = crate::accel::bounds(&self.meshes.get(i.mesh as usize)?.shapes)?;
+            let corners = crate::geometry::box_corners(lo, hi).map(|c| i.to_world.transform_point3a(c));
+            Some(corners.iter().fold((corners[0], corners[0]), |(a, b), &c| (a.min(c), b.max(c))))
+        });
+        own.into_iter().chain(placed).reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
+    }
+
     /// Primitives by kind: (spheres, triangles, cones and cylinders); an instanced mesh's triangles
     /// count once per instance.
     pub fn primitive_counts(&self) -> (usize, usize, usize) {

@@ -21,6 +21,8 @@ pub struct Override {
     pub value: Value,
     /// Column of the value within `text` (1-based).
     pub value_col: usize,
+    /// Column of the path's last part within `text` (1-based).
+    pub key_col: usize,
 }
 
 /// Parses `PATH=VALUE`.
@@ -33,12 +35,14 @@ pub fn parse(set: &str) -> Result<Override, SceneError> {
         return Err(set_error(set, 1, "the path has an empty part"));
     }
     let value_col = set.find('=').map_or(1, |i| i + 2);
+    let path_text = &set[..value_col - 2];
+    let key_col = path_text.rfind('.').map_or(path_text.len() - path_text.trim_start().len(), |i| i + 1) + 1;
     let doc: Table = toml::from_str(&format!("v = {value}")).map_err(|e| {
         let col = e.span().map_or(value_col, |s| value_col + s.start.saturating_sub(4));
         set_error(set, col, format!("invalid value: {}", e.message().lines().next().unwrap_or("")))
     })?;
     let value = doc.get("v").cloned().ok_or_else(|| set_error(set, value_col, "missing value"))?;
-    Ok(Override { text: set.to_string(), path, value, value_col })
+    Ok(Override { text: set.to_string(), path, value, value_col, key_col })
 }
 
 /// Applies one override to a parsed scene document.
