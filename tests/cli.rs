@@ -328,7 +328,8 @@ fn set_overrides_values_and_locates_its_errors() {
         ("material.glas.kd=[1,0,0]", "--set:1:1: no `material.glas` in the scene (did you mean `glass`?)"),
         ("sphere.0.radius=-1", "--set:1:17: sphere radius must be positive"),
         ("point_light.7.intensity=[1,1,1]", "--set:1:1: no `point_light.7` in the scene"),
-        ("image.widht=5", "--set:1:13: unknown key `widht` (did you mean `width`?)"),
+        // An unknown key is located under the key, not its value.
+        ("image.widht=5", "--set:1:7: unknown key `widht` (did you mean `width`?)"),
         ("image.width", "--set:1:1: expected PATH=VALUE"),
     ] {
         let o = glint(&["render", s, "--set", set, "-o", "x.png"], dir.path());

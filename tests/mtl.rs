@@ -138,7 +138,7 @@ fn a_missing_mtl_warns_and_the_faces_stay_visible() {
     let (s, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
     assert_eq!(*mat(&s, 0), Material::default());
     assert!(
-        report.warnings.iter().any(|w| w.contains("a.obj: cannot read its MTL") && w.contains("gone.mtl")),
+        report.warnings.iter().any(|w| w.contains("a.obj:1: mtllib: cannot read") && w.contains("gone.mtl")),
         "{:?}",
         report.warnings
     );

@@ -48,11 +48,13 @@ impl SceneError {
         }
     }
 
-    /// All of `errors` as one: the first, with the rest attached. `None` when there are none.
+    /// All of `errors` as one, in the order of their files and places in them: the first, with
+    /// the rest attached. `None` when there are none.
     pub fn collect(mut errors: Vec<SceneError>) -> Option<SceneError> {
         if errors.is_empty() {
             return None;
         }
+        errors.sort_by(|a, b| (&a.file, a.position).cmp(&(&b.file, b.position)));
         let mut first = errors.remove(0);
         first.also.extend(errors);
         Some(first)

@@ -113,6 +113,7 @@ fn decimal_prefix(b: &[u8]) -> Option<(f32, usize)> {
 }
 
 use crate::limits::MAX_POLYGON_VERTICES;
+use crate::names::quote;
 
 /// Reads the tokens as it goes: a list of them all, made first, took 24 bytes a token, and its
 /// page faults and copies were a quarter of the parse.
@@ -174,7 +175,7 @@ impl<'a> Parser<'a> {
         match parse_f32(t.text) {
             Ok(v) if v.is_finite() => Ok((v, t)),
             Ok(v) => Err(self.err_at(t, format!("{what} must be a finite number, not {v}"))),
-            Err(_) => Err(self.err_at(t, format!("expected {what} (a number), found `{}`", t.text))),
+            Err(_) => Err(self.err_at(t, format!("expected {what} (a number), found `{}`", quote(t.text)))),
         }
     }
 
@@ -190,7 +191,7 @@ impl<'a> Parser<'a> {
         match t.text.parse::<usize>() {
             Ok(n) if n >= 1 && n <= max => Ok((n, t)),
             _ => Err(self
-                .err_at(t, format!("expected {what} (a whole number from 1 to {max}), found `{}`", t.text))),
+                .err_at(t, format!("expected {what} (a whole number from 1 to {max}), found `{}`", quote(t.text)))),
         }
     }
 
@@ -283,9 +284,9 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
             "p" | "pp" => r.polygon(&mut p, t.text == "pp")?,
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
-                    format!("unexpected number `{other}`: too many values for the directive before it")
+                    format!("unexpected number `{}`: too many values for the directive before it", quote(other))
                 } else {
-                    format!("unknown NFF directive `{other}` (expected v, b, l, f, c, s, p or pp)")
+                    format!("unknown NFF directive `{}` (expected v, b, l, f, c, s, p or pp)", quote(other))
                 };
                 return Err(p.err_at(t, msg));
             }

@@ -126,9 +126,13 @@ pub fn read_obj(
     let mut out = LoadedObj { mesh, materials: Vec::new(), first: None, mtl_named: parsed.is_some() };
     match parsed {
         Some((p, Ok(m))) => add_mtl(&mut out, &p, &m, explicit.is_some(), &text, &label, b)?,
-        Some((p, Err(e))) => b
-            .warnings
-            .push(format!("{label}: cannot read its MTL {}: {e}; the default material is used", p.display())),
+        Some((p, Err(e))) => {
+            let line = text.lines().position(|l| l.trim_start().starts_with("mtllib")).map_or(0, |i| i + 1);
+            b.warnings.push(format!(
+                "{label}:{line}: mtllib: cannot read {}: {e}; the default material is used",
+                p.display()
+            ))
+        }
         None => {}
     }
     Ok(out)

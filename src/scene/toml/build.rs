@@ -9,7 +9,7 @@ use crate::light::Light;
 use crate::limits::MAX_POLYGON_VERTICES;
 use crate::material::{Checker, Material};
 use crate::scene::builder::{BuildNotes, PolygonOutcome, SceneBuilder};
-use crate::names::closest_name;
+use crate::names::{closest_name, quote};
 use crate::scene::error::{SceneError, Source};
 use crate::scene::files::Files;
 use crate::scene::model::Scene;
@@ -21,21 +21,18 @@ use std::path::Path;
 use toml::Spanned;
 
 /// Parses the text into the file model; syntax errors, unknown keys and wrong types stop here.
+/// Every unknown key is reported at once (serde's own check stops at the first).
 pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
     toml::from_str::<SceneFile>(src.text).map_err(|e| {
+        if e.message().starts_with("unknown field") {
+            if let Some(all) = SceneError::collect(super::schema::unknown_keys(src)) {
+                return all;
+            }
+        }
         let span = e.span().unwrap_or(0..0);
         // toml's message can run to several lines ("invalid string" / "expected ..."): one line.
         let parts: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-        let mut msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
-        // serde lists the valid keys: name the one a misspelt key was probably meant to be.
-        if let Some(rest) = msg.strip_prefix("unknown field `") {
-            if let Some((key, expected)) = rest.split_once("`, expected one of ") {
-                let names = expected.split(", ").map(|n| n.trim_matches('`'));
-                if let Some(best) = closest_name(key, names) {
-                    msg = format!("unknown key `{key}` (did you mean `{best}`?)");
-                }
-            }
-        }
+        let msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
         src.error(span, msg)
     })
 }
@@ -55,7 +52,7 @@ impl Materials<'_> {
         match name {
             None => Ok(builder.default_material()),
             Some(n) => self.ids.get(n.get_ref().as_str()).copied().ok_or_else(|| {
-                let mut msg = format!("unknown material \"{}\"", n.get_ref());
+                let mut msg = format!("unknown material \"{}\"", quote(n.get_ref()));
                 if let Some(best) = closest_name(n.get_ref(), self.ids.keys().copied()) {
                     msg.push_str(&format!(" (did you mean \"{best}\"?)"));
                 }
@@ -95,7 +92,7 @@ fn material(
             let Some(t) = t else { return Ok(None) };
             let path = b.files.resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
             let id = b.texture(&path).map_err(|e| {
-                check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), t.get_ref()))
+                check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), quote(t.get_ref())))
             })?;
             Ok(Some(crate::texture::TextureRef { id, scale, offset: [0.0, 0.0] }))
         };
@@ -135,7 +132,7 @@ fn material(
             other => {
                 return Err(check.err(
                     h.span(),
-                    format!("{}: unknown \"{other}\" (use \"phong\" or \"blinn\")", what("highlight")),
+                    format!("{}: unknown \"{}\" (use \"phong\" or \"blinn\")", what("highlight"), quote(other)),
                 ))
             }
         };
@@ -338,7 +335,7 @@ fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
             other => {
                 return Err(check.err(
                     m.span(),
-                    format!("unknown sampling \"{other}\" (use \"centre\", \"stratified\" or \"corners\")"),
+                    format!("unknown sampling \"{}\" (use \"centre\", \"stratified\" or \"corners\")", quote(other)),
                 ))
             }
         },
@@ -589,7 +586,14 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
         let path =
             t.b.files.resolve(t.base, md.file.get_ref()).map_err(|e| t.check.err(md.file.span(), e))?;
         let mtl = match &md.mtl {
-            Some(p) => Some(t.b.files.resolve(t.base, p.get_ref()).map_err(|e| t.check.err(p.span(), e))?),
+            Some(p) => {
+                let path = t.b.files.resolve(t.base, p.get_ref()).map_err(|e| t.check.err(p.span(), e))?;
+                // An MTL the scene names is a file it needs, as a mesh is.
+                t.b.files.len(&path).map_err(|e| {
+                    t.check.err(p.span(), format!("cannot read MTL \"{}\": {e}", quote(p.get_ref())))
+                })?;
+                Some(path)
+            }
             None => None,
         };
         let mtl_key = md.mtl.as_ref().map(|p| t.base.join(p.get_ref()));
@@ -609,7 +613,7 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             mesh::load_obj(&path, &transform, m, mtl.as_deref(), &mut cache, &mut t.b)
         }
         .map_err(|e| {
-            t.check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", md.file.get_ref()))
+            t.check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", quote(md.file.get_ref())))
         })?;
         if stats.dropped > 0 {
             t.b.warnings.push(format!(

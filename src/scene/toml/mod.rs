@@ -5,3 +5,4 @@ pub mod build;
 mod check;
 pub mod file;
 pub mod overrides;
+mod schema;
