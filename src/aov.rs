@@ -169,7 +169,9 @@ impl AovSet {
             self.insert(AovKind::Lights);
             return Ok(());
         }
-        if let Some(k) = name.strip_prefix("light").filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit())) {
+        if let Some(k) =
+            name.strip_prefix("light").filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        {
             return match k.parse::<usize>() {
                 Ok(k) if (1..=MAX_NAMED_LIGHT).contains(&k) => {
                     self.kinds |= AovKind::Lights.bit();

@@ -130,9 +130,10 @@ fn layer_name(s: &str) -> Result<String, String> {
 }
 
 fn crop(s: &str) -> Result<[u32; 4], String> {
-    let v: Vec<u32> = s.split(',').map(|t| t.trim().parse::<u32>()).collect::<Result<_, _>>().map_err(|_| {
-        format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{}\"", glint::names::quote(s))
-    })?;
+    let v: Vec<u32> =
+        s.split(',').map(|t| t.trim().parse::<u32>()).collect::<Result<_, _>>().map_err(|_| {
+            format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{}\"", glint::names::quote(s))
+        })?;
     let [x0, x1, y0, y1] = v[..] else {
         return Err(format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{}\"", glint::names::quote(s)));
     };
@@ -143,14 +144,20 @@ fn crop(s: &str) -> Result<[u32; 4], String> {
 }
 
 fn tile(s: &str) -> Result<Tile, String> {
-    let (i, n) = s.split_once('/').ok_or_else(|| format!("expected I/N, not \"{}\"", glint::names::quote(s)))?;
-    let count: u32 = n.trim().parse().map_err(|_| format!("tile count \"{}\" is not a whole number", glint::names::quote(n)))?;
+    let (i, n) =
+        s.split_once('/').ok_or_else(|| format!("expected I/N, not \"{}\"", glint::names::quote(s)))?;
+    let count: u32 = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("tile count \"{}\" is not a whole number", glint::names::quote(n)))?;
     if count == 0 {
         return Err("the tile count must be at least 1".into());
     }
     let index = match i.trim() {
         "auto" => None,
-        i => Some(i.parse::<u32>().map_err(|_| format!("tile index \"{}\" is not a whole number or auto", glint::names::quote(i)))?),
+        i => Some(i.parse::<u32>().map_err(|_| {
+            format!("tile index \"{}\" is not a whole number or auto", glint::names::quote(i))
+        })?),
     };
     if let Some(i) = index.filter(|&i| i >= count) {
         return Err(format!("tile {i} of {count}: the index runs from 0 to {}", count - 1));

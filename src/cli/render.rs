@@ -30,8 +30,11 @@ fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
             .file_stem()
             .map_or("whitted".into(), |s| s.to_string_lossy().into()),
     };
-    let paths =
-        if args.outputs.is_empty() { vec![PathBuf::from(format!("{stem}.png"))] } else { args.outputs.clone() };
+    let paths = if args.outputs.is_empty() {
+        vec![PathBuf::from(format!("{stem}.png"))]
+    } else {
+        args.outputs.clone()
+    };
     let formats = paths.iter().map(|p| Format::from_path(p)).collect::<Result<Vec<_>, _>>()?;
     let mut aov = args.aov.unwrap_or_default();
     if let Some(name) = &args.layer {
@@ -57,7 +60,8 @@ fn check_paths(targets: &[(PathBuf, Format)], stats: Option<&Path>) -> Result<()
         output::check_writable(p).map_err(|e| format!("glint: {e}"))?;
         // The same file by another spelling (`./a.png`, `dir/../a.png`) is the same file.
         let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let same = dir.canonicalize().map(|d| d.join(p.file_name().unwrap_or_default())).unwrap_or(p.to_path_buf());
+        let same =
+            dir.canonicalize().map(|d| d.join(p.file_name().unwrap_or_default())).unwrap_or(p.to_path_buf());
         if seen.contains(&same) {
             return Err(format!("glint: {} is named twice as an output", p.display()));
         }

@@ -124,11 +124,18 @@ impl Files {
                 // `metadata` follows links but opens nothing, so a FIFO cannot block here.
                 let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
                 if !meta.is_file() {
-                    let what = if meta.is_dir() { "a folder" } else { "not a regular file (a device, a FIFO or a socket)" };
+                    let what = if meta.is_dir() {
+                        "a folder"
+                    } else {
+                        "not a regular file (a device, a FIFO or a socket)"
+                    };
                     return Err(format!("{what}: glint reads regular files only"));
                 }
                 if meta.len() > MAX_FILE_BYTES {
-                    return Err(format!("{} bytes is more than the {MAX_FILE_BYTES} bytes glint reads", meta.len()));
+                    return Err(format!(
+                        "{} bytes is more than the {MAX_FILE_BYTES} bytes glint reads",
+                        meta.len()
+                    ));
                 }
                 Ok(meta.len())
             }

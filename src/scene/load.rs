@@ -28,7 +28,8 @@ pub enum Format {
 
 impl Format {
     /// Every format with the extension that names it.
-    pub const ALL: [(Format, &'static str); 3] = [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj")];
+    pub const ALL: [(Format, &'static str); 3] =
+        [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj")];
 
     /// The format a file's extension names (in any case); `None` for any other extension.
     pub fn of(path: &Path) -> Option<Format> {
@@ -42,7 +43,10 @@ impl Format {
             let exts: Vec<String> = Format::ALL.iter().map(|(_, e)| format!(".{e}")).collect();
             SceneError::whole(
                 &path.display().to_string(),
-                format!("not a scene file glint reads: scenes are known by their extension ({})", exts.join(", ")),
+                format!(
+                    "not a scene file glint reads: scenes are known by their extension ({})",
+                    exts.join(", ")
+                ),
             )
         })
     }

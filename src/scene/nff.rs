@@ -190,8 +190,10 @@ impl<'a> Parser<'a> {
         let t = self.next(what)?;
         match t.text.parse::<usize>() {
             Ok(n) if n >= 1 && n <= max => Ok((n, t)),
-            _ => Err(self
-                .err_at(t, format!("expected {what} (a whole number from 1 to {max}), found `{}`", quote(t.text)))),
+            _ => Err(self.err_at(
+                t,
+                format!("expected {what} (a whole number from 1 to {max}), found `{}`", quote(t.text)),
+            )),
         }
     }
 
@@ -284,7 +286,10 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
             "p" | "pp" => r.polygon(&mut p, t.text == "pp")?,
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
-                    format!("unexpected number `{}`: too many values for the directive before it", quote(other))
+                    format!(
+                        "unexpected number `{}`: too many values for the directive before it",
+                        quote(other)
+                    )
                 } else {
                     format!("unknown NFF directive `{}` (expected v, b, l, f, c, s, p or pp)", quote(other))
                 };

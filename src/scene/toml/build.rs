@@ -8,8 +8,8 @@ use crate::geometry::{Cone, Triangle};
 use crate::light::Light;
 use crate::limits::MAX_POLYGON_VERTICES;
 use crate::material::{Checker, Material};
-use crate::scene::builder::{BuildNotes, PolygonOutcome, SceneBuilder};
 use crate::names::{closest_name, quote};
+use crate::scene::builder::{BuildNotes, PolygonOutcome, SceneBuilder};
 use crate::scene::error::{SceneError, Source};
 use crate::scene::files::Files;
 use crate::scene::model::Scene;
@@ -74,11 +74,13 @@ fn material(
     let scale = match &def.uv_scale {
         None => [1.0, 1.0],
         Some(v) => {
-            let s = match v.get_ref()[..] {
+            let s = match v.get_ref().0[..] {
                 [s] => [s, s],
                 [u, w] => [u, w],
                 _ => {
-                    return Err(check.err(v.span(), format!("{} takes one or two numbers", what("uv_scale"))))
+                    return Err(
+                        check.err(v.span(), format!("{} takes a number or two ([u, v])", what("uv_scale")))
+                    )
                 }
             };
             if !s.iter().all(|x| x.is_finite()) {
@@ -87,15 +89,16 @@ fn material(
             s
         }
     };
-    let mut texture =
-        |t: &Option<Spanned<String>>, key: &str| -> Result<Option<crate::texture::TextureRef>, SceneError> {
-            let Some(t) = t else { return Ok(None) };
-            let path = b.files.resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
-            let id = b.texture(&path).map_err(|e| {
-                check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), quote(t.get_ref())))
-            })?;
-            Ok(Some(crate::texture::TextureRef { id, scale, offset: [0.0, 0.0] }))
-        };
+    let mut texture = |t: &Option<Spanned<String>>,
+                       key: &str|
+     -> Result<Option<crate::texture::TextureRef>, SceneError> {
+        let Some(t) = t else { return Ok(None) };
+        let path = b.files.resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
+        let id = b.texture(&path).map_err(|e| {
+            check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), quote(t.get_ref())))
+        })?;
+        Ok(Some(crate::texture::TextureRef { id, scale, offset: [0.0, 0.0] }))
+    };
     m.ka_texture = texture(&def.ka_texture, "ka_texture")?;
     m.kd_texture = texture(&def.kd_texture, "kd_texture")?;
     m.ks_texture = texture(&def.ks_texture, "ks_texture")?;
@@ -132,7 +135,11 @@ fn material(
             other => {
                 return Err(check.err(
                     h.span(),
-                    format!("{}: unknown \"{}\" (use \"phong\" or \"blinn\")", what("highlight"), quote(other)),
+                    format!(
+                        "{}: unknown \"{}\" (use \"phong\" or \"blinn\")",
+                        what("highlight"),
+                        quote(other)
+                    ),
                 ))
             }
         };
@@ -335,7 +342,10 @@ fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
             other => {
                 return Err(check.err(
                     m.span(),
-                    format!("unknown sampling \"{}\" (use \"centre\", \"stratified\" or \"corners\")", quote(other)),
+                    format!(
+                        "unknown sampling \"{}\" (use \"centre\", \"stratified\" or \"corners\")",
+                        quote(other)
+                    ),
                 ))
             }
         },

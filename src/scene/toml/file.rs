@@ -89,7 +89,7 @@ pub struct MaterialDef {
     pub kd_texture: Option<Spanned<String>>,
     pub ks_texture: Option<Spanned<String>>,
     /// Texture coordinates are multiplied by this (scalar, or [u, v]) before lookup.
-    pub uv_scale: Option<Spanned<Vec<f32>>>,
+    pub uv_scale: Option<Spanned<Numbers>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -236,6 +236,45 @@ impl<'de> Deserialize<'de> for Num3 {
                     return Err(de::Error::invalid_length(4, &self));
                 }
                 Ok(Num3::Triple(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A number or an array of numbers (`uv_scale = 2` or `uv_scale = [2, 1]`), as written; the
+/// build checks how many there are.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Numbers(pub Vec<f32>);
+
+impl<'de> Deserialize<'de> for Numbers {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Numbers;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Numbers, A::Error> {
+                let mut out = Vec::new();
+                // At most a few are kept: more is an error the build reports with its span.
+                while let Some(v) = seq.next_element::<f32>()? {
+                    if out.len() < 8 {
+                        out.push(v);
+                    } else {
+                        return Err(de::Error::invalid_length(out.len() + 1, &self));
+                    }
+                }
+                Ok(Numbers(out))
             }
         }
         d.deserialize_any(V)

@@ -27,17 +27,31 @@ const fn leaf(keys: &'static [&'static str]) -> Schema {
     Schema { keys, children: &[] }
 }
 
-pub(super) const IMAGE: &[&str] = &["width", "height", "samples", "sampling", "max_depth", "background", "aov"];
+pub(super) const IMAGE: &[&str] =
+    &["width", "height", "samples", "sampling", "max_depth", "background", "aov"];
 pub(super) const CAMERA: &[&str] = &["eye", "look_at", "up", "fov", "angle", "hither"];
 pub(super) const AMBIENT: &[&str] = &["intensity"];
 pub(super) const MATERIAL: &[&str] = &[
-    "ka", "kd", "ks", "n", "kr", "kt", "ior", "fresnel", "checker", "highlight", "ka_texture", "kd_texture",
-    "ks_texture", "uv_scale",
+    "ka",
+    "kd",
+    "ks",
+    "n",
+    "kr",
+    "kt",
+    "ior",
+    "fresnel",
+    "checker",
+    "highlight",
+    "ka_texture",
+    "kd_texture",
+    "ks_texture",
+    "uv_scale",
 ];
 pub(super) const CHECKER: &[&str] = &["squares", "kd", "ka"];
 pub(super) const POINT_LIGHT: &[&str] = &["position", "intensity", "attenuation"];
 pub(super) const DIRECTIONAL_LIGHT: &[&str] = &["direction", "intensity"];
-pub(super) const SPOT_LIGHT: &[&str] = &["position", "direction", "cutoff", "exponent", "intensity", "attenuation"];
+pub(super) const SPOT_LIGHT: &[&str] =
+    &["position", "direction", "cutoff", "exponent", "intensity", "attenuation"];
 pub(super) const SPHERE: &[&str] = &["center", "radius", "inside_only", "material"];
 pub(super) const CYLINDER: &[&str] = &["base", "apex", "radius", "inside_only", "material"];
 pub(super) const CONE: &[&str] = &["base", "base_radius", "apex", "apex_radius", "inside_only", "material"];
@@ -46,8 +60,20 @@ pub(super) const TRIANGLE: &[&str] = &["vertices", "normals", "uv", "material"];
 pub(super) const QUAD: &[&str] = &["corner", "edge1", "edge2", "material"];
 pub(super) const MESH: &[&str] = &["file", "mtl", "material", "translate", "rotate", "scale"];
 pub(super) const TOP: &[&str] = &[
-    "image", "camera", "ambient", "material", "point_light", "directional_light", "spot_light", "sphere",
-    "triangle", "quad", "mesh", "cylinder", "cone", "polygon",
+    "image",
+    "camera",
+    "ambient",
+    "material",
+    "point_light",
+    "directional_light",
+    "spot_light",
+    "sphere",
+    "triangle",
+    "quad",
+    "mesh",
+    "cylinder",
+    "cone",
+    "polygon",
 ];
 
 static CHECKER_S: Schema = leaf(CHECKER);
@@ -83,7 +109,13 @@ pub(super) fn unknown_keys(src: &Source) -> Vec<SceneError> {
     errors.into_iter().map(|(_, e)| e).collect()
 }
 
-fn walk(table: &dyn TableLike, schema: &Schema, path: &str, src: &Source, out: &mut Vec<(usize, SceneError)>) {
+fn walk(
+    table: &dyn TableLike,
+    schema: &Schema,
+    path: &str,
+    src: &Source,
+    out: &mut Vec<(usize, SceneError)>,
+) {
     for (name, item) in table.iter() {
         let span = table.get_key_value(name).and_then(|(k, _)| k.span()).unwrap_or(0..0);
         if !schema.keys.contains(&name) {
@@ -134,7 +166,8 @@ mod tests {
         let e = toml::from_str::<SceneFile>(&text).expect_err("an unknown key is an error");
         let msg = e.message().to_string();
         let list = msg.split("expected one of ").nth(1).unwrap_or_else(|| panic!("{table_header}: {msg}"));
-        let mut keys: Vec<String> = list.split(", ").map(|k| k.trim().trim_matches('`').to_string()).collect();
+        let mut keys: Vec<String> =
+            list.split(", ").map(|k| k.trim().trim_matches('`').to_string()).collect();
         keys.sort();
         keys
     }
@@ -173,12 +206,21 @@ mod tests {
         let text = "[camera]\nfvo = 40\n[[sphere]]\nraduis = 1\n[material.m]\nkdd = [1, 0, 0]\nchecker = { sqares = 2, kd = [0, 0, 0] }\nbogus = 1\n";
         let src = Source { file: "t.toml", text };
         let errors = unknown_keys(&src);
-        let found: Vec<String> = errors.iter().map(|e| e.to_string().lines().next().unwrap().to_string()).collect();
+        let found: Vec<String> =
+            errors.iter().map(|e| e.to_string().lines().next().unwrap().to_string()).collect();
         assert_eq!(found.len(), 5, "{found:#?}");
         assert!(found[0].starts_with("t.toml:2:1: unknown key `fvo` (did you mean `fov`?)"), "{}", found[0]);
-        assert!(found[1].starts_with("t.toml:4:1: unknown key `raduis` (did you mean `radius`?)"), "{}", found[1]);
+        assert!(
+            found[1].starts_with("t.toml:4:1: unknown key `raduis` (did you mean `radius`?)"),
+            "{}",
+            found[1]
+        );
         assert!(found[2].starts_with("t.toml:6:1: unknown key `kdd`"), "{}", found[2]);
-        assert!(found[3].starts_with("t.toml:7:13: unknown key `sqares` (did you mean `squares`?)"), "{}", found[3]);
+        assert!(
+            found[3].starts_with("t.toml:7:13: unknown key `sqares` (did you mean `squares`?)"),
+            "{}",
+            found[3]
+        );
         assert!(found[4].starts_with("t.toml:8:1: unknown key `bogus`"), "{}", found[4]);
     }
 }
