@@ -136,7 +136,11 @@ material = "m"
 fn layer_names_parse() {
     let s = AovSet::parse_list("diffuse, Z,light2").unwrap();
     let names: Vec<String> = glint::aov::layout(s, 3).into_iter().map(|l| l.name).collect();
-    assert_eq!(names, ["diffuse", "light1", "light2", "light3", "Z"]);
+    // `light2` asks for that light's layer alone; `lights` for every light's.
+    assert_eq!(names, ["diffuse", "light2", "Z"]);
+    let s = AovSet::parse_list("lights").unwrap();
+    let names: Vec<String> = glint::aov::layout(s, 3).into_iter().map(|l| l.name).collect();
+    assert_eq!(names, ["light1", "light2", "light3"]);
     assert!(AovSet::parse_list("difuse").unwrap_err().contains("unknown layer \"difuse\""));
     let all = glint::aov::layout(AovSet::parse_list("all").unwrap(), 2);
     assert_eq!(all.len(), 6 + 2 + 4);

@@ -197,7 +197,7 @@ fn check_prints_what_the_scene_holds() {
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
     for want in [
-        "primitives: 1 spheres, 69453 triangles, 0 cones",
+        "primitives: 1 sphere, 69453 triangles, 0 cones",
         "lights: 2 (1 point, 1 directional, 0 spot)",
         "materials: 3",
         "BVH nodes:",

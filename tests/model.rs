@@ -360,12 +360,12 @@ material = "glass"
     assert_eq!(p[1], 0.0); // the glass has no ambient term (kd = ka = 0)
 }
 
-/// The contract's example scene (`scenes/example.toml`), whole, against the reference. Its bunny
+/// The contract's example scene (`scenes/contract.toml`), whole, against the reference. Its bunny
 /// (native size, 0.15 units) lies entirely inside the opaque sphere, so no ray that could reach
 /// it gets past the sphere: the reference may leave it out, and the images must still agree.
 #[test]
 fn the_contract_example_scene_matches_reference() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/example.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/contract.toml");
     let (mut scene, _) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
     assert_eq!(scene.shapes().len(), 1 + 1 + 69_451);
     let (w, h) = (64, 48);

@@ -120,9 +120,14 @@ fn merge_reports_gaps_and_overlaps_and_refuses_other_images() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("other.exr: a part of another image"));
     assert!(!d.join("x.exr").exists());
+    // An empty window is a malformed argument: clap's exit status 2.
     let o = glint(&["render", "--crop", "5,5,0,10", "-o", "bad.exr"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the window 5,5,0,10 is empty"));
+    // A window outside this scene's image is known only once the scene is read: exit 1.
+    let o = glint(&["render", "--width", "20", "--height", "20", "--crop", "0,30,0,10", "-o", "bad.exr"], d);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--crop: window 5,5,0,10 is empty"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--crop: window 0,30,0,10 is empty or outside"));
 }
 
 /// The Slurm job array script, run as Slurm would run each task (SLURM_ARRAY_TASK_ID set), then

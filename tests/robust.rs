@@ -154,7 +154,9 @@ fn film_beyond_available_memory_is_refused() {
     let e = stderr(&o);
     assert!(
         e.contains("a film of 8192 x 8192 pixels")
-            && e.contains("more than the 256.0 MiB of memory available"),
+            && e.contains(
+                "more than the 230.4 MiB glint allows itself (90% of the 256.0 MiB of memory available"
+            ),
         "{e}"
     );
     assert!(!dir.path().join("x.exr").exists());
@@ -169,7 +171,7 @@ fn mesh_beyond_available_memory_is_refused() {
     let o = glint(&["check", "m.obj"], dir.path(), &[("GLINT_MAX_MEMORY", "1M")]);
     assert!(!o.status.success());
     assert!(
-        stderr(&o).contains("a mesh of") && stderr(&o).contains("more than the 1.0 MiB"),
+        stderr(&o).contains("a mesh of") && stderr(&o).contains("(90% of the 1.0 MiB of memory available"),
         "{}",
         stderr(&o)
     );

@@ -88,7 +88,12 @@ fn tile_window(t: Tile, width: u32, height: u32) -> Result<scene::Window, String
 }
 
 /// The command line's image settings over the scene's own, checked.
-fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result<(), String> {
+fn apply_image_args(
+    scene: &mut Scene,
+    args: &RenderArgs,
+    aov: AovSet,
+    sampling_given: bool,
+) -> Result<(), String> {
     let img = &mut scene.image;
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
@@ -104,7 +109,7 @@ fn apply_image_args(scene: &mut Scene, args: &RenderArgs, aov: AovSet) -> Result
     img.aov = img.aov.union(aov);
     if let Some(n) = args.samples {
         img.samples = n;
-        if !img.sampling_given {
+        if !sampling_given {
             img.sampling = scene::Sampling::for_samples(n);
         }
     }
@@ -151,7 +156,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    apply_image_args(&mut scene, &args, aov)?;
+    apply_image_args(&mut scene, &args, aov, report.sampling_given)?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }

@@ -91,6 +91,8 @@ pub struct SceneBuilder {
     pub meshes_read: usize,
     pub meshes: Vec<MeshGeom>,
     pub instances: Vec<InstanceInfo>,
+    /// Whether the scene named its sampling (see [`BuildNotes::sampling_given`]).
+    pub sampling_given: bool,
     /// The gate every referenced file is read through.
     pub(crate) files: Files,
     /// Referenced files the gate refused, with their locations: these fail the load.
@@ -104,6 +106,10 @@ pub struct BuildNotes {
     pub warnings: Vec<String>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
+    /// The scene names its sampling (the `sampling` key): `--samples` then keeps it, and is held
+    /// to the same rule as the file's own `samples`. Otherwise `--samples` picks the sampling
+    /// (the pixel centre for 1, stratified for more), replacing a default such as NFF's corners.
+    pub sampling_given: bool,
 }
 
 impl SceneBuilder {
@@ -122,6 +128,7 @@ impl SceneBuilder {
             meshes_read: 0,
             meshes: Vec::new(),
             instances: Vec::new(),
+            sampling_given: false,
             files: Files::default(),
             denied: Vec::new(),
         }
@@ -228,7 +235,11 @@ impl SceneBuilder {
         let placed: Vec<Instance> =
             self.instances.iter().map(|i| Instance { mesh: i.mesh, to_world: i.to_world }).collect();
         let accel = Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
-        let notes = BuildNotes { warnings: self.warnings, meshes_read: self.meshes_read };
+        let notes = BuildNotes {
+            warnings: self.warnings,
+            meshes_read: self.meshes_read,
+            sampling_given: self.sampling_given,
+        };
         let scene = Scene {
             image: self.image,
             camera: self.camera,

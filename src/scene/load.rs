@@ -104,6 +104,8 @@ pub struct LoadReport {
     pub warnings: Vec<String>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
+    /// The scene names its sampling (see [`BuildNotes::sampling_given`]).
+    pub sampling_given: bool,
     pub times: LoadTimes,
 }
 
@@ -112,6 +114,7 @@ impl LoadReport {
         LoadReport {
             warnings: notes.warnings,
             meshes_read: notes.meshes_read,
+            sampling_given: notes.sampling_given,
             times: LoadTimes { parse, build },
         }
     }

@@ -36,10 +36,6 @@ pub struct ImageSettings {
     /// Rays per pixel; 1 is one ray through the pixel centre.
     pub samples: u32,
     pub sampling: Sampling,
-    /// The scene names its sampling (the `sampling` key): `--samples` then keeps it, and is held
-    /// to the same rule as the file's own `samples`. Otherwise `--samples` picks the sampling
-    /// (the pixel centre for 1, stratified for more), replacing a default such as NFF's corners.
-    pub sampling_given: bool,
     /// Secondary rays spawned at depth k are traced only while k < max_depth.
     pub max_depth: u32,
     /// The colour of rays that hit nothing.
@@ -103,7 +99,6 @@ impl Default for ImageSettings {
             height: 480,
             samples: 1,
             sampling: Sampling::Centre,
-            sampling_given: false,
             max_depth: 5,
             background: Rgb::ZERO,
             aov: AovSet::default(),

@@ -332,7 +332,7 @@ fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
     if let Some(s) = &img.samples {
         b.image.samples = *s.get_ref();
     }
-    b.image.sampling_given = img.sampling.is_some();
+    b.sampling_given = img.sampling.is_some();
     b.image.sampling = match &img.sampling {
         None => Sampling::for_samples(b.image.samples),
         Some(m) => match m.get_ref().as_str() {

@@ -165,7 +165,10 @@ mod tests {
         let text = format!("{table_header}\nno_such_key_at_all = 0\n");
         let e = toml::from_str::<SceneFile>(&text).expect_err("an unknown key is an error");
         let msg = e.message().to_string();
-        let list = msg.split("expected one of ").nth(1).unwrap_or_else(|| panic!("{table_header}: {msg}"));
+        let list = msg.split(", expected ").nth(1).unwrap_or_else(|| panic!("{table_header}: {msg}"));
+        let list = list.strip_prefix("one of ").unwrap_or(list);
+        // serde writes "`a`", "`a` or `b`", or "one of `a`, `b`, `c`".
+        let list = list.replace("` or `", "`, `");
         let mut keys: Vec<String> =
             list.split(", ").map(|k| k.trim().trim_matches('`').to_string()).collect();
         keys.sort();
