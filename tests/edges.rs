@@ -460,3 +460,22 @@ fn the_spd_figures_the_readme_gives_are_what_glint_counts() {
         assert_eq!(cells, want, "{row}");
     }
 }
+
+#[test]
+fn the_reference_says_what_the_reader_does() {
+    let reference = std::fs::read_to_string(root().join("docs/scene-format.md")).unwrap();
+    // A cylinder of radius 0 is refused, and the reference says so.
+    let line =
+        reference.lines().skip_while(|l| !l.starts_with("[[cylinder]]")).find(|l| l.starts_with("radius"));
+    assert!(line.is_some_and(|l| l.contains("> 0")), "{line:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(
+        dir.path(),
+        "c.toml",
+        "[[cylinder]]\nbase = [0.0, 0.0, 0.0]\napex = [0.0, 1.0, 0.0]\nradius = 0.0\n",
+    );
+    assert_eq!(glint(&["check", s.to_str().unwrap()], dir.path()).status.code(), Some(1));
+    // A mesh's materials are said once: its MTL's unless `material` is given.
+    assert!(!reference.contains("MTL files are not read"));
+    assert!(reference.contains("`material` key for every face, else its MTL's"));
+}
