@@ -521,3 +521,64 @@ fn packets_agree_with_brute_force() {
     // by one is the unit test `accel::tests::packets_go_together_where_they_can`.
     assert!(all_missed > 300, "only {all_missed} packets missed everything");
 }
+
+/// A shadow ray multiplies `kt` for every surface it crosses, analytic or tessellated: through
+/// a sphere it crosses twice, as it crosses a closed mesh of the same sphere twice (rays near
+/// the silhouette aside, where the tessellation's surface lies elsewhere); a segment that ends
+/// inside the sphere (a light inside) crosses it once, as a segment that starts inside does.
+#[test]
+fn shadow_rays_cross_an_analytic_sphere_as_often_as_its_tessellation() {
+    use glint::accel::Visit;
+    let (c, r) = (Vec3A::new(0.0, 1.0, 0.0), 1.0f32);
+    let sphere = [Shape::Sphere(Sphere::new(c, r))];
+    // A UV sphere of 256 × 128 quads, each two triangles, vertices on the sphere.
+    let (nu, nv) = (256, 128);
+    let at = |i: usize, j: usize| {
+        let (th, ph) =
+            (j as f32 / nv as f32 * std::f32::consts::PI, i as f32 / nu as f32 * std::f32::consts::TAU);
+        c + r * Vec3A::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin())
+    };
+    let mut mesh = Vec::new();
+    for j in 0..nv {
+        for i in 0..nu {
+            let (a, b, cc, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            for t in [Triangle::new(a, b, cc), Triangle::new(a, cc, d)] {
+                if !t.is_degenerate() {
+                    mesh.push(Shape::Triangle(t));
+                }
+            }
+        }
+    }
+    let (analytic, tessellated) = (Accel::build(&sphere), Accel::build(&mesh));
+    let count = |accel: &Accel, ray: &Ray| {
+        let mut n = 0;
+        accel.occluded_by(ray, |_, _| {
+            n += 1;
+            Visit::Continue
+        });
+        n
+    };
+    let mut rng = Rng(0xC0FFEE);
+    let (mut same, mut through, mut total) = (0, 0, 0);
+    for _ in 0..4000 {
+        // From the floor under the sphere towards a light above it.
+        let p = Vec3A::new(rng.range(-1.5, 1.5), 0.0, rng.range(-1.5, 1.5));
+        let light = Vec3A::new(rng.range(-1.0, 1.0), 6.0, rng.range(-1.0, 1.0));
+        let ray = Ray::segment(p, (light - p).normalize(), (light - p).length());
+        let (a, b) = (count(&analytic, &ray), count(&tessellated, &ray));
+        assert!(a <= 2 && b <= 2);
+        same += (a == b) as usize;
+        through += (a == 2) as usize;
+        total += 1;
+    }
+    assert!(through > 1000, "only {through} rays through the sphere");
+    assert!(same * 100 >= total * 97, "{same} of {total} rays cross both alike");
+    // A light inside the sphere: the segment from outside crosses its surface once.
+    // (Off the poles, where all of a fan's triangles meet in one vertex.)
+    let p = Vec3A::new(0.11, -2.0, 0.17);
+    let ray = Ray::segment(p, Vec3A::Y, 3.0);
+    assert_eq!((count(&analytic, &ray), count(&tessellated, &ray)), (1, 1));
+    // From inside to a light outside: once.
+    let ray = Ray::segment(c, Vec3A::X, 5.0);
+    assert_eq!(count(&analytic, &ray), 1);
+}

@@ -214,8 +214,8 @@ fn spawned_rays_leave_the_outside_of_a_cone() {
 /// Thin cones lying every way, as the SPD rings' segments do: the BVH cuts the long diagonal ones
 /// into pieces, each with its own box. Every query must still answer as for the whole cones: the
 /// nearest hit as a brute-force test of every whole cone finds it, bit for bit, and a shadow ray
-/// shown each cone it crosses exactly once (a piece reports a hit only within its own part of
-/// the axis), whether the ray starts off the cones or on one of them.
+/// shown each cone once for each time it crosses the whole cone (a piece reports only the
+/// crossings within its own part of the axis), whether the ray starts off the cones or on one.
 #[test]
 fn cones_cut_for_the_bvh_answer_as_whole_ones() {
     use brute::brute_force_closest;
@@ -265,14 +265,76 @@ fn cones_cut_for_the_bvh_answer_as_whole_ones() {
             });
             shown.sort_unstable();
             let crossed: Vec<u32> = (0..shapes.len() as u32)
-                .filter(|&k| {
+                .flat_map(|k| {
                     let Shape::Cone(c) = shapes[k as usize] else { unreachable!() };
-                    c.intersect(&ray).is_some()
+                    // The whole cone's crossings, each a showing; at least one exactly where the
+                    // nearest-hit test finds it.
+                    let n = Shape::Cone(c).crossings(&ray, &glint::geometry::WatertightRay::new(ray.dir));
+                    assert_eq!(n > 0, c.intersect(&ray).is_some(), "ray {i}");
+                    std::iter::repeat_n(k, n as usize)
                 })
                 .collect();
-            assert_eq!(shown, crossed, "ray {i}: each crossed cone shown once");
+            assert_eq!(shown, crossed, "ray {i}: each cone shown once per crossing");
             crossings += crossed.len();
         }
         assert!(hits > 3000 && crossings > hits, "{hits} hits, {crossings} crossings");
     }
+}
+
+/// Every root in the cone's own frame within `(0, tmax)` and between the ends, double precision.
+fn reference_roots(base: DVec3, r0: f64, apex: DVec3, r1: f64, o: DVec3, d: DVec3, tmax: f64) -> Vec<f64> {
+    let h = (apex - base).length();
+    let z = (apex - base) / h;
+    let x = z.any_orthonormal_vector();
+    let y = z.cross(x);
+    let to_local = |v: DVec3| DVec3::new(v.dot(x), v.dot(y), v.dot(z));
+    let (lo, ld) = (to_local(o - base), to_local(d));
+    let k = (r1 - r0) / h;
+    let a = ld.x * ld.x + ld.y * ld.y - k * k * ld.z * ld.z;
+    let b = 2.0 * (lo.x * ld.x + lo.y * ld.y - k * ld.z * (r0 + k * lo.z));
+    let c = lo.x * lo.x + lo.y * lo.y - (r0 + k * lo.z).powi(2);
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 || a.abs() < 1e-12 {
+        return Vec::new();
+    }
+    [(-b - disc.sqrt()) / (2.0 * a), (-b + disc.sqrt()) / (2.0 * a)]
+        .into_iter()
+        .filter(|&t| t > 0.0 && t < tmax && (0.0..=h).contains(&(lo.z + t * ld.z)))
+        .collect()
+}
+
+/// A shadow ray crosses an open cone as often as its quadratic has roots on the surface inside
+/// the segment: twice through, once from inside or where the segment ends inside, none beside.
+/// Rays whose roots lie within a hair of an end or of the segment's end are left out (either
+/// count is right there).
+#[test]
+fn crossings_count_every_root_on_the_surface() {
+    let mut rng = Rng(41);
+    let (mut twice, mut once) = (0, 0);
+    for i in 0..20_000 {
+        let base = rng.v(5.0);
+        let apex = base + rng.v(3.0);
+        let (r0, r1) = (0.2 + rng.f(), if i % 2 == 0 { 0.2 + rng.f() } else { 0.0 });
+        let Some(cone) = Cone::new(base.as_vec3a(), r0 as f32, apex.as_vec3a(), r1 as f32, false) else {
+            continue;
+        };
+        let o = if i % 3 == 0 { (base + apex) * 0.5 + rng.v(0.05) } else { base + rng.v(8.0) };
+        let d = ((base + (apex - base) * rng.f() + rng.v(r0)) - o).normalize();
+        let tmax = if i % 4 == 0 { rng.f() * 10.0 } else { 1e30 };
+        let want = reference_roots(base, r0, apex, r1, o, d, tmax);
+        let h = (apex - base).length();
+        let near_edge = want.iter().any(|&t| (t - tmax).abs() < 1e-3 || t < 1e-3)
+            || reference_roots(base, r0, apex, r1, o, d, 1e30).iter().any(|&t| {
+                let s = (o + t * d - base).dot((apex - base) / h);
+                s.abs() < 1e-3 || (s - h).abs() < 1e-3
+            });
+        if near_edge {
+            continue;
+        }
+        let ray = Ray::segment(o.as_vec3a(), d.as_vec3a(), tmax as f32);
+        assert_eq!(cone.crossings(&ray) as usize, want.len(), "ray {i}");
+        twice += (want.len() == 2) as usize;
+        once += (want.len() == 1) as usize;
+    }
+    assert!(twice > 1000 && once > 500, "{twice} twice, {once} once");
 }

@@ -274,17 +274,17 @@ fn transparent_shadows_multiply_kt() {
     s.lights = vec![Light::Dir { dir: [0.0, -1.0, 0.0], ip: [1.0; 3] }];
     assert_matches_reference(&s, 1e-4, 2);
     // And by hand: the floor right under the sphere, lit straight down through it, gets
-    // ka·Ia + kt·Ip·kd·1 = 0.8·0.15 + kt·0.8 per channel. Find such a pixel: the centre column,
-    // looking at the floor just in front of the sphere's shadow centre.
+    // ka·Ia + kt²·Ip·kd·1 = 0.8·0.15 + kt²·0.8 per channel: the shadow ray crosses the sphere's
+    // surface twice, entering and leaving, and each crossing multiplies by kt (red: kt = 0.5).
     let film = glint_render(&s.to_toml(), Some(1));
     let reference = s.render();
     let shadowed = film
         .pixels
         .iter()
         .zip(&reference)
-        .filter(|(p, _)| (p[0] as f64 - (0.12 + 0.5 * 0.8)).abs() < 1e-4)
+        .filter(|(p, _)| (p[0] as f64 - (0.12 + 0.5 * 0.5 * 0.8)).abs() < 1e-4)
         .count();
-    assert!(shadowed > 10, "no floor pixel shows the half-transmitted shadow");
+    assert!(shadowed > 10, "no floor pixel shows the shadow through both of the sphere's crossings");
 }
 
 #[test]

@@ -89,7 +89,7 @@ impl InstancedBvh {
         self.tree.any(&traversal_ray(ray), |leaf| {
             self.leaves[leaf as usize].range().any(|slot| match &self.items[slot as usize] {
                 Item::Shape(s) => {
-                    s.intersect(ray, &w).is_some() && visit(self.ids[slot as usize], NO_SUB) == Visit::Stop
+                    (0..s.crossings(ray, &w)).any(|_| visit(self.ids[slot as usize], NO_SUB) == Visit::Stop)
                 }
                 Item::Instance(k) => {
                     let top = self.ids[slot as usize];

@@ -385,8 +385,9 @@ impl Accel {
         self.occluded_by(ray, |_, _| Visit::Stop)
     }
 
-    /// Shows `visit` every primitive along the ray within `(tmin, tmax)`, each once, in no
-    /// particular order, until it answers `Stop`; returns true if it did. It is given the
+    /// Shows `visit` every primitive along the ray within `(tmin, tmax)`, once for each time the
+    /// ray crosses its surface there (a sphere or an open cone up to twice, a triangle once), in
+    /// no particular order, until it answers `Stop`; returns true if it did. It is given the
     /// primitive's index and, inside an instance, the triangle's index in its mesh (`NO_SUB`
     /// otherwise). For transparent shadows: the visitor multiplies up the transmission and stops
     /// at an opaque blocker.

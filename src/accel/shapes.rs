@@ -147,8 +147,8 @@ impl ShapeBvh {
             Store::Packed(p) => by_axis_order!(w, occluded_packed, &self.tree, p, ray, &w, visit),
             Store::Unpacked { leaves, shapes, ids } => self.tree.any(&traversal_ray(ray), |leaf| {
                 leaves[leaf as usize].range().any(|k| {
-                    shapes[k as usize].intersect(ray, &w).is_some()
-                        && visit(ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop
+                    (0..shapes[k as usize].crossings(ray, &w))
+                        .any(|_| visit(ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop)
                 })
             }),
         }
@@ -471,15 +471,23 @@ fn occluded_packed<const KX: usize, const KY: usize, const KZ: usize>(
                 let k = todo.trailing_zeros();
                 todo &= todo - 1;
                 let slot = 4 * k4 + k;
-                if visit(p.sphere_ids[slot as usize], NO_SUB, Occluder(SPHERE | slot)) == Visit::Stop {
+                let (id, at) = (p.sphere_ids[slot as usize], Occluder(SPHERE | slot));
+                if visit(id, NO_SUB, at) == Visit::Stop {
+                    return true;
+                }
+                // A blocker seen through (glass) is crossed again where the ray leaves it inside
+                // the segment: every crossing multiplies the shadow by its kt.
+                if p.spheres[k4 as usize].sphere(k as usize).crossings(ray) == 2
+                    && visit(id, NO_SUB, at) == Visit::Stop
+                {
                     return true;
                 }
             }
         }
         l.cone_count != 0
             && p.cones_met(&l, ray, |k, cone| {
-                cone.solve(ray).is_some()
-                    && visit(p.cone_ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop
+                (0..cone.crossings(ray))
+                    .any(|_| visit(p.cone_ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop)
             })
     })
 }

@@ -2,7 +2,7 @@
 //! one is cut into for the BVH.
 
 use super::ray::{Ray, ShapeHit};
-use glam::{Vec3, Vec3A, Vec4};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 use std::ops::{Add, Mul, Sub};
 
 /// A cone or cylinder around the axis from `base` to `apex`, its radius varying linearly from
@@ -170,6 +170,48 @@ impl Cone {
 
     /// The double-precision solve of [`Cone::intersect`], without the single-precision rejection.
     pub fn solve(&self, ray: &Ray) -> Option<ShapeHit> {
+        let q = self.quadratic(ray)?;
+        for t in q.roots {
+            let Some((tf, s)) = self.accept(&q, t, ray) else { continue };
+            // This is the whole cone's hit. A piece reports it only when it lies in the piece's
+            // own part of the axis, half open but for the last: every piece computes the same `s`
+            // from the same numbers, so exactly one of them reports it, as the whole cone would.
+            if self.pieces > 1 && !self.in_window(s) {
+                return None;
+            }
+            return Some(ShapeHit { t: tf, b1: 0.0, b2: 0.0 });
+        }
+        None
+    }
+
+    /// How many times the ray crosses the surface within `(tmin, tmax)`: 0, 1 or 2 (an open
+    /// surface; seen from inside only, the crossings where the ray leaves). A piece counts the
+    /// whole cone's crossings that lie in its own part of the axis, so the pieces' counts sum to
+    /// the whole cone's.
+    pub fn crossings(&self, ray: &Ray) -> u32 {
+        let Some(q) = self.quadratic(ray) else { return 0 };
+        let mut n = 0;
+        for t in q.roots {
+            if let Some((_, s)) = self.accept(&q, t, ray) {
+                n += u32::from(self.pieces <= 1 || self.in_window(s));
+            }
+        }
+        n
+    }
+
+    /// Whether axial position `s` lies in this piece's part of the axis (half open but for the
+    /// last piece).
+    #[inline(always)]
+    fn in_window(&self, s: f64) -> bool {
+        let (s0, s1) = self.window();
+        let last = self.piece + 1 == self.pieces;
+        !((self.piece > 0 && s < s0) || (!last && s >= s1))
+    }
+
+    /// The quadratic of the ray against the whole cone, its roots in order (`NaN` for none);
+    /// `None` where it has no root ahead.
+    #[inline(always)]
+    fn quadratic(&self, ray: &Ray) -> Option<Quadratic> {
         let a = self.axis.as_dvec3();
         let o = (ray.origin - Vec3A::from(self.base)).as_dvec3();
         let d = ray.dir.as_dvec3();
@@ -182,15 +224,12 @@ impl Cone {
         let qa = dw.length_squared() - k * k * sd * sd;
         let qb = ow.dot(dw) - k * sd * ro;
         let qc = ow.length_squared() - ro * ro;
-        let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
         // An origin outside the surface (`C > 0`) moving away from it (`B > 0`), on a quadratic
         // that opens upward (`A > 0`), meets it only behind: both roots are then negative as
         // computed below too (`q < 0`, so `q/A < 0` and `C/q < 0`; the near-parallel root
         // `-C/2B < 0`), and no root passes `t > tmin` for `tmin ≥ 0`. So this is the solve's own
-        // answer, without its square root and divisions: the case of 1,169,148 of the SPD rings'
-        // 2,784,898 solves, 980K of them from origins well off the surface (C > 1e-3 r²), such
-        // as points on the spheres the cylinders join.
-        if qc > 0.0 && qb > 0.0 && qa > 0.0 && tmin >= 0.0 {
+        // answer, without its square root and divisions (four solves in ten in the SPD rings).
+        if qc > 0.0 && qb > 0.0 && qa > 0.0 && ray.tmin >= 0.0 {
             return None;
         }
         let mut roots = [f64::NAN; 2];
@@ -208,39 +247,33 @@ impl Cone {
             let (r0, r1) = (q / qa, if q != 0.0 { qc / q } else { q / qa });
             roots = if r0 < r1 { [r0, r1] } else { [r1, r0] };
         }
-        for t in roots {
-            if !(t > tmin && t < tmax) {
-                continue;
-            }
-            let s = so + t * sd;
-            if !(0.0..=self.height as f64).contains(&s) {
-                continue;
-            }
-            let tf = t as f32;
-            if !(tf > ray.tmin && tf < ray.tmax) {
-                continue;
-            }
-            if self.inside_only {
-                // Visible only where the ray leaves through the surface (d along the outward normal).
-                let w = ow + t * dw;
-                if d.dot(w - k * (self.base_radius as f64 + k * s) * a) <= 0.0 {
-                    continue;
-                }
-            }
-            // This is the whole cone's hit. A piece reports it only when it lies in the piece's
-            // own part of the axis, half open but for the last: every piece computes the same `s`
-            // from the same numbers, so exactly one of them reports it, as the whole cone would
-            // (and a cone that a shadow ray crosses twice still blocks it once).
-            if self.pieces > 1 {
-                let (s0, s1) = self.window();
-                let last = self.piece + 1 == self.pieces;
-                if (self.piece > 0 && s < s0) || (!last && s >= s1) {
-                    return None;
-                }
-            }
-            return Some(ShapeHit { t: tf, b1: 0.0, b2: 0.0 });
+        Some(Quadratic { roots, so, sd, ow, dw, d, a, k })
+    }
+
+    /// Root `t` of `q` as a hit of the whole cone: within the ray's interval (in double and in
+    /// single precision), between the ends, and seen from inside only where the ray leaves.
+    /// Gives the hit's `t` and its axial position.
+    #[inline(always)]
+    fn accept(&self, q: &Quadratic, t: f64, ray: &Ray) -> Option<(f32, f64)> {
+        if !(t > ray.tmin as f64 && t < ray.tmax as f64) {
+            return None;
         }
-        None
+        let s = q.so + t * q.sd;
+        if !(0.0..=self.height as f64).contains(&s) {
+            return None;
+        }
+        let tf = t as f32;
+        if !(tf > ray.tmin && tf < ray.tmax) {
+            return None;
+        }
+        if self.inside_only {
+            // Visible only where the ray leaves through the surface (d along the outward normal).
+            let w = q.ow + t * q.dw;
+            if q.d.dot(w - q.k * (self.base_radius as f64 + q.k * s) * q.a) <= 0.0 {
+                return None;
+            }
+        }
+        Some((tf, s))
     }
 
     /// The point on the surface nearest `p`, and the outward unit normal there: the gradient of
@@ -337,4 +370,16 @@ pub(crate) fn cone_bound<T: Lane>(w: [T; 3], d: [T; 3], a: [T; 3], r: T) -> (T, 
     let sum = |u: [T; 3]| (u[0].abs() + u[1].abs()) + u[2].abs();
     let slack = T::splat(8.0 * f32::EPSILON) * (sum(w) + r) * sum(d);
     (dot(w, m).abs() - slack, r * r * dot(m, m))
+}
+
+/// The ray's quadratic against a cone, with what the roots' checks need.
+struct Quadratic {
+    roots: [f64; 2],
+    so: f64,
+    sd: f64,
+    ow: DVec3,
+    dw: DVec3,
+    d: DVec3,
+    a: DVec3,
+    k: f64,
 }

@@ -43,6 +43,23 @@ impl Shape {
     pub fn intersect(&self, ray: &Ray, w: &WatertightRay) -> Option<ShapeHit> {
         by_axis_order!(w, intersect_in_order, self, ray, w)
     }
+
+    /// How many times the ray crosses the shape's surface within `(tmin, tmax)`: a triangle's
+    /// hit once, a sphere or an open cone up to twice. What a shadow ray multiplies `kt` by.
+    #[inline]
+    pub fn crossings(&self, ray: &Ray, w: &WatertightRay) -> u32 {
+        match self {
+            Shape::Triangle(_) => u32::from(self.intersect(ray, w).is_some()),
+            Shape::Sphere(s) => s.crossings(ray),
+            Shape::Cone(c) => {
+                if c.misses_bound(ray) {
+                    0
+                } else {
+                    c.crossings(ray)
+                }
+            }
+        }
+    }
 }
 
 /// [`Shape::intersect`] with the axis order `(KX, KY, KZ)` of `w` fixed at compile time, for a

@@ -50,6 +50,37 @@ impl Sphere {
         (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
     }
 
+    /// How many times the ray crosses the sphere within `(tmin, tmax)`: its near and its far
+    /// root each where it lies in the interval (seen from inside only, the far one alone; a ray
+    /// that only touches it, once). A ray from inside crosses it once. At least 1 exactly where
+    /// [`Sphere::intersect`] finds a hit: the same arithmetic.
+    pub fn crossings(&self, ray: &Ray) -> u32 {
+        let f = ray.origin - self.center;
+        let b = -f.dot(ray.dir);
+        let l = f + b * ray.dir;
+        let r2 = self.radius * self.radius;
+        let disc = r2 - l.length_squared();
+        if disc < 0.0 {
+            return 0;
+        }
+        let c = f.length_squared() - r2;
+        let q = b + b.signum() * disc.sqrt();
+        let (t0, t1) = if q == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let (a, bb) = (c / q, q);
+            if a < bb {
+                (a, bb)
+            } else {
+                (bb, a)
+            }
+        };
+        let inside = |t: f32| t > ray.tmin && t < ray.tmax;
+        let near = !self.inside_only && inside(t0);
+        let far = inside(t1) && !(near && t1 == t0);
+        u32::from(near) + u32::from(far)
+    }
+
     /// The outward unit normal at a point on the sphere.
     #[inline]
     pub fn normal_at(&self, p: Vec3A) -> Vec3A {

@@ -213,8 +213,10 @@ impl RefScene {
         norm(add(add(fwd, mul(right, u)), mul(up, v)))
     }
 
-    /// Every hit along the ray in (tmin, tmax): (t, primitive, outward normal).
-    fn hits(&self, o: V, d: V, tmin: f64, tmax: f64) -> Vec<(f64, usize, V)> {
+    /// The hits along the ray in (tmin, tmax): (t, primitive, outward normal); a sphere's nearest,
+    /// or with `every` each of its surface crossings (the shadow contract: `S` multiplies `kt`
+    /// for every surface a shadow ray crosses).
+    fn hits(&self, o: V, d: V, tmin: f64, tmax: f64, every: bool) -> Vec<(f64, usize, V)> {
         let mut out = Vec::new();
         for (i, p) in self.prims.iter().enumerate() {
             match p {
@@ -232,7 +234,9 @@ impl RefScene {
                         if t > tmin && t < tmax {
                             let n = mul(sub(add(o, mul(d, t)), *c), 1.0 / r);
                             out.push((t, i, n));
-                            break; // one hit per primitive: the nearest in range
+                            if !every {
+                                break; // the nearest in range
+                            }
                         }
                     }
                 }
@@ -275,7 +279,7 @@ impl RefScene {
     /// The intensity along a ray at the given depth, recursively.
     pub fn trace(&self, o: V, d: V, depth: u32) -> V {
         let eps = if depth == 0 && self.nff { self.hither } else { 1e-7 };
-        let hits = self.hits(o, d, eps, f64::INFINITY);
+        let hits = self.hits(o, d, eps, f64::INFINITY, false);
         let Some(&(t, prim, ng)) = hits.iter().min_by(|a, b| a.0.total_cmp(&b.0)) else {
             return self.bg;
         };
@@ -300,7 +304,7 @@ impl RefScene {
                 continue;
             }
             let mut s = [1.0; 3];
-            for (_, q, _) in self.hits(p, lv, 1e-6, dist) {
+            for (_, q, _) in self.hits(p, lv, 1e-6, dist, true) {
                 s = hadamard(s, self.mat_of(q).kt);
             }
             let r = sub(mul(n, 2.0 * ndl), lv);
