@@ -479,3 +479,15 @@ fn the_reference_says_what_the_reader_does() {
     assert!(!reference.contains("MTL files are not read"));
     assert!(reference.contains("`material` key for every face, else its MTL's"));
 }
+
+#[test]
+fn merge_refuses_a_part_that_is_not_a_regular_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("part.exr");
+    if !Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
+        return;
+    }
+    let o = glint_within(&["merge", "part.exr", "-o", "full.exr"], dir.path(), Duration::from_secs(10));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("part.exr: not a regular file"), "{}", stderr(&o));
+}

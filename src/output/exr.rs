@@ -59,6 +59,14 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
     let mut cover: Vec<u8> = Vec::new();
     let mut report = MergeReport::default();
     for part in parts {
+        // A regular file only, by metadata (which opens nothing): a FIFO would block the read.
+        match fs::metadata(part) {
+            Ok(m) if m.is_file() => {}
+            Ok(_) => {
+                return Err(format!("{}: not a regular file: merge reads EXR files only", part.display()))
+            }
+            Err(e) => return Err(format!("{}: cannot read: {e}", part.display())),
+        }
         // The header first: a part claiming an absurd size is refused before its pixels are read.
         let meta = exr::meta::MetaData::read_from_file(part, false)
             .map_err(|e| format!("{}: cannot read: {e}", part.display()))?;

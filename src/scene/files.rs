@@ -156,11 +156,6 @@ impl Files {
         }
         Ok(text)
     }
-
-    /// Whether `path` is read from the disk (not served from memory).
-    pub fn on_disk(&self, path: &Path) -> bool {
-        !self.sealed && !self.memory.contains_key(&normalise(path))
-    }
 }
 
 /// `path` made absolute against the working directory (as it stands, unresolved).
