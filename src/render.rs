@@ -1,5 +1,6 @@
 //! The render loop: eye rays placed as the sampling mode asks, traced in parallel over a rayon
-//! pool; the only module that imports rayon.
+//! pool of the render's own (the other parallel passes, the BVH build's, the OBJ reader's and the
+//! PNG conversion's, are rayon iterators where they run).
 //!
 //! Every pixel depends only on its coordinates (its samples are seeded from the pixel and sample
 //! index, never from a thread), and work items are gathered in order, so the image and the ray
