@@ -1,5 +1,5 @@
-//! Writing images: the only module that imports exr and image, and the only place where linear
-//! HDR values become display values (PNG). Files are written to temporary files beside them and
+//! Writing images: the only module that writes with exr and image (texture.rs only decodes), and
+//! the only place where linear HDR values become display values (PNG). Files are written to temporary files beside them and
 //! renamed into place, so that a failed write never leaves a half-written or damaged file.
 
 mod atomic;
