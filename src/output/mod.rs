@@ -1,6 +1,7 @@
 //! Writing images: the only module that writes with exr and image (texture.rs only decodes), and
-//! the only place where linear HDR values become display values (PNG). Files are written to temporary files beside them and
-//! renamed into place, so that a failed write never leaves a half-written or damaged file.
+//! the only place where linear HDR values become display values (PNG). Files are written to
+//! temporary files beside them and renamed into place, so that a failed write never leaves a
+//! half-written or damaged file.
 
 mod atomic;
 mod exr;
