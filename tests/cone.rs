@@ -72,23 +72,7 @@ impl Rng {
 
 /// The nearest root in the cone's own frame (axis = z), double precision, plain quadratic.
 fn reference_t(base: DVec3, r0: f64, apex: DVec3, r1: f64, o: DVec3, d: DVec3) -> Option<f64> {
-    let h = (apex - base).length();
-    let z = (apex - base) / h;
-    let x = z.any_orthonormal_vector();
-    let y = z.cross(x);
-    let to_local = |v: DVec3| DVec3::new(v.dot(x), v.dot(y), v.dot(z));
-    let (lo, ld) = (to_local(o - base), to_local(d));
-    let k = (r1 - r0) / h;
-    let a = ld.x * ld.x + ld.y * ld.y - k * k * ld.z * ld.z;
-    let b = 2.0 * (lo.x * ld.x + lo.y * ld.y - k * ld.z * (r0 + k * lo.z));
-    let c = lo.x * lo.x + lo.y * lo.y - (r0 + k * lo.z).powi(2);
-    let disc = b * b - 4.0 * a * c;
-    if disc < 0.0 || a.abs() < 1e-12 {
-        return None;
-    }
-    let mut roots = [(-b - disc.sqrt()) / (2.0 * a), (-b + disc.sqrt()) / (2.0 * a)];
-    roots.sort_by(f64::total_cmp);
-    roots.into_iter().find(|&t| t > 0.0 && (0.0..=h).contains(&(lo.z + t * ld.z)))
+    reference_roots(base, r0, apex, r1, o, d, f64::INFINITY).first().copied()
 }
 
 #[test]
@@ -281,7 +265,8 @@ fn cones_cut_for_the_bvh_answer_as_whole_ones() {
     }
 }
 
-/// Every root in the cone's own frame within `(0, tmax)` and between the ends, double precision.
+/// Every root in the cone's own frame within `(0, tmax)` and between the ends, nearest first,
+/// double precision, plain quadratic.
 fn reference_roots(base: DVec3, r0: f64, apex: DVec3, r1: f64, o: DVec3, d: DVec3, tmax: f64) -> Vec<f64> {
     let h = (apex - base).length();
     let z = (apex - base) / h;
@@ -297,10 +282,9 @@ fn reference_roots(base: DVec3, r0: f64, apex: DVec3, r1: f64, o: DVec3, d: DVec
     if disc < 0.0 || a.abs() < 1e-12 {
         return Vec::new();
     }
-    [(-b - disc.sqrt()) / (2.0 * a), (-b + disc.sqrt()) / (2.0 * a)]
-        .into_iter()
-        .filter(|&t| t > 0.0 && t < tmax && (0.0..=h).contains(&(lo.z + t * ld.z)))
-        .collect()
+    let mut roots = [(-b - disc.sqrt()) / (2.0 * a), (-b + disc.sqrt()) / (2.0 * a)];
+    roots.sort_by(f64::total_cmp);
+    roots.into_iter().filter(|&t| t > 0.0 && t < tmax && (0.0..=h).contains(&(lo.z + t * ld.z))).collect()
 }
 
 /// A shadow ray crosses an open cone as often as its quadratic has roots on the surface inside

@@ -25,6 +25,16 @@ impl Sphere {
     /// with `q = b + sign(b) √Δ` (no cancellation between `b` and `√Δ`).
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<ShapeHit> {
+        let (t0, t1) = self.roots(ray)?;
+        // Seen from inside only, the visible root is the far one, where the ray leaves the sphere.
+        let t = if t0 > ray.tmin && !self.inside_only { t0 } else { t1 };
+        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
+    }
+
+    /// The two roots along the ray, nearest first (both 0 where `q` is); `None` where the ray's
+    /// line misses the sphere.
+    #[inline(always)]
+    fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
         let f = ray.origin - self.center;
         let b = -f.dot(ray.dir);
         let l = f + b * ray.dir;
@@ -35,46 +45,19 @@ impl Sphere {
         }
         let c = f.length_squared() - r2;
         let q = b + b.signum() * disc.sqrt();
-        let (t0, t1) = if q == 0.0 {
-            (0.0, 0.0)
-        } else {
-            let (a, bb) = (c / q, q);
-            if a < bb {
-                (a, bb)
-            } else {
-                (bb, a)
-            }
-        };
-        // Seen from inside only, the visible root is the far one, where the ray leaves the sphere.
-        let t = if t0 > ray.tmin && !self.inside_only { t0 } else { t1 };
-        (t > ray.tmin && t < ray.tmax).then_some(ShapeHit { t, b1: 0.0, b2: 0.0 })
+        if q == 0.0 {
+            return Some((0.0, 0.0));
+        }
+        let (a, bb) = (c / q, q);
+        Some(if a < bb { (a, bb) } else { (bb, a) })
     }
 
     /// How many times the ray crosses the sphere within `(tmin, tmax)`: its near and its far
     /// root each where it lies in the interval (seen from inside only, the far one alone; a ray
     /// that only touches it, once). A ray from inside crosses it once. At least 1 exactly where
-    /// [`Sphere::intersect`] finds a hit: the same arithmetic.
+    /// [`Sphere::intersect`] finds a hit: the same roots.
     pub fn crossings(&self, ray: &Ray) -> u32 {
-        let f = ray.origin - self.center;
-        let b = -f.dot(ray.dir);
-        let l = f + b * ray.dir;
-        let r2 = self.radius * self.radius;
-        let disc = r2 - l.length_squared();
-        if disc < 0.0 {
-            return 0;
-        }
-        let c = f.length_squared() - r2;
-        let q = b + b.signum() * disc.sqrt();
-        let (t0, t1) = if q == 0.0 {
-            (0.0, 0.0)
-        } else {
-            let (a, bb) = (c / q, q);
-            if a < bb {
-                (a, bb)
-            } else {
-                (bb, a)
-            }
-        };
+        let Some((t0, t1)) = self.roots(ray) else { return 0 };
         let inside = |t: f32| t > ray.tmin && t < ray.tmax;
         let near = !self.inside_only && inside(t0);
         let far = inside(t1) && !(near && t1 == t0);

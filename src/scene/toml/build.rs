@@ -576,17 +576,21 @@ fn quad(t: &mut Build, q: &file::QuadDef) -> Result<(), SceneError> {
 /// instance per entry; a file used once is flattened into the scene's own BVH (no second level to
 /// traverse). Returns the files as read, for the caller to free.
 fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
-    let key = |md: &file::MeshDef| {
-        let mtl = md.mtl.as_ref().map(|p| t.base.join(p.get_ref()));
-        MeshKey::new(&t.base.join(md.file.get_ref()), md.material.is_none(), mtl.as_deref())
-    };
+    // Each entry's key, made once (it canonicalises the path, asking the file system).
+    let keyed: Vec<(&file::MeshDef, MeshKey)> = defs
+        .iter()
+        .map(|md| {
+            let mtl = md.mtl.as_ref().map(|p| t.base.join(p.get_ref()));
+            (md, MeshKey::new(&t.base.join(md.file.get_ref()), md.material.is_none(), mtl.as_deref()))
+        })
+        .collect();
     let mut uses: HashMap<MeshKey, usize> = HashMap::new();
-    for md in defs {
-        *uses.entry(key(md)).or_default() += 1;
+    for (_, k) in &keyed {
+        *uses.entry(k.clone()).or_default() += 1;
     }
     let mut cache = MeshCache::default();
     let mut instanced: HashMap<MeshKey, (u32, MeshStats)> = HashMap::new();
-    t.each(defs, |t, md| {
+    t.each(&keyed, |t, (md, k)| {
         // Without a material the mesh's MTL materials are used.
         let m = match &md.material {
             Some(_) => Some(t.material(&md.material)?),
@@ -606,16 +610,14 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             }
             None => None,
         };
-        let mtl_key = md.mtl.as_ref().map(|p| t.base.join(p.get_ref()));
-        let k = MeshKey::new(&t.base.join(md.file.get_ref()), md.material.is_none(), mtl_key.as_deref());
-        let stats = if uses.get(&k).copied().unwrap_or(0) > 1 {
+        let stats = if uses.get(k).copied().unwrap_or(0) > 1 {
             // Several entries use this file: one mesh, shared, and an instance per entry.
-            let id = match instanced.get(&k) {
+            let id = match instanced.get(k) {
                 Some(&(id, stats)) => Ok((id, stats)),
                 None => mesh::load_obj_mesh(&path, m.is_none(), mtl.as_deref(), &mut cache, &mut t.b),
             };
             id.map(|(id, stats)| {
-                instanced.insert(k, (id, stats));
+                instanced.insert(k.clone(), (id, stats));
                 t.b.add_instance(id, transform, m);
                 stats
             })
