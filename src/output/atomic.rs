@@ -4,16 +4,6 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` through a temporary file beside it (for statistics and the like).
-pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = temp_path(path, 0)?;
-    let result = fs::write(&tmp, bytes).and_then(|()| fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result.map_err(|e| format!("{}: cannot write: {e}", path.display()))
-}
-
 /// A hidden temporary name beside `path`, unique to this process and output index.
 /// Removes the temporary files that earlier glint processes, killed while writing `path` (by
 /// SIGKILL, or the machine going down), left beside it. A file belongs to a dead writer when no

@@ -7,7 +7,7 @@ mod atomic;
 mod exr;
 mod png;
 
-pub use atomic::{clean_stale_temps, write_bytes};
+pub use atomic::clean_stale_temps;
 pub use exr::{merge_exr, MergeReport};
 pub use png::{png_bytes, srgb8, srgb8_fast, PngOptions, Tonemap};
 

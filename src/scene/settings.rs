@@ -56,21 +56,7 @@ pub struct Window {
 }
 
 impl Window {
-    /// `X0,X1,Y0,Y1`, checked against a `width × height` image.
-    pub fn parse(s: &str, width: u32, height: u32) -> Result<Window, String> {
-        let v: Vec<u32> = s
-            .split(',')
-            .map(|t| t.trim().parse::<u32>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""))?;
-        let [x0, x1, y0, y1] = v[..] else {
-            return Err(format!("expected X0,X1,Y0,Y1 (four whole numbers), not \"{s}\""));
-        };
-        let w = Window { x0, x1, y0, y1 };
-        w.check(width, height)?;
-        Ok(w)
-    }
-
+    /// Checks the window against a `width × height` image: not empty, inside it.
     pub fn check(&self, width: u32, height: u32) -> Result<(), String> {
         if self.x0 >= self.x1 || self.y0 >= self.y1 || self.x1 > width || self.y1 > height {
             return Err(format!(
