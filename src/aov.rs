@@ -56,10 +56,12 @@ pub enum AovKind {
     N,
     Albedo,
     Shadow,
+    /// The number of eye rays a pixel's value rests on: where adaptive sampling refined.
+    Samples,
 }
 
 impl AovKind {
-    pub const ALL: [AovKind; 11] = [
+    pub const ALL: [AovKind; 12] = [
         AovKind::Ambient,
         AovKind::Diffuse,
         AovKind::Specular,
@@ -71,6 +73,7 @@ impl AovKind {
         AovKind::N,
         AovKind::Albedo,
         AovKind::Shadow,
+        AovKind::Samples,
     ];
 
     /// The name on the command line and in scene files (`--aov diffuse,Z`).
@@ -87,6 +90,7 @@ impl AovKind {
             AovKind::N => "N",
             AovKind::Albedo => "albedo",
             AovKind::Shadow => "shadow",
+            AovKind::Samples => "samples",
         }
     }
 
@@ -226,6 +230,8 @@ pub enum Combine {
     MeanHits,
     /// The nearest: depth.
     Min,
+    /// The number of samples: the `samples` layer.
+    Count,
 }
 
 /// One layer of the output: its name, channel suffixes and how samples combine.
@@ -264,6 +270,7 @@ pub fn layout(set: AovSet, lights: usize) -> Vec<LayerSpec> {
                 }
             }
             AovKind::Z => out.push(spec("Z", &["Z"], Combine::Min)),
+            AovKind::Samples => out.push(spec("samples", &["samples"], Combine::Count)),
             AovKind::N => out.push(spec("N", &["X", "Y", "Z"], Combine::MeanHits)),
             AovKind::Albedo | AovKind::Shadow => out.push(spec(k.name(), RGB, Combine::MeanHits)),
             _ => out.push(spec(k.name(), RGB, Combine::MeanAll)),
@@ -291,6 +298,7 @@ pub fn sample_values(layout: &[LayerSpec], t: &Terms, out: &mut [f32]) {
             "N" => put(&t.n.to_array()),
             "albedo" => put(&t.albedo.to_array()),
             "shadow" => put(&t.shadow.to_array()),
+            "samples" => put(&[1.0]),
             light => {
                 let k: usize = light.strip_prefix("light").and_then(|k| k.parse().ok()).unwrap_or(1);
                 put(&t.lights.get(k - 1).copied().unwrap_or_default().to_array());
@@ -319,6 +327,38 @@ pub fn combine(layout: &[LayerSpec], samples: &[f32], hits: &[bool], out: &mut [
                 Combine::MeanHits if nh == 0 => 0.0,
                 Combine::MeanHits => col.filter(|&(_, h)| h).map(|(v, _)| v).sum::<f32>() / nh as f32,
                 Combine::Min => col.map(|(v, _)| v).fold(f32::INFINITY, f32::min),
+                Combine::Count => n as f32,
+            };
+            c += 1;
+        }
+    }
+}
+
+/// Combines weighted samples of one pixel into `out`, as [`combine`] does equal ones: sample `i`
+/// has weight `weights[i]` (the weights sum to 1). `MeanAll` is `Σ w_i v_i`; `MeanHits` the same
+/// over the samples that hit, divided by their weights' sum; `Min` and `Count` ignore weights.
+pub fn combine_weighted(
+    layout: &[LayerSpec],
+    samples: &[f32],
+    hits: &[bool],
+    weights: &[f32],
+    out: &mut [f32],
+) {
+    let w = width(layout);
+    let n = hits.len();
+    let hit_weight: f32 = weights.iter().zip(hits).filter(|(_, &h)| h).map(|(&w, _)| w).sum();
+    let mut c = 0;
+    for l in layout {
+        for _ in 0..l.channels.len() {
+            let col = (0..n).map(|s| (samples[s * w + c], hits[s], weights[s]));
+            out[c] = match l.combine {
+                Combine::MeanAll => col.map(|(v, _, w)| w * v).sum::<f32>(),
+                Combine::MeanHits if hit_weight == 0.0 => 0.0,
+                Combine::MeanHits => {
+                    col.filter(|&(_, h, _)| h).map(|(v, _, w)| w * v).sum::<f32>() / hit_weight
+                }
+                Combine::Min => col.map(|(v, _, _)| v).fold(f32::INFINITY, f32::min),
+                Combine::Count => n as f32,
             };
             c += 1;
         }

@@ -16,6 +16,9 @@ pub const MAX_IMAGE_SIDE: u32 = 65536;
 pub const MAX_PIXELS: u64 = 1 << 27;
 /// Largest number of samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
+/// The most times adaptive sampling splits a pixel: at 8 a pixel may rest on 257 × 257 points
+/// (the corner grid's coordinates, `2^8` a pixel, stay exact in f32 up to the largest image).
+pub const MAX_ADAPTIVE_DEPTH: u32 = 8;
 /// The deepest ray tree traced; a larger `max_depth` is capped, with a warning. POV-Ray caps its
 /// `max_trace_level` at the same 256. Deeper trees change nothing visible (each level's weight is
 /// a product of `kr`, `kt` ≤ 1), but between two perfect mirrors they cost one ray per level per

@@ -143,7 +143,7 @@ fn layer_names_parse() {
     assert_eq!(names, ["light1", "light2", "light3"]);
     assert!(AovSet::parse_list("difuse").unwrap_err().contains("unknown layer \"difuse\""));
     let all = glint::aov::layout(AovSet::parse_list("all").unwrap(), 2);
-    assert_eq!(all.len(), 6 + 2 + 4);
+    assert_eq!(all.len(), 6 + 2 + 5); // six terms, two lights, Z, N, albedo, shadow, samples
 }
 
 #[test]
@@ -208,7 +208,7 @@ fn the_exr_holds_every_layer_by_name_and_png_shows_one() {
 
 #[test]
 fn exposure_and_tone_maps() {
-    use glint::output::Tonemap;
+    use glint::color::{Display, Tonemap};
     assert_eq!(Tonemap::Reinhard.apply(1.0), 0.5);
     assert_eq!(Tonemap::Reinhard.apply(3.0), 0.75);
     assert_eq!(Tonemap::Clamp.apply(2.0), 2.0); // clamped after, by the encoder
@@ -218,7 +218,10 @@ fn exposure_and_tone_maps() {
     // Exposure +1 doubles: a film of 0.25 shown at EV +1 is the code of 0.5.
     let mut film = glint::Film::new(1, 1);
     film.pixels[0] = [0.25, 0.25, 0.25, 1.0];
-    let opts = glint::output::PngOptions { exposure: 1.0, ..Default::default() };
+    let opts = glint::output::PngOptions {
+        display: Display { exposure: 1.0, ..Default::default() },
+        ..Default::default()
+    };
     assert_eq!(glint::output::png_bytes(&film, &opts).unwrap(), vec![glint::output::srgb8(0.5); 3]);
 }
 
@@ -246,7 +249,8 @@ fn png_alpha_is_straight() {
 /// one unit in the last place, or are not finite.
 #[test]
 fn png_codes_follow_the_formula_through_runs_of_equal_values() {
-    use glint::output::{png_bytes, srgb8, PngOptions, Tonemap};
+    use glint::color::{Display, Tonemap};
+    use glint::output::{png_bytes, srgb8, PngOptions};
     let (w, h) = (37u32, 5u32);
     let mut film = glint::Film::new(w, h);
     let specials = [f32::NAN, f32::INFINITY, -1.0, 0.0, -0.0, 1.0, 0.0031308];
@@ -267,15 +271,18 @@ fn png_codes_follow_the_formula_through_runs_of_equal_values() {
     }
     for opts in [
         PngOptions::default(),
-        PngOptions { exposure: 0.7, tonemap: Tonemap::Reinhard, ..Default::default() },
-        PngOptions { tonemap: Tonemap::Aces, ..Default::default() },
+        PngOptions { display: Display { exposure: 0.7, tonemap: Tonemap::Reinhard }, ..Default::default() },
+        PngOptions {
+            display: Display { tonemap: Tonemap::Aces, ..Default::default() },
+            ..Default::default()
+        },
     ] {
-        let scale = opts.exposure.exp2();
+        let scale = opts.display.exposure.exp2();
         let bytes = png_bytes(&film, &opts).unwrap();
         assert_eq!(bytes.len(), (w * h * 3) as usize);
         for (i, p) in film.pixels.iter().enumerate() {
             for k in 0..3 {
-                let want = srgb8(opts.tonemap.apply(p[k] * scale));
+                let want = srgb8(opts.display.tonemap.apply(p[k] * scale));
                 assert_eq!(bytes[3 * i + k], want, "pixel {i} channel {k} value {}", p[k]);
             }
         }

@@ -35,17 +35,18 @@ fn channels(path: &Path) -> Channels {
 
 #[test]
 fn a_crop_is_that_window_of_the_full_render() {
-    for (file, extra) in [("whitted.toml", &["--samples", "4"][..]), ("spd_mini.nff", &[][..])] {
+    use glint::scene::Sampling::{Adaptive, Corners, Stratified};
+    let cases = [("whitted.toml", Stratified, 4), ("spd_mini.nff", Corners, 1)];
+    // Adaptive sampling's squares are refined from full-image coordinates: the same in a window.
+    let cases = cases.into_iter().chain([("whitted.toml", Adaptive, 1), ("spd_mini.nff", Adaptive, 1)]);
+    for (file, sampling, samples) in cases {
         let mut s =
             glint::scene::load(glint::scene::Input::Path(Path::new(&scene(file))), &Default::default())
                 .unwrap()
                 .0;
         s.image.width = 50;
         s.image.height = 40;
-        if !extra.is_empty() {
-            s.image.samples = 4;
-            s.image.sampling = glint::scene::Sampling::Stratified;
-        }
+        (s.image.sampling, s.image.samples) = (sampling, samples);
         s.image.aov = glint::aov::AovSet::all();
         let full = glint::render::render(&s, &Default::default()).unwrap().0;
         s.image.crop = Some(glint::scene::Window { x0: 7, x1: 31, y0: 13, y1: 38 });
@@ -53,8 +54,10 @@ fn a_crop_is_that_window_of_the_full_render() {
         assert_eq!((part.width, part.height, part.origin, part.display), (24, 25, (7, 13), (50, 40)));
         for y in 0..25 {
             for x in 0..24 {
-                assert_eq!(part.get(x, y), full.get(x + 7, y + 13), "{file} ({x},{y})");
-                assert_eq!(part.layer("diffuse", x, y), full.layer("diffuse", x + 7, y + 13));
+                assert_eq!(part.get(x, y), full.get(x + 7, y + 13), "{file} {sampling:?} ({x},{y})");
+                for layer in ["diffuse", "N", "Z", "samples"] {
+                    assert_eq!(part.layer(layer, x, y), full.layer(layer, x + 7, y + 13), "{layer}");
+                }
             }
         }
     }
@@ -62,9 +65,15 @@ fn a_crop_is_that_window_of_the_full_render() {
 
 #[test]
 fn tiles_merged_are_the_full_render() {
+    tiles_merged(&[]);
+    tiles_merged(&["--sampling", "adaptive"]);
+}
+
+fn tiles_merged(sampling: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let common = ["--width", "64", "--height", "50", "--aov", "all", "--quiet"];
+    let mut common = vec!["--width", "64", "--height", "50", "--aov", "all", "--quiet"];
+    common.extend_from_slice(sampling);
     let run = |extra: &[&str], out: &str| {
         let mut args = vec!["render", "-o", out];
         args.extend_from_slice(&common);

@@ -2,7 +2,8 @@
 
 use clap::{Args, Parser, Subcommand};
 use glint::aov::AovSet;
-use glint::output::Tonemap;
+use glint::color::Tonemap;
+use glint::scene::Sampling;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -57,6 +58,16 @@ pub struct RenderArgs {
     /// Rays per pixel (overrides [image] samples).
     #[arg(long, value_name = "N")]
     pub samples: Option<u32>,
+    /// Where eye rays go: centre, corners, stratified or adaptive (overrides [image] sampling).
+    #[arg(long, value_name = "MODE", value_parser = Sampling::parse)]
+    pub sampling: Option<Sampling>,
+    /// Adaptive sampling: split a square where its corners' display values differ by more than
+    /// T in a channel, T in (0, 1] (overrides [image] threshold).
+    #[arg(long, value_name = "T", value_parser = threshold)]
+    pub threshold: Option<f32>,
+    /// Adaptive sampling: the most splits of a pixel, 0 to 8 (overrides [image] adaptive_depth).
+    #[arg(long, value_name = "D", value_parser = clap::value_parser!(u32).range(0..=glint::limits::MAX_ADAPTIVE_DEPTH as i64))]
+    pub adaptive_depth: Option<u32>,
     /// Recursion limit for secondary rays (overrides [image] max_depth).
     #[arg(long, value_name = "D")]
     pub max_depth: Option<u32>,
@@ -64,7 +75,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub threads: Option<u32>,
     /// Extra EXR layers, comma separated: ambient, diffuse, specular, reflected, refracted,
-    /// background, lights (light<k> for each light), Z, N, albedo, shadow, or all.
+    /// background, lights (light<k> for each light), Z, N, albedo, shadow, samples, or all.
     #[arg(long, value_name = "LIST", value_parser = AovSet::parse_list)]
     pub aov: Option<AovSet>,
     /// PNG output shows this layer instead of the beauty (e.g. diffuse); EXR outputs get it as a
@@ -121,6 +132,13 @@ fn finite(s: &str) -> Result<f32, String> {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(v) => Err(format!("must be a finite number, not {v}")),
         Err(_) => Err(format!("\"{}\" is not a number", glint::names::quote(s))),
+    }
+}
+
+fn threshold(s: &str) -> Result<f32, String> {
+    match finite(s)? {
+        t if t > 0.0 && t <= 1.0 => Ok(t),
+        t => Err(format!("must be in (0, 1], not {t}")),
     }
 }
 

@@ -18,11 +18,16 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     let img = &scene.image;
     println!("{name}: ok");
     println!(
-        "  image: {}x{}, {}, {:?} sampling, max_depth {}",
+        "  image: {}x{}, {}, {} sampling{}, max_depth {}",
         img.width,
         img.height,
         count(img.samples as usize, "sample", "samples"),
-        img.sampling,
+        img.sampling.name(),
+        match img.sampling {
+            scene::Sampling::Adaptive =>
+                format!(" (threshold {}, depth {})", img.adaptive.threshold, img.adaptive.depth),
+            _ => String::new(),
+        },
         img.max_depth
     );
     println!(

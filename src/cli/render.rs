@@ -6,6 +6,7 @@ use super::load::load;
 use super::progress::Reporter;
 use super::stats::Stats;
 use glint::aov::AovSet;
+use glint::color::Display;
 use glint::output::{self, Format, PngOptions};
 use glint::render::{self, Progress, RenderOptions};
 use glint::scene::{self, LoadOptions, Scene};
@@ -43,8 +44,7 @@ fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
         aov.add_name(name).map_err(|e| format!("glint: --layer: {e}"))?;
     }
     let png = PngOptions {
-        exposure: args.exposure,
-        tonemap: args.tonemap,
+        display: Display { exposure: args.exposure, tonemap: args.tonemap },
         layer: args.layer.clone(),
         ..Default::default()
     };
@@ -93,6 +93,7 @@ fn apply_image_args(
     args: &RenderArgs,
     aov: AovSet,
     sampling_given: bool,
+    display: Display,
 ) -> Result<(), String> {
     let img = &mut scene.image;
     img.width = args.width.unwrap_or(img.width);
@@ -109,15 +110,30 @@ fn apply_image_args(
     img.aov = img.aov.union(aov);
     if let Some(n) = args.samples {
         img.samples = n;
-        if !sampling_given {
+        if !sampling_given && args.sampling.is_none() {
             img.sampling = scene::Sampling::for_samples(n);
         }
     }
+    if let Some(mode) = args.sampling {
+        img.sampling = mode;
+        // The scene's samples belong to the scene's sampling: one ray a point for the others.
+        if args.samples.is_none() && mode != scene::Sampling::Stratified {
+            img.samples = 1;
+        }
+    }
+    img.adaptive.threshold = args.threshold.unwrap_or(img.adaptive.threshold);
+    img.adaptive.depth = args.adaptive_depth.unwrap_or(img.adaptive.depth);
+    img.adaptive.display = display;
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
     if let Some(w) = img.cap_depth() {
         eprintln!("warning: {w}");
     }
-    img.validate().map_err(|(_, msg)| format!("glint: invalid options: {msg}"))?;
+    img.validate().map_err(|(field, msg)| match (field, args.samples) {
+        (scene::ImageField::Samples, Some(n)) if n > 1 => format!(
+            "glint: invalid options: {msg} (the scene names its sampling: add --sampling stratified for {n} rays a pixel)"
+        ),
+        _ => format!("glint: invalid options: {msg}"),
+    })?;
     if let Some([x0, x1, y0, y1]) = args.crop {
         let w = scene::Window { x0, x1, y0, y1 };
         w.check(img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?;
@@ -156,7 +172,12 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    apply_image_args(&mut scene, &args, aov, report.sampling_given)?;
+    // Adaptive sampling compares colours as the PNG will show them; without a PNG, by default.
+    let display = match targets.iter().any(|(_, f)| *f == Format::Png) {
+        true => png.display,
+        false => Display::default(),
+    };
+    apply_image_args(&mut scene, &args, aov, report.sampling_given, display)?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }

@@ -59,12 +59,17 @@ pub struct Primitives {
     pub cones: usize,
 }
 
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Image {
     pub width: u32,
     pub height: u32,
     pub samples: u32,
     pub sampling: String,
+    /// Adaptive sampling's settings; absent under the other modes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive_depth: Option<u32>,
     pub max_depth: u32,
 }
 
@@ -79,6 +84,7 @@ impl Stats {
     ) -> Self {
         let (spheres, triangles, cones) = scene.primitive_counts();
         let img = &scene.image;
+        let adaptive = img.sampling == glint::scene::Sampling::Adaptive;
         Stats {
             rays: Rays {
                 primary: counts.primary,
@@ -103,7 +109,9 @@ impl Stats {
                 width: img.width,
                 height: img.height,
                 samples: img.samples,
-                sampling: format!("{:?}", img.sampling).to_lowercase(),
+                sampling: img.sampling.name().to_string(),
+                threshold: adaptive.then_some(img.adaptive.threshold),
+                adaptive_depth: adaptive.then_some(img.adaptive.depth),
                 max_depth: img.max_depth,
             },
             nonfinite_pixels: counts.nonfinite_pixels,

@@ -1,6 +1,7 @@
 //! PNG: the only place where linear HDR values become display values (exposure, a tone map,
 //! the exact sRGB curve, 8-bit codes).
 
+use crate::color::Display;
 use crate::film::Film;
 use rayon::prelude::*;
 use std::fs;
@@ -93,46 +94,10 @@ fn srgb8_table() -> &'static Srgb8Table {
     })
 }
 
-/// How linear values are mapped for display (PNG only; EXR stays linear and unscaled).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Tonemap {
-    /// Clamp to [0, 1].
-    #[default]
-    Clamp,
-    /// Reinhard's `c / (1 + c)` per channel (Reinhard et al., "Photographic Tone Reproduction", 2002).
-    Reinhard,
-    /// The ACES filmic curve as fitted by Narkowicz (2015):
-    /// `c (2.51 c + 0.03) / (c (2.43 c + 0.59) + 0.14)`.
-    Aces,
-}
-
-impl Tonemap {
-    pub fn parse(s: &str) -> Result<Tonemap, String> {
-        match s {
-            "clamp" => Ok(Tonemap::Clamp),
-            "reinhard" => Ok(Tonemap::Reinhard),
-            "aces" => Ok(Tonemap::Aces),
-            _ => Err(format!("unknown tone map \"{s}\" (use clamp, reinhard or aces)")),
-        }
-    }
-
-    /// The display value of a linear value (then clamped to [0, 1] and sRGB encoded).
-    #[inline]
-    pub fn apply(self, c: f32) -> f32 {
-        let c = c.max(0.0);
-        match self {
-            Tonemap::Clamp => c,
-            Tonemap::Reinhard => c / (1.0 + c),
-            Tonemap::Aces => c * (2.51 * c + 0.03) / (c * (2.43 * c + 0.59) + 0.14),
-        }
-    }
-}
-
-/// What a PNG shows: exposure (the value times `2^exposure`), tone map, and which layer.
+/// What a PNG shows: the display transform (exposure, tone map, sRGB), and which layer.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PngOptions {
-    pub exposure: f32,
-    pub tonemap: Tonemap,
+    pub display: Display,
     /// A layer of the film instead of the beauty (`diffuse`, `Z`, ...). `N` is shown as `0.5·N + 0.5`.
     pub layer: Option<String>,
     /// Write RGBA with straight (un-premultiplied) alpha, the coverage of the primary rays. The
@@ -147,9 +112,9 @@ pub struct PngOptions {
 /// Rows are converted in parallel (each row's bytes depend on its pixels alone); the deflate
 /// after it is serial.
 pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
-    let scale = png.exposure.exp2();
+    let scale = png.display.exposure.exp2();
     let table = srgb8_table();
-    let code = |c: f32| table.code(png.tonemap.apply(c * scale));
+    let code = |c: f32| table.code(png.display.tonemap.apply(c * scale));
     let spec = match &png.layer {
         None => None,
         Some(name) => Some(
@@ -166,6 +131,12 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
         let z = film.channel("Z").unwrap_or_default();
         let finite = z.iter().copied().filter(|v| v.is_finite());
         finite.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+    });
+    // The samples a pixel rests on are counts, shown linearly from none (black) to the most in
+    // the picture (white): where adaptive sampling refined.
+    let most_samples = spec.filter(|l| l.name == "samples").map(|_| {
+        let n = film.channel("samples").unwrap_or_default();
+        n.iter().copied().fold(0.0f32, f32::max)
     });
     let channels = if png.alpha_background.is_some() { 4 } else { 3 };
     let width = film.width as usize;
@@ -217,6 +188,11 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
                     c = if a > 0.0 { [0, 1, 2].map(|k| (c[k] - (1.0 - a) * bg[k]) / a) } else { [0.0; 3] };
                 }
                 px[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
+            }
+            if let Some(most) = most_samples {
+                let v = if most > 0.0 { c[0] / most } else { 0.0 };
+                px[..3].fill((v.clamp(0.0, 1.0) * 255.0).round() as u8);
+                continue;
             }
             match depth_range {
                 Some((near, far)) => {

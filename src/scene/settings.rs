@@ -2,8 +2,8 @@
 //! and checked against the limits, and the windows of region renders.
 
 use crate::aov::AovSet;
-use crate::color::Rgb;
-use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_PIXELS, MAX_SAMPLES};
+use crate::color::{Display, Rgb};
+use crate::limits::{MAX_ADAPTIVE_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_PIXELS, MAX_SAMPLES};
 
 /// Where eye rays go through the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,9 +15,37 @@ pub enum Sampling {
     /// The SPD procedure: one ray through each pixel corner, `(W+1)·(H+1)` rays, each pixel the
     /// mean of its four corners (`samples` must be 1).
     Corners,
+    /// Whitted's adaptive supersampling: the pixel corners, and each square whose corners differ
+    /// by more than [`Adaptive::threshold`] split in four, to [`Adaptive::depth`] (`samples` must
+    /// be 1).
+    Adaptive,
 }
 
 impl Sampling {
+    /// The name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampling::Centre => "centre",
+            Sampling::Stratified => "stratified",
+            Sampling::Corners => "corners",
+            Sampling::Adaptive => "adaptive",
+        }
+    }
+
+    /// A mode by its name (`center` too).
+    pub fn parse(s: &str) -> Result<Sampling, String> {
+        match s {
+            "centre" | "center" => Ok(Sampling::Centre),
+            "stratified" => Ok(Sampling::Stratified),
+            "corners" => Ok(Sampling::Corners),
+            "adaptive" => Ok(Sampling::Adaptive),
+            other => Err(format!(
+                "unknown sampling \"{}\" (use \"centre\", \"stratified\", \"corners\" or \"adaptive\")",
+                crate::names::quote(other)
+            )),
+        }
+    }
+
     /// What `--samples N` asks for: the pixel centre for one, stratified for more.
     pub fn for_samples(n: u32) -> Sampling {
         if n == 1 {
@@ -44,6 +72,26 @@ pub struct ImageSettings {
     pub aov: AovSet,
     /// Render only this window of the image (a region render); `None` for all of it.
     pub crop: Option<Window>,
+    /// The settings of adaptive sampling (used with [`Sampling::Adaptive`] only).
+    pub adaptive: Adaptive,
+}
+
+/// How adaptive sampling refines.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// A square is split where its corners' display values differ by more than this in a channel;
+    /// in (0, 1].
+    pub threshold: f32,
+    /// The most splits of a pixel, 0 to [`MAX_ADAPTIVE_DEPTH`].
+    pub depth: u32,
+    /// The display transform the corners are compared under: the render's PNG settings.
+    pub display: Display,
+}
+
+impl Default for Adaptive {
+    fn default() -> Self {
+        Adaptive { threshold: 0.1, depth: 3, display: Display::default() }
+    }
 }
 
 /// A window of pixels: columns `x0..x1`, rows `y0..y1` (half-open, 0-based).
@@ -89,6 +137,7 @@ impl Default for ImageSettings {
             background: Rgb::ZERO,
             aov: AovSet::default(),
             crop: None,
+            adaptive: Adaptive::default(),
         }
     }
 }
@@ -99,6 +148,8 @@ pub enum ImageField {
     Width,
     Height,
     Samples,
+    Threshold,
+    AdaptiveDepth,
 }
 
 impl ImageSettings {
@@ -138,14 +189,23 @@ impl ImageSettings {
             ));
         }
         if self.samples != 1 && self.sampling != Sampling::Stratified {
-            let mode = if self.sampling == Sampling::Corners { "corners" } else { "centre" };
             return Err((
                 ImageField::Samples,
                 format!(
-                    "sampling \"{mode}\" takes one ray per point: samples must be 1, not {}",
+                    "sampling \"{}\" takes one ray per point: samples must be 1, not {}",
+                    self.sampling.name(),
                     self.samples
                 ),
             ));
+        }
+        let t = self.adaptive.threshold;
+        if !(t > 0.0 && t <= 1.0) {
+            return Err((ImageField::Threshold, format!("threshold must be in (0, 1], not {t}")));
+        }
+        if self.adaptive.depth > MAX_ADAPTIVE_DEPTH {
+            let d = self.adaptive.depth;
+            let msg = format!("adaptive_depth must be between 0 and {MAX_ADAPTIVE_DEPTH}, not {d}");
+            return Err((ImageField::AdaptiveDepth, msg));
         }
         Ok(())
     }

@@ -335,21 +335,14 @@ fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
     b.sampling_given = img.sampling.is_some();
     b.image.sampling = match &img.sampling {
         None => Sampling::for_samples(b.image.samples),
-        Some(m) => match m.get_ref().as_str() {
-            "centre" | "center" => Sampling::Centre,
-            "stratified" => Sampling::Stratified,
-            "corners" => Sampling::Corners,
-            other => {
-                return Err(check.err(
-                    m.span(),
-                    format!(
-                        "unknown sampling \"{}\" (use \"centre\", \"stratified\" or \"corners\")",
-                        quote(other)
-                    ),
-                ))
-            }
-        },
+        Some(m) => Sampling::parse(m.get_ref()).map_err(|e| check.err(m.span(), e))?,
     };
+    if let Some(t) = &img.threshold {
+        b.image.adaptive.threshold = check.finite(t, "image threshold")?;
+    }
+    if let Some(d) = &img.adaptive_depth {
+        b.image.adaptive.depth = *d.get_ref();
+    }
     if let Some(d) = &img.max_depth {
         b.image.max_depth = *d.get_ref();
         if let Some(w) = b.image.cap_depth() {
@@ -372,6 +365,8 @@ fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
             ImageField::Samples => {
                 img.samples.as_ref().map(|v| v.span()).or(img.sampling.as_ref().map(|v| v.span()))
             }
+            ImageField::Threshold => img.threshold.as_ref().map(|v| v.span()),
+            ImageField::AdaptiveDepth => img.adaptive_depth.as_ref().map(|v| v.span()),
         };
         return Err(check.err(span.unwrap_or(0..0), msg));
     }

@@ -49,6 +49,8 @@ pub struct ImageDef {
     pub height: Option<Spanned<u32>>,
     pub samples: Option<Spanned<u32>>,
     pub sampling: Option<Spanned<String>>,
+    pub threshold: Option<Spanned<f32>>,
+    pub adaptive_depth: Option<Spanned<u32>>,
     pub max_depth: Option<Spanned<u32>>,
     pub background: Option<Vec3Def>,
     pub aov: Option<Spanned<Vec<String>>>,

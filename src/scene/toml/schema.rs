@@ -27,8 +27,17 @@ const fn leaf(keys: &'static [&'static str]) -> Schema {
     Schema { keys, children: &[] }
 }
 
-pub(super) const IMAGE: &[&str] =
-    &["width", "height", "samples", "sampling", "max_depth", "background", "aov"];
+pub(super) const IMAGE: &[&str] = &[
+    "width",
+    "height",
+    "samples",
+    "sampling",
+    "threshold",
+    "adaptive_depth",
+    "max_depth",
+    "background",
+    "aov",
+];
 pub(super) const CAMERA: &[&str] = &["eye", "look_at", "up", "fov", "angle", "hither"];
 pub(super) const AMBIENT: &[&str] = &["intensity"];
 pub(super) const MATERIAL: &[&str] = &[
