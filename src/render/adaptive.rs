@@ -11,7 +11,7 @@
 //! alone, and those on their full-image coordinates, so the image and the ray counts are the same
 //! for any thread count, and a window of the image (a crop, a tile) is that window of the whole.
 
-use super::{finish_mean, map_runs, trace_points, Corner, Progress, Worker};
+use super::worker::{finish_mean, map_runs, trace_points, Corner, Progress, Worker};
 use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::{Display, SRGB_NEAR};

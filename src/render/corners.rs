@@ -1,7 +1,7 @@
 //! The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the
 //! mean of its four corners.
 
-use super::{finish_mean, finish_pixel, map_runs, trace_points, Corner, Progress, Worker};
+use super::worker::{finish_mean, finish_pixel, map_runs, trace_points, Corner, Progress, Worker};
 use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
