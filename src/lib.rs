@@ -31,6 +31,7 @@ pub mod accel;
 pub mod aov;
 pub mod camera;
 pub mod color;
+pub mod explain;
 pub mod film;
 pub mod geometry;
 pub mod light;

@@ -36,6 +36,10 @@ pub struct Incident {
     pub distance: f32,
     /// `Ip / d'`.
     pub ip_over_d: Rgb,
+    /// `Ip` as it arrives: times a spot light's cone factor.
+    pub ip: Rgb,
+    /// `d'` (1 for a light at infinity).
+    pub attenuation: f32,
 }
 
 impl Light {
@@ -50,11 +54,21 @@ impl Light {
                     return None;
                 }
                 let dp = shade::attenuation(kc, kl, kq, d);
-                Some(Incident { l: to / d, distance: d, ip_over_d: intensity / dp })
+                Some(Incident {
+                    l: to / d,
+                    distance: d,
+                    ip_over_d: intensity / dp,
+                    ip: intensity,
+                    attenuation: dp,
+                })
             }
-            Light::Directional { direction, intensity } => {
-                Some(Incident { l: -direction, distance: f32::INFINITY, ip_over_d: intensity })
-            }
+            Light::Directional { direction, intensity } => Some(Incident {
+                l: -direction,
+                distance: f32::INFINITY,
+                ip_over_d: intensity,
+                ip: intensity,
+                attenuation: 1.0,
+            }),
             Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq } => {
                 let to = position - p;
                 let d = to.length();
@@ -64,7 +78,13 @@ impl Light {
                 let l = to / d;
                 let factor = shade::spot_factor(-l.dot(direction), cos_cutoff, exponent);
                 let dp = shade::attenuation(kc, kl, kq, d);
-                Some(Incident { l, distance: d, ip_over_d: intensity * (factor / dp) })
+                Some(Incident {
+                    l,
+                    distance: d,
+                    ip_over_d: intensity * (factor / dp),
+                    ip: intensity * factor,
+                    attenuation: dp,
+                })
             }
         }
     }

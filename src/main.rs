@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::run(*args),
         Command::Check(args) => cli::check::run(args),
         Command::Merge(args) => cli::merge::run(args),
+        Command::Explain(args) => cli::explain::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -21,6 +21,21 @@ pub enum Command {
     Check(CheckArgs),
     /// Assemble region EXRs (from --crop or --tile) into the full image.
     Merge(MergeArgs),
+    /// Trace one pixel as `glint render` with the same options would, and print why it has its
+    /// colour: every sample's ray tree, each term of the model at every hit, light by light.
+    Explain(Box<ExplainArgs>),
+}
+
+#[derive(Args)]
+pub struct ExplainArgs {
+    /// The pixel, X,Y (0-based, x to the right, y down).
+    #[arg(long, value_name = "X,Y", value_parser = pixel)]
+    pub pixel: [u32; 2],
+    /// Print the explanation as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub render: RenderArgs,
 }
 
 #[derive(Args)]
@@ -145,6 +160,16 @@ fn threshold(s: &str) -> Result<f32, String> {
 fn layer_name(s: &str) -> Result<String, String> {
     AovSet::default().add_name(s)?;
     Ok(s.trim().to_string())
+}
+
+fn pixel(s: &str) -> Result<[u32; 2], String> {
+    let bad = || format!("expected X,Y (two whole numbers), not \"{}\"", glint::names::quote(s));
+    let v: Vec<u32> =
+        s.split(',').map(|t| t.trim().parse::<u32>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    match v[..] {
+        [x, y] => Ok([x, y]),
+        _ => Err(bad()),
+    }
 }
 
 fn crop(s: &str) -> Result<[u32; 4], String> {

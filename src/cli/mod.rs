@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod check;
+pub mod explain;
 pub mod load;
 pub mod merge;
 pub mod progress;

@@ -18,13 +18,13 @@ use std::time::Instant;
 /// What the command line asks to be written, checked before any work so that a typo costs
 /// nothing: the files with their formats (each writable, none named twice), the PNG's display
 /// options, and the layers to render.
-struct Outputs {
-    targets: Vec<(PathBuf, Format)>,
-    png: PngOptions,
-    aov: AovSet,
+pub(super) struct Outputs {
+    pub targets: Vec<(PathBuf, Format)>,
+    pub png: PngOptions,
+    pub aov: AovSet,
 }
 
-fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
+pub(super) fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
     let stem = match &args.scene {
         Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
         None => Path::new(scene::DEFAULT_SCENE_NAME)
@@ -147,15 +147,15 @@ fn apply_image_args(
     Ok(())
 }
 
-pub fn run(args: RenderArgs) -> Result<(), String> {
-    let Outputs { targets, mut png, aov } = outputs(&args)?;
-    if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
-        if !args.quiet {
-            eprintln!("glint: skipped: every output exists (--no-overwrite)");
-        }
-        return Ok(());
-    }
-    check_paths(&targets, args.stats_json.as_deref())?;
+/// The scene as the command line asks for it: read with its overrides, its warnings printed, the
+/// command line's image settings applied (adaptive sampling comparing colours as the PNG among
+/// `targets` will show them, by default where there is none).
+pub(super) fn load_for(
+    args: &RenderArgs,
+    targets: &[(PathBuf, Format)],
+    png: &PngOptions,
+    aov: AovSet,
+) -> Result<(Scene, scene::LoadReport), String> {
     glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
@@ -172,12 +172,24 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    // Adaptive sampling compares colours as the PNG will show them; without a PNG, by default.
     let display = match targets.iter().any(|(_, f)| *f == Format::Png) {
         true => png.display,
         false => Display::default(),
     };
-    apply_image_args(&mut scene, &args, aov, report.sampling_given, display)?;
+    apply_image_args(&mut scene, args, aov, report.sampling_given, display)?;
+    Ok((scene, report))
+}
+
+pub fn run(args: RenderArgs) -> Result<(), String> {
+    let Outputs { targets, mut png, aov } = outputs(&args)?;
+    if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
+        if !args.quiet {
+            eprintln!("glint: skipped: every output exists (--no-overwrite)");
+        }
+        return Ok(());
+    }
+    check_paths(&targets, args.stats_json.as_deref())?;
+    let (scene, report) = load_for(&args, &targets, &png, aov)?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }

@@ -59,6 +59,8 @@ struct Square {
 struct Level {
     points: Points,
     leaves: Vec<Square>,
+    /// The points' keys (where they are), in the points' order.
+    keys: Vec<u64>,
 }
 
 /// Every point traced for a window, and the squares they make.
@@ -257,6 +259,19 @@ fn merge_leaves(leaves: &mut Vec<Square>, more: Vec<Square>) {
     *leaves = all;
 }
 
+/// A pixel's points sorted, each once, its weights summed (exactly: they are powers of two no
+/// smaller than `4^-(depth+1)`, their sums at most 1).
+fn merge_points(points: &mut Vec<(Ref, f32)>) {
+    points.sort_unstable_by_key(|p| p.0);
+    points.dedup_by(|later, kept| {
+        let same = later.0 == kept.0;
+        if same {
+            kept.1 += later.1;
+        }
+        same
+    });
+}
+
 /// A worker's scratch space for the pixels: the points of one pixel with their weights, and
 /// their layer values, hit flags and weights as `aov::combine_weighted` takes them.
 #[derive(Default)]
@@ -277,6 +292,40 @@ pub(super) fn render(
     progress: &Option<Arc<Progress>>,
     win: Window,
 ) -> Result<(Film, RayCounts), String> {
+    let (grid, mut counts) = refine(scene, raster, layout, progress, win)?;
+    let film = pixels(&grid, layout, &mut counts);
+    Ok((film, counts))
+}
+
+/// The image points that pixel `(x, y)` rests on under adaptive sampling, each once with its
+/// weight, in the order of their levels: its refinement alone (a window of one pixel, which
+/// the whole image's refinement equals there).
+pub fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<Vec<([f32; 2], f32)>, String> {
+    let win = Window { x0: x, x1: x + 1, y0: y, y1: y + 1 };
+    let (grid, _) = refine(scene, raster, &[], &None, win)?;
+    let mut points = Vec::new();
+    grid.gather(&grid.pixel(0, 0), &mut vec![0; grid.levels.len()], &mut points);
+    merge_points(&mut points);
+    let step = grid.step as f32;
+    let place = |r: Ref| match r.level {
+        0 => [(x + r.at % 2) as f32, (y + r.at / 2) as f32],
+        k => {
+            let (i, j) =
+                Key::point(grid.levels[k as usize - 1].keys[r.at as usize], scene.image.adaptive.depth);
+            [i as f32 / step, j as f32 / step]
+        }
+    };
+    Ok(points.into_iter().map(|(r, w)| (place(r), w)).collect())
+}
+
+/// Traces the points of the window's refinement, level by level.
+fn refine(
+    scene: &Scene,
+    raster: &Raster,
+    layout: &[LayerSpec],
+    progress: &Option<Arc<Progress>>,
+    win: Window,
+) -> Result<(Grid, RayCounts), String> {
     let settings = scene.image.adaptive;
     let (w, h) = ((win.x1 - win.x0) as usize, (win.y1 - win.y0) as usize);
     let (cw, lw) = (w + 1, aov::width(layout));
@@ -333,7 +382,7 @@ pub(super) fn render(
         if done.iter().any(|d| !d) {
             break; // cancelled: the level is left out, and the squares before it not split
         }
-        grid.levels.push(Level { points, leaves: Vec::new() });
+        grid.levels.push(Level { points, leaves: Vec::new(), keys });
         let new = |s: usize| std::array::from_fn(|n| Ref { level: k, at: index[5 * s + n] });
         // The quarters, and whether each splits (at the last level none does).
         let last = k == settings.depth;
@@ -369,8 +418,7 @@ pub(super) fn render(
     }
     // The levels never reached are done too.
     tracing.advance(units * (settings.depth - reached) as u64);
-    let film = pixels(&grid, layout, &mut counts);
-    Ok((film, counts))
+    Ok((grid, counts))
 }
 
 /// The film of the window from its grid of points.
@@ -412,18 +460,10 @@ fn pixels(grid: &Grid, layout: &[LayerSpec], counts: &mut RayCounts) -> Film {
 }
 
 /// The layer values of the pixel whose points are in `s.points`, weighted as its colour, each
-/// point once (its weights summed, exactly: they are powers of two no smaller than
-/// `4^-(depth+1)`, their sums at most 1).
+/// point once.
 fn pixel_layers(grid: &Grid, layout: &[LayerSpec], s: &mut Scratch, out: &mut [f32]) {
     let lw = grid.lw;
-    s.points.sort_unstable_by_key(|p| p.0);
-    s.points.dedup_by(|later, kept| {
-        let same = later.0 == kept.0;
-        if same {
-            kept.1 += later.1;
-        }
-        same
-    });
+    merge_points(&mut s.points);
     s.rows.clear();
     s.hits.clear();
     s.weights.clear();

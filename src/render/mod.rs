@@ -14,6 +14,7 @@ mod rows;
 mod run;
 mod worker;
 
+pub use adaptive::pixel_points;
 pub use rows::{render_pixel, sample_offset, sample_random};
 pub use run::{pool, render, use_threads, RenderOptions};
 pub use worker::{Progress, Worker};

@@ -4,6 +4,7 @@
 use super::files::Files;
 use super::model::{InstanceInfo, MeshGeom, PrimInfo, Scene, NONE};
 use super::settings::ImageSettings;
+use super::sources::{Place, Sources};
 use crate::accel::{Accel, Instance};
 use crate::camera::Camera;
 use crate::color::Rgb;
@@ -97,6 +98,10 @@ pub struct SceneBuilder {
     pub(crate) files: Files,
     /// Referenced files the gate refused, with their locations: these fail the load.
     pub(crate) denied: Vec<String>,
+    /// Where the primitives were defined.
+    pub sources: Sources,
+    /// Each material's name, as `glint explain` shows it.
+    pub material_names: Vec<String>,
 }
 
 /// What a reader had to say beside the scene it built.
@@ -131,6 +136,21 @@ impl SceneBuilder {
             sampling_given: false,
             files: Files::default(),
             denied: Vec::new(),
+            sources: Sources::default(),
+            material_names: Vec::new(),
+        }
+    }
+
+    /// The primitives added from now on were defined at `place` (of file `file`, 1-based `line`
+    /// and `col`; line 0 for the file alone).
+    pub fn source(&mut self, file: u32, line: u32, col: u32) {
+        self.sources.run(self.top.shapes.len(), Place { file, line, col });
+    }
+
+    /// Names material `id` (readers with names: TOML, MTL).
+    pub fn name_material(&mut self, id: u32, name: &str) {
+        if let Some(n) = self.material_names.get_mut(id as usize) {
+            *n = name.to_string();
         }
     }
 
@@ -149,6 +169,7 @@ impl SceneBuilder {
 
     pub fn add_material(&mut self, m: Material) -> u32 {
         self.materials.push(m);
+        self.material_names.push(format!("material {}", self.materials.len()));
         (self.materials.len() - 1) as u32
     }
 
@@ -254,6 +275,8 @@ impl SceneBuilder {
             meshes: self.meshes,
             instances: self.instances,
             textures: self.textures,
+            sources: self.sources,
+            material_names: self.material_names,
         };
         (scene, notes)
     }

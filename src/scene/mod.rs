@@ -12,6 +12,7 @@ pub mod model;
 pub mod nff;
 pub mod obj;
 pub mod settings;
+pub mod sources;
 pub mod toml;
 
 pub use builder::{BuildNotes, PolygonOutcome, SceneBuilder, TriangleSink};
@@ -21,3 +22,4 @@ pub use load::{load, Format, Input, LoadOptions, LoadReport, LoadTimes, DEFAULT_
 pub use model::{InstanceInfo, MeshGeom, PrimInfo, Scene, Surface, NONE};
 pub use obj::bare::auto_camera;
 pub use settings::{ImageField, ImageSettings, Sampling, Window};
+pub use sources::{Lines, Place, Sources};

@@ -79,6 +79,10 @@ pub struct Scene {
     pub instances: Vec<InstanceInfo>,
     /// Image textures, linear.
     pub textures: Vec<Texture>,
+    /// Where each primitive was defined.
+    pub sources: super::sources::Sources,
+    /// Each material's name.
+    pub material_names: Vec<String>,
 }
 
 /// The surface of a triangle at barycentrics `(b1, b2)`, with its optional vertex normals and
@@ -188,6 +192,18 @@ impl Scene {
     }
 
     /// The material of primitive `prim` (and, inside an instance, its triangle `sub`).
+    /// Where primitive `prim` (triangle `sub` of an instanced mesh) was defined: `FILE:LINE:COL`,
+    /// or a mesh's file.
+    pub fn source_of(&self, prim: u32, sub: u32) -> String {
+        let place = if sub == NO_SUB {
+            self.sources.of_prim(prim)
+        } else {
+            let inst = self.instances.get((prim as usize).wrapping_sub(self.shape_count));
+            inst.and_then(|i| self.sources.meshes.get(i.mesh as usize).copied())
+        };
+        place.map_or_else(|| "(unknown)".to_string(), |p| self.sources.describe(p))
+    }
+
     pub fn material_of(&self, prim: u32, sub: u32) -> u32 {
         if sub == NO_SUB {
             return self.prims[prim as usize].material;

@@ -16,6 +16,7 @@
 use super::builder::{PolygonOutcome, SceneBuilder};
 use super::error::{SceneError, Source};
 use super::settings::Sampling;
+use super::sources::Lines;
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::Cone;
@@ -243,7 +244,8 @@ struct Reading<'a> {
     material_ids: HashMap<[u32; 8], u32>,
     /// The material of the objects that follow (the last `f`).
     current: Option<u32>,
-    objects: Vec<Object>,
+    /// With the byte offset of the directive that made each.
+    objects: Vec<(usize, Object)>,
     /// Every polygon's vertices in one buffer, and every patch's normals in another, rather than
     /// two vectors a polygon: their allocations and frees were a tenth of tetra's parse.
     corners: Vec<Vec3A>,
@@ -277,13 +279,14 @@ pub fn parse(src: &Source) -> Result<SceneBuilder, SceneError> {
                     return Err(p.err_at(rt, "the sphere radius must not be zero"));
                 }
                 let (inside_only, material) = (radius < 0.0, r.current);
-                r.objects.push(Object::Sphere { center, radius: radius.abs(), inside_only, material });
+                r.objects
+                    .push((t.at, Object::Sphere { center, radius: radius.abs(), inside_only, material }));
             }
             "c" => {
                 let cone = cone(&mut p)?;
-                r.objects.push(Object::Cone(cone, r.current));
+                r.objects.push((t.at, Object::Cone(cone, r.current)));
             }
-            "p" | "pp" => r.polygon(&mut p, t.text == "pp")?,
+            "p" | "pp" => r.polygon(&mut p, t.text == "pp", t.at)?,
             other => {
                 let msg = if other.parse::<f32>().is_ok() {
                     format!(
@@ -431,7 +434,7 @@ impl Reading<'_> {
     }
 
     /// `p n` and `n` vertices, or `pp n` and `n` vertices each with its normal.
-    fn polygon(&mut self, p: &mut Parser, patch: bool) -> Result<(), SceneError> {
+    fn polygon(&mut self, p: &mut Parser, patch: bool, at: usize) -> Result<(), SceneError> {
         let (n, _) = p.count("the number of vertices", MAX_POLYGON_VERTICES)?;
         let (start, normals) = (self.corners.len(), patch.then_some(self.corner_normals.len()));
         for _ in 0..n {
@@ -443,7 +446,7 @@ impl Reading<'_> {
                 self.corner_normals.push(nv);
             }
         }
-        self.objects.push(Object::Polygon { start, n, normals, material: self.current });
+        self.objects.push((at, Object::Polygon { start, n, normals, material: self.current }));
         Ok(())
     }
 
@@ -484,7 +487,10 @@ impl Reading<'_> {
             b.add_material(m);
         }
         let (mut degenerate, mut not_simple) = (0usize, 0usize);
-        for o in self.objects {
+        let (lines, file) = (Lines::new(src.text), b.sources.file(src.file));
+        for (at, o) in self.objects {
+            let (line, col) = lines.at(at);
+            b.source(file, line, col);
             match o {
                 Object::Sphere { center, radius, inside_only, material } => {
                     let m = material.unwrap_or_else(|| b.default_material());

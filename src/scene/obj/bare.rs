@@ -36,6 +36,8 @@ pub fn read(path: &Path, mtl: Option<&Path>, files: &Files) -> Result<SceneBuild
         })
     });
     let default = if material.is_none() && obj.needs_default() { b.default_material() } else { 0 };
+    let file = b.sources.file(&label);
+    b.source(file, 0, 0);
     let stats = mesh::add_triangles(&obj, &glam::Affine3A::IDENTITY, material, default, &mut b);
     // The file as read is not needed any more: freed before the BVH build allocates.
     drop((obj, cache));

@@ -137,6 +137,7 @@ pub fn add(p: &Parsed, dir: &Path, b: &mut SceneBuilder) -> Library {
         let line = p.illum_lines.get(&m.name).copied().unwrap_or(0);
         let mat = map(m, dir, b, &p.label, line, &p.map_lines);
         let id = b.add_material(mat);
+        b.name_material(id, &m.name);
         lib.first.get_or_insert(id);
         lib.ids.insert(m.name.clone(), id);
     }

@@ -15,6 +15,7 @@ use crate::scene::files::Files;
 use crate::scene::model::Scene;
 use crate::scene::obj::mesh::{self, MeshCache, MeshKey, MeshStats};
 use crate::scene::settings::{ImageField, Sampling};
+use crate::scene::sources::Lines;
 use glam::{Vec3, Vec3A};
 use std::collections::HashMap;
 use std::path::Path;
@@ -216,6 +217,9 @@ struct Build<'a> {
     materials: Materials<'a>,
     /// The folder relative paths start in.
     base: &'a Path,
+    /// The file's lines and its id among the scene's sources: where each entry was defined.
+    lines: Lines<'a>,
+    file: u32,
 }
 
 impl<'a> Build<'a> {
@@ -226,6 +230,12 @@ impl<'a> Build<'a> {
                 self.errors.push(e);
             }
         }
+    }
+
+    /// The primitives added from now on come from the entry at byte `offset` of the file.
+    fn source(&mut self, offset: usize) {
+        let (line, col) = self.lines.at(offset);
+        self.b.source(self.file, line, col);
     }
 
     fn material(&mut self, name: &Option<Spanned<String>>) -> Result<u32, SceneError> {
@@ -258,7 +268,9 @@ pub fn build<'a>(
     });
     let mut b = SceneBuilder::new(camera);
     b.files = files.clone();
-    let mut t = Build { check, b, errors, materials: Materials { ids: HashMap::new() }, base };
+    let file = b.sources.file(src.file);
+    let materials = Materials { ids: HashMap::new() };
+    let mut t = Build { check, b, errors, materials, base, lines: Lines::new(src.text), file };
     if let Err(e) = image(&def.image, &mut t) {
         t.errors.push(e);
     }
@@ -275,6 +287,7 @@ pub fn build<'a>(
             Material::default()
         });
         let id = t.b.add_material(mat);
+        t.b.name_material(id, name);
         t.materials.ids.insert(name.as_str(), id);
     }
     lights(&def, &mut t);
@@ -434,6 +447,7 @@ fn sphere(t: &mut Build, s: &file::SphereDef) -> Result<(), SceneError> {
         return Err(t.check.err(s.radius.span(), format!("sphere radius must be positive, not {radius}")));
     }
     let m = t.material(&s.material)?;
+    t.source(s.center.span().start);
     t.b.add_sphere(center, radius, s.inside_only.unwrap_or(false), m);
     Ok(())
 }
@@ -463,6 +477,7 @@ fn cone(t: &mut Build, c: ConeDef) -> Result<(), SceneError> {
         }
     })?;
     let m = t.material(c.material)?;
+    t.source(c.base.span().start);
     t.b.add_cone(cone, m);
     Ok(())
 }
@@ -498,6 +513,7 @@ fn polygon(t: &mut Build, pd: &file::PolygonDef) -> Result<(), SceneError> {
         None => None,
     };
     let m = t.material(&pd.material)?;
+    t.source(span.start);
     match t.b.add_polygon(&verts, normals.as_deref(), m) {
         PolygonOutcome::Added => {}
         PolygonOutcome::NotSimple => t.b.warnings.push(format!(
@@ -546,6 +562,7 @@ fn triangle(t: &mut Build, td: &file::TriangleDef) -> Result<(), SceneError> {
         None => None,
     };
     let m = t.material(&td.material)?;
+    t.source(span.start);
     if !t.b.add_triangle(Triangle::new(p[0], p[1], p[2]), normals, uv, m) {
         return Err(t.check.err(span, "degenerate triangle: its vertices are collinear (zero area)"));
     }
@@ -557,6 +574,7 @@ fn quad(t: &mut Build, q: &file::QuadDef) -> Result<(), SceneError> {
     let e1 = t.check.vec3(&q.edge1, "quad edge1")?;
     let e2 = t.check.vec3(&q.edge2, "quad edge2")?;
     let m = t.material(&q.material)?;
+    t.source(q.corner.span().start);
     let t1 = Triangle::new(c, c + e1, c + e1 + e2);
     let t2 = Triangle::new(c, c + e1 + e2, c + e2);
     let ok1 = t.b.add_triangle(t1, None, Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), m);
@@ -605,6 +623,9 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             }
             None => None,
         };
+        // A mesh's triangles are known by its file (not yet by their faces' lines).
+        let mesh_file = t.b.sources.file(&path.display().to_string());
+        t.b.source(mesh_file, 0, 0);
         let stats = if uses.get(k).copied().unwrap_or(0) > 1 {
             // Several entries use this file: one mesh, shared, and an instance per entry.
             let id = match instanced.get(k) {
@@ -612,6 +633,7 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
                 None => mesh::load_obj_mesh(&path, m.is_none(), mtl.as_deref(), &mut cache, &mut t.b),
             };
             id.map(|(id, stats)| {
+                t.b.sources.mesh(id, mesh_file);
                 instanced.insert(k.clone(), (id, stats));
                 t.b.add_instance(id, transform, m);
                 stats

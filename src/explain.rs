@@ -1,0 +1,370 @@
+//! `glint explain`: one pixel as the render makes it, every sample with its whole ray tree and,
+//! at every hit, each term of the model with its value: why the pixel has its colour.
+//!
+//! The pixel's colour is the render's own (a one-pixel window of it, which equals the full
+//! render there); its samples are the render's, with the render's weights. Each sample's tree is
+//! traced again here, recursively, with the tracer's rules (the same surfaces, shading functions,
+//! ray offsets and shadow segments), so that its colours agree with the render's to float
+//! rounding: the render sums the same products along each path in another order.
+
+use crate::accel::{Hit, Visit, NO_SUB};
+use crate::color::{is_black, Rgb};
+use crate::geometry::{offset_ray_origin, Ray, Shape};
+use crate::render::{self, RenderOptions};
+use crate::scene::{Sampling, Scene, Window};
+use crate::shade;
+use glam::Vec3A;
+use serde::Serialize;
+
+/// A pixel explained: the `--json` document of `glint explain`.
+#[derive(Clone, Debug, Serialize)]
+pub struct PixelExplanation {
+    pub pixel: [u32; 2],
+    /// Exactly the value the render's EXR holds for the pixel.
+    pub color: [f32; 3],
+    /// The pixel's colour is `Σ weight · color` over these.
+    pub samples: Vec<SampleExplanation>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SampleExplanation {
+    /// The image point of the eye ray.
+    pub position: [f32; 2],
+    pub weight: f32,
+    pub color: [f32; 3],
+    pub ray: RayNode,
+}
+
+/// A ray and what it brings back.
+#[derive(Clone, Debug, Serialize)]
+pub struct RayNode {
+    /// `primary`, `reflected` or `refracted`.
+    pub kind: &'static str,
+    pub depth: u32,
+    pub origin: [f32; 3],
+    pub direction: [f32; 3],
+    /// The product of the `kr`/`kt` factors on the path down to this ray.
+    pub weight: [f32; 3],
+    /// What the ray returns (the background where it missed).
+    pub color: [f32; 3],
+    pub hit: Option<Box<HitNode>>,
+}
+
+/// The model's terms at a hit.
+#[derive(Clone, Debug, Serialize)]
+pub struct HitNode {
+    pub t: f32,
+    pub point: [f32; 3],
+    /// The shading normal, facing the ray.
+    pub normal: [f32; 3],
+    pub shape: &'static str,
+    /// Where the primitive was defined: `FILE:LINE:COL` (a mesh's triangles: the mesh file).
+    pub source: String,
+    pub material: String,
+    /// `ka·Ia`.
+    pub ambient: [f32; 3],
+    pub lights: Vec<LightTerm>,
+    /// `F` where the material uses the Fresnel equation for `kr` and `kt`.
+    pub fresnel: Option<f32>,
+    /// The weights used: `kr_eff`, `kt_eff` (total internal reflection moves `kt` to `kr`; zero
+    /// where no ray is spawned, at the depth limit).
+    pub kr: [f32; 3],
+    pub kt: [f32; 3],
+    pub reflected: Option<Box<RayNode>>,
+    pub refracted: Option<Box<RayNode>>,
+}
+
+/// One light's line at a hit.
+#[derive(Clone, Debug, Serialize)]
+pub struct LightTerm {
+    /// Numbered from 1, as the `light<k>` layers.
+    pub light: usize,
+    #[serde(rename = "L")]
+    pub l: [f32; 3],
+    /// `None` for a light at infinity.
+    pub distance: Option<f32>,
+    /// `Ip` as it arrives (times a spot light's cone factor).
+    pub intensity: [f32; 3],
+    /// `d'`.
+    pub attenuation: f32,
+    pub n_dot_l: f32,
+    /// `S_i`; `None` where no shadow ray was traced (`N·L ≤ 0`, or no light arrives).
+    pub shadow: Option<[f32; 3]>,
+    /// The surfaces the shadow ray crossed, in the order met, each with its `kt`.
+    pub blockers: Vec<Blocker>,
+    /// `kd (N·L)`.
+    pub diffuse: [f32; 3],
+    /// `R·V` (Blinn's highlight: `N·H`).
+    pub r_dot_v: f32,
+    /// `ks (R·V)^n`, `ks` from the Fresnel equation where the material uses it.
+    pub specular: [f32; 3],
+    /// `S_i · Ip / d' · (diffuse + specular)`.
+    pub local: [f32; 3],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Blocker {
+    pub source: String,
+    pub kt: [f32; 3],
+}
+
+fn a3(v: Vec3A) -> [f32; 3] {
+    v.to_array()
+}
+
+/// Explains pixel `(x, y)` of the scene as `render` renders it (its sampling, depth and every
+/// setting of `scene.image`, including a crop, which must hold the pixel). `scene.image` is
+/// changed while the pixel is rendered alone, and put back.
+pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, String> {
+    let img = scene.image;
+    let inside = |w: Window| (w.x0..w.x1).contains(&x) && (w.y0..w.y1).contains(&y);
+    if x >= img.width || y >= img.height || img.crop.is_some_and(|w| !inside(w)) {
+        return Err(format!("pixel {x},{y} is outside the {}x{} image", img.width, img.height));
+    }
+    let color = pixel_color(scene, x, y)?;
+    let scene = &*scene;
+    let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
+    let (fx, fy) = (x as f32, y as f32);
+    let places: Vec<([f32; 2], f32)> = match img.sampling {
+        Sampling::Centre => vec![([fx + 0.5, fy + 0.5], 1.0)],
+        Sampling::Stratified => (0..img.samples)
+            .map(|s| {
+                let (ox, oy) = render::sample_offset(x, y, s, img.samples);
+                ([fx + ox, fy + oy], 1.0 / img.samples as f32)
+            })
+            .collect(),
+        Sampling::Corners => [[fx, fy], [fx + 1.0, fy], [fx, fy + 1.0], [fx + 1.0, fy + 1.0]]
+            .into_iter()
+            .map(|p| (p, 0.25))
+            .collect(),
+        Sampling::Adaptive => render::pixel_points(scene, &raster, x, y)?,
+    };
+    let tracer = Explainer { scene, max_depth: img.max_depth.min(crate::limits::MAX_DEPTH) };
+    let samples = places
+        .into_iter()
+        .map(|(position, weight)| {
+            let ray = scene.camera.primary_ray(&raster, position[0], position[1]);
+            let node = tracer.primary(ray);
+            SampleExplanation { position, weight, color: node.color, ray: node }
+        })
+        .collect();
+    Ok(PixelExplanation { pixel: [x, y], color, samples })
+}
+
+/// The render's value of pixel `(x, y)`: a window of that one pixel, rendered.
+fn pixel_color(scene: &mut Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
+    let image = scene.image;
+    scene.image.crop = Some(Window { x0: x, x1: x + 1, y0: y, y1: y + 1 });
+    scene.image.aov = Default::default();
+    let result = render::render(scene, &RenderOptions { threads: Some(1), ..Default::default() });
+    scene.image = image;
+    let p = result?.0.get(0, 0);
+    Ok([p[0], p[1], p[2]])
+}
+
+/// The tracer's recursion, recorded.
+struct Explainer<'a> {
+    scene: &'a Scene,
+    max_depth: u32,
+}
+
+impl Explainer<'_> {
+    fn primary(&self, ray: Ray) -> RayNode {
+        if !ray.is_valid() {
+            // The render never traces a non-finite eye ray: it sees nothing, not the background.
+            return RayNode {
+                kind: "primary",
+                depth: 0,
+                origin: a3(ray.origin),
+                direction: a3(ray.dir),
+                weight: [1.0; 3],
+                color: [0.0; 3],
+                hit: None,
+            };
+        }
+        self.ray("primary", ray, 0, Rgb::ONE)
+    }
+
+    fn ray(&self, kind: &'static str, ray: Ray, depth: u32, weight: Rgb) -> RayNode {
+        let scene = self.scene;
+        let hit = scene.accel.closest_hit(&ray);
+        let (color, hit) = match hit {
+            None => (scene.image.background, None),
+            Some(h) => {
+                let node = self.hit(&ray, &h, depth, weight);
+                (node.0, Some(Box::new(node.1)))
+            }
+        };
+        RayNode {
+            kind,
+            depth,
+            origin: a3(ray.origin),
+            direction: a3(ray.dir),
+            weight: weight.to_array(),
+            color: color.to_array(),
+            hit,
+        }
+    }
+
+    /// The terms at hit `h` of `ray` (`Tracer::shade_hit`, recorded), and what the ray returns.
+    fn hit(&self, ray: &Ray, h: &Hit, depth: u32, weight: Rgb) -> (Rgb, HitNode) {
+        let scene = self.scene;
+        let s = scene.surface(h, ray);
+        let m = &scene.materials[s.material as usize];
+        let entering = ray.dir.dot(s.ng) < 0.0;
+        let (n, ng) = if entering { (s.ns, s.ng) } else { (-s.ns, -s.ng) };
+        let mu = if entering { m.ior } else { 1.0 / m.ior };
+        let v = -ray.dir;
+        let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
+        let mut node = HitNode {
+            t: h.t,
+            point: a3(s.p),
+            normal: a3(n),
+            shape: shape_name(scene, h),
+            source: scene.source_of(h.prim, h.sub),
+            material: scene.material_names.get(s.material as usize).cloned().unwrap_or_default(),
+            ambient: [0.0; 3],
+            lights: Vec::new(),
+            fresnel: None,
+            kr: [0.0; 3],
+            kt: [0.0; 3],
+            reflected: None,
+            refracted: None,
+        };
+        if m.unlit {
+            node.ambient = kd.to_array(); // MTL's illum 0: kd, no lighting, no rays
+            return (kd, node);
+        }
+        let ambient = shade::ambient(ka, scene.ambient);
+        node.ambient = ambient.to_array();
+        let mut local_sum = ambient;
+        for (i, light) in scene.lights.iter().enumerate() {
+            let Some(inc) = light.illuminate(s.p) else { continue };
+            let n_dot_l = n.dot(inc.l);
+            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
+            let r_dot_v = shade::highlight_cos(m.highlight, n, inc.l, v);
+            let lit = n_dot_l > 0.0 && !is_black(inc.ip_over_d);
+            let mut term = LightTerm {
+                light: i + 1,
+                l: a3(inc.l),
+                distance: inc.distance.is_finite().then_some(inc.distance),
+                intensity: inc.ip.to_array(),
+                attenuation: inc.attenuation,
+                n_dot_l,
+                shadow: None,
+                blockers: Vec::new(),
+                diffuse: if lit { shade::diffuse(kd, n_dot_l).to_array() } else { [0.0; 3] },
+                r_dot_v,
+                specular: if lit && !is_black(ks) {
+                    shade::specular(ks, r_dot_v, m.n).to_array()
+                } else {
+                    [0.0; 3]
+                },
+                local: [0.0; 3],
+            };
+            if lit {
+                let (sv, blockers) = self.transmission(s.p, ng, inc.l, inc.distance);
+                term.shadow = Some(sv.to_array());
+                term.blockers = blockers;
+                if !is_black(sv) {
+                    let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
+                    let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
+                    term.local = (d + sp).to_array();
+                    local_sum += d + sp;
+                }
+            }
+            node.lights.push(term);
+        }
+        let mut color = local_sum;
+        if depth < self.max_depth {
+            let (mut kr, mut kt) = if m.fresnel {
+                let f = shade::fresnel(n.dot(v), mu);
+                node.fresnel = Some(f);
+                (m.kr * f, m.kt * (1.0 - f))
+            } else {
+                (m.kr, m.kt)
+            };
+            let mut refracted = None;
+            if !is_black(kt) {
+                match shade::refract(ray.dir, n, 1.0 / mu) {
+                    Some(t) => refracted = Some(t),
+                    None => {
+                        kr += kt;
+                        kt = Rgb::ZERO;
+                    }
+                }
+            }
+            node.kr = kr.to_array();
+            node.kt = kt.to_array();
+            if let Some(dir) = refracted.filter(|_| !is_black(kt)) {
+                if let Some(r) = self.spawn(s.p, -ng, dir, weight * kt, "refracted", depth + 1) {
+                    color += kt * Rgb::from(r.color);
+                    node.refracted = Some(Box::new(r));
+                }
+            }
+            if !is_black(kr) {
+                let dir = shade::reflect(ray.dir, n);
+                if let Some(r) = self.spawn(s.p, ng, dir, weight * kr, "reflected", depth + 1) {
+                    color += kr * Rgb::from(r.color);
+                    node.reflected = Some(Box::new(r));
+                }
+            }
+        }
+        (color, node)
+    }
+
+    /// A spawned ray traced, unless the tracer would not trace it (`Tracer::spawn`).
+    fn spawn(
+        &self,
+        p: Vec3A,
+        side: Vec3A,
+        dir: Vec3A,
+        weight: Rgb,
+        kind: &'static str,
+        depth: u32,
+    ) -> Option<RayNode> {
+        let ray = Ray::new(offset_ray_origin(p, side), dir);
+        (ray.is_valid() && weight.is_finite() && !is_black(weight))
+            .then(|| self.ray(kind, ray, depth, weight))
+    }
+
+    /// `S` towards a light and the surfaces that make it (`Tracer::transmission`, recorded).
+    fn transmission(&self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> (Rgb, Vec<Blocker>) {
+        let scene = self.scene;
+        let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
+        let origin = offset_ray_origin(p, side);
+        let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
+        let ray = Ray::segment(origin, l, tmax);
+        if !ray.is_valid() {
+            let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
+            return (if finite { Rgb::ONE } else { Rgb::ZERO }, Vec::new());
+        }
+        let mut s = Rgb::ONE;
+        let mut blockers = Vec::new();
+        let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, _| {
+            let kt = scene.materials[scene.material_of(prim, sub) as usize].kt;
+            s *= kt;
+            blockers.push(Blocker { source: scene.source_of(prim, sub), kt: kt.to_array() });
+            if is_black(s) {
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        (if blocked { Rgb::ZERO } else { s }, blockers)
+    }
+}
+
+/// What kind of primitive a hit is on.
+fn shape_name(scene: &Scene, h: &Hit) -> &'static str {
+    if h.sub != NO_SUB {
+        return "triangle";
+    }
+    match scene.accel.shape_at(h) {
+        Some(Shape::Sphere(_)) => "sphere",
+        Some(Shape::Triangle(_)) => "triangle",
+        Some(Shape::Cone(c)) if c.base_radius == c.apex_radius => "cylinder",
+        Some(Shape::Cone(_)) => "cone",
+        None => "primitive",
+    }
+}

@@ -1,0 +1,97 @@
+//! Where each primitive and material of a scene was defined, for `glint explain`: runs of
+//! primitives, each from one place of one file (a TOML entry, an NFF line, a mesh file).
+
+/// A place in a scene's files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// Index into [`Sources::files`].
+    pub file: u32,
+    /// 1-based; 0 where the file alone is known (a mesh's triangles).
+    pub line: u32,
+    pub col: u32,
+}
+
+/// The primitives from `first` on, up to the next run's, were defined at `place`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Run {
+    first: u32,
+    place: Place,
+}
+
+/// The places of a scene's primitives (16 bytes a run: one run an entry of the file).
+#[derive(Clone, Debug, Default)]
+pub struct Sources {
+    pub files: Vec<String>,
+    runs: Vec<Run>,
+    /// The place of each mesh that instances place, by mesh id.
+    pub meshes: Vec<Place>,
+}
+
+impl Sources {
+    /// The id of file `name`, added on first use.
+    pub fn file(&mut self, name: &str) -> u32 {
+        match self.files.iter().position(|f| f == name) {
+            Some(i) => i as u32,
+            None => {
+                self.files.push(name.to_string());
+                (self.files.len() - 1) as u32
+            }
+        }
+    }
+
+    /// The primitives added from `first` on come from `place`.
+    pub fn run(&mut self, first: usize, place: Place) {
+        if let Some(last) = self.runs.last_mut().filter(|r| r.first as usize == first) {
+            last.place = place;
+        } else {
+            self.runs.push(Run { first: first as u32, place });
+        }
+    }
+
+    /// Mesh `id` (placed by instances) comes from file `file`.
+    pub fn mesh(&mut self, id: u32, file: u32) {
+        let id = id as usize;
+        if self.meshes.len() <= id {
+            self.meshes.resize(id + 1, Place { file, line: 0, col: 0 });
+        }
+        self.meshes[id] = Place { file, line: 0, col: 0 };
+    }
+
+    /// Where primitive `prim` of the scene's own was defined.
+    pub fn of_prim(&self, prim: u32) -> Option<Place> {
+        let k = self.runs.partition_point(|r| r.first <= prim);
+        k.checked_sub(1).map(|k| self.runs[k].place)
+    }
+
+    /// `FILE:LINE:COL` (or `FILE` where the line is not known).
+    pub fn describe(&self, p: Place) -> String {
+        let file = self.files.get(p.file as usize).map_or("?", |f| f.as_str());
+        match p.line {
+            0 => file.to_string(),
+            line => format!("{file}:{line}:{}", p.col),
+        }
+    }
+}
+
+/// The starts of a text's lines, to turn byte offsets into places without a scan from the start
+/// each time (a TOML file of a million spheres has a million entries).
+pub struct Lines<'a> {
+    text: &'a str,
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    pub fn new(text: &'a str) -> Self {
+        let starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
+        Lines { text, starts }
+    }
+
+    /// The 1-based line and column (in characters) of byte `offset`.
+    pub fn at(&self, offset: usize) -> (u32, u32) {
+        let offset = offset.min(self.text.len());
+        let line = self.starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.starts[line - 1];
+        let col = self.text.get(start..offset).map_or(1, |s| s.chars().count() + 1);
+        (line as u32, col as u32)
+    }
+}
