@@ -15,6 +15,8 @@ use crate::scene::{Sampling, Scene, Window};
 use crate::shade;
 use glam::Vec3A;
 use serde::Serialize;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// A pixel explained: the `--json` document of `glint explain`.
 #[derive(Clone, Debug, Serialize)]
@@ -58,7 +60,8 @@ pub struct HitNode {
     /// The shading normal, facing the ray.
     pub normal: [f32; 3],
     pub shape: &'static str,
-    /// Where the primitive was defined: `FILE:LINE:COL` (a mesh's triangles: the mesh file).
+    /// Where the primitive was defined: `FILE:LINE:COL` (a mesh's triangle: its face's line; the
+    /// mesh file alone where degenerate triangles were dropped from it).
     pub source: String,
     pub material: String,
     /// `ka·Ia`.
@@ -139,7 +142,8 @@ pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, St
             .collect(),
         Sampling::Adaptive => render::pixel_points(scene, &raster, x, y)?,
     };
-    let tracer = Explainer { scene, max_depth: img.max_depth.min(crate::limits::MAX_DEPTH) };
+    let max_depth = img.max_depth.min(crate::limits::MAX_DEPTH);
+    let tracer = Explainer { scene, max_depth, faces: Default::default() };
     let samples = places
         .into_iter()
         .map(|(position, weight)| {
@@ -166,9 +170,28 @@ fn pixel_color(scene: &mut Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
 struct Explainer<'a> {
     scene: &'a Scene,
     max_depth: u32,
+    /// For each mesh file met, the line of the face of each of its triangles, read once.
+    faces: RefCell<HashMap<u32, Option<Vec<u32>>>>,
 }
 
 impl Explainer<'_> {
+    /// Where a primitive was defined, `FILE:LINE:COL`: for a mesh's triangle, its face's line.
+    fn source(&self, prim: u32, sub: u32) -> String {
+        let sources = &self.scene.sources;
+        let Some(origin) = self.scene.origin_of(prim, sub) else { return "(unknown)".into() };
+        let line = origin.triangle.and_then(|k| {
+            let mut faces = self.faces.borrow_mut();
+            let lines = faces
+                .entry(origin.place.file)
+                .or_insert_with(|| face_lines(&sources.files[origin.place.file as usize]));
+            lines.as_ref().and_then(|l| l.get(k as usize).copied())
+        });
+        match line {
+            Some(line) => format!("{}:{line}:1", sources.files[origin.place.file as usize]),
+            None => sources.describe(origin.place),
+        }
+    }
+
     fn primary(&self, ray: Ray) -> RayNode {
         if !ray.is_valid() {
             // The render never traces a non-finite eye ray: it sees nothing, not the background.
@@ -221,7 +244,7 @@ impl Explainer<'_> {
             point: a3(s.p),
             normal: a3(n),
             shape: shape_name(scene, h),
-            source: scene.source_of(h.prim, h.sub),
+            source: self.source(h.prim, h.sub),
             material: scene.material_names.get(s.material as usize).cloned().unwrap_or_default(),
             ambient: [0.0; 3],
             lights: Vec::new(),
@@ -344,7 +367,7 @@ impl Explainer<'_> {
         let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, _| {
             let kt = scene.materials[scene.material_of(prim, sub) as usize].kt;
             s *= kt;
-            blockers.push(Blocker { source: scene.source_of(prim, sub), kt: kt.to_array() });
+            blockers.push(Blocker { source: self.source(prim, sub), kt: kt.to_array() });
             if is_black(s) {
                 Visit::Stop
             } else {
@@ -353,6 +376,22 @@ impl Explainer<'_> {
         });
         (if blocked { Rgb::ZERO } else { s }, blockers)
     }
+}
+
+/// The line of the face of each triangle of an OBJ file, in file order: a face of `n` corners
+/// makes `n - 2` triangles (a fan, as the readers triangulate). `None` where the file cannot
+/// be read again.
+fn face_lines(path: &str) -> Option<Vec<u32>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() == Some("f") {
+            let corners = words.count();
+            out.extend(std::iter::repeat_n(i as u32 + 1, corners.saturating_sub(2)));
+        }
+    }
+    Some(out)
 }
 
 /// What kind of primitive a hit is on.

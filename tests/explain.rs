@@ -171,7 +171,12 @@ fn check_ray(r: &RayNode, seen: &mut [usize; 6]) {
     // Total internal reflection: a Fresnel material whose kt went to kr.
     seen[4] +=
         (h.fresnel.is_some() && h.kt == [0.0; 3] && h.refracted.is_none() && h.kr != [0.0; 3]) as usize;
-    seen[5] += (h.shape == "triangle" && h.source.ends_with("tet.obj")) as usize;
+    // A mesh's triangle names its face's line: the faces are lines 5 to 8 of tet.obj.
+    let face = h.source.rsplit_once("tet.obj:").map(|(_, at)| at.to_string());
+    if let Some(at) = face {
+        assert!(["5:1", "6:1", "7:1", "8:1"].contains(&at.as_str()), "{}", h.source);
+        seen[5] += 1;
+    }
 }
 
 #[test]

@@ -22,4 +22,4 @@ pub use load::{load, Format, Input, LoadOptions, LoadReport, LoadTimes, DEFAULT_
 pub use model::{InstanceInfo, MeshGeom, PrimInfo, Scene, Surface, NONE};
 pub use obj::bare::auto_camera;
 pub use settings::{ImageField, ImageSettings, Sampling, Window};
-pub use sources::{Lines, Place, Sources};
+pub use sources::{Lines, Origin, Place, Sources};

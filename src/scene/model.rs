@@ -192,16 +192,14 @@ impl Scene {
     }
 
     /// The material of primitive `prim` (and, inside an instance, its triangle `sub`).
-    /// Where primitive `prim` (triangle `sub` of an instanced mesh) was defined: `FILE:LINE:COL`,
-    /// or a mesh's file.
-    pub fn source_of(&self, prim: u32, sub: u32) -> String {
-        let place = if sub == NO_SUB {
+    /// Where primitive `prim` (triangle `sub` of an instanced mesh) was defined.
+    pub fn origin_of(&self, prim: u32, sub: u32) -> Option<super::sources::Origin> {
+        if sub == NO_SUB {
             self.sources.of_prim(prim)
         } else {
-            let inst = self.instances.get((prim as usize).wrapping_sub(self.shape_count));
-            inst.and_then(|i| self.sources.meshes.get(i.mesh as usize).copied())
-        };
-        place.map_or_else(|| "(unknown)".to_string(), |p| self.sources.describe(p))
+            let inst = self.instances.get((prim as usize).wrapping_sub(self.shape_count))?;
+            self.sources.of_mesh(inst.mesh, sub)
+        }
     }
 
     pub fn material_of(&self, prim: u32, sub: u32) -> u32 {

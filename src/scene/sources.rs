@@ -25,6 +25,17 @@ pub struct Sources {
     runs: Vec<Run>,
     /// The place of each mesh that instances place, by mesh id.
     pub meshes: Vec<Place>,
+    /// Mesh files some of whose triangles were dropped (degenerate): their triangles no longer
+    /// count the file's faces one for one.
+    pub inexact: Vec<u32>,
+}
+
+/// Where a primitive was defined: a place, and for a mesh's triangle its index among the
+/// mesh's triangles (in file order) where that still counts the file's faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Origin {
+    pub place: Place,
+    pub triangle: Option<u32>,
 }
 
 impl Sources {
@@ -58,9 +69,21 @@ impl Sources {
     }
 
     /// Where primitive `prim` of the scene's own was defined.
-    pub fn of_prim(&self, prim: u32) -> Option<Place> {
-        let k = self.runs.partition_point(|r| r.first <= prim);
-        k.checked_sub(1).map(|k| self.runs[k].place)
+    pub fn of_prim(&self, prim: u32) -> Option<Origin> {
+        let k = self.runs.partition_point(|r| r.first <= prim).checked_sub(1)?;
+        let Run { first, place } = self.runs[k];
+        Some(Origin { place, triangle: self.triangle(place, prim - first) })
+    }
+
+    /// Where triangle `sub` of mesh `mesh` (placed by instances) was defined.
+    pub fn of_mesh(&self, mesh: u32, sub: u32) -> Option<Origin> {
+        let place = *self.meshes.get(mesh as usize)?;
+        Some(Origin { place, triangle: self.triangle(place, sub) })
+    }
+
+    /// The triangle's index in its mesh file, for a mesh file whose triangles are its faces'.
+    fn triangle(&self, place: Place, index: u32) -> Option<u32> {
+        (place.line == 0 && !self.inexact.contains(&place.file)).then_some(index)
     }
 
     /// `FILE:LINE:COL` (or `FILE` where the line is not known).

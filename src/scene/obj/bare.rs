@@ -42,6 +42,7 @@ pub fn read(path: &Path, mtl: Option<&Path>, files: &Files) -> Result<SceneBuild
     // The file as read is not needed any more: freed before the BVH build allocates.
     drop((obj, cache));
     if stats.dropped > 0 {
+        b.sources.inexact.push(file);
         b.warnings.push(format!("{label}: dropped {} degenerate triangle(s)", stats.dropped));
     }
     let (lo, hi) = crate::accel::bounds(&b.top.shapes)

@@ -645,6 +645,7 @@ fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             t.check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", quote(md.file.get_ref())))
         })?;
         if stats.dropped > 0 {
+            t.b.sources.inexact.push(mesh_file);
             t.b.warnings.push(format!(
                 "{}: mesh \"{}\": dropped {} degenerate triangle(s) (zero area or non-finite vertices)",
                 t.check.src.file,
