@@ -121,8 +121,14 @@ fn a3(v: Vec3A) -> [f32; 3] {
 pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, String> {
     let img = scene.image;
     let inside = |w: Window| (w.x0..w.x1).contains(&x) && (w.y0..w.y1).contains(&y);
-    if x >= img.width || y >= img.height || img.crop.is_some_and(|w| !inside(w)) {
+    if x >= img.width || y >= img.height {
         return Err(format!("pixel {x},{y} is outside the {}x{} image", img.width, img.height));
+    }
+    if let Some(w) = img.crop.filter(|&w| !inside(w)) {
+        return Err(format!(
+            "pixel {x},{y} is outside the window rendered (--crop or --tile): columns {}..{}, rows {}..{}",
+            w.x0, w.x1, w.y0, w.y1
+        ));
     }
     let color = pixel_color(scene, x, y)?;
     let scene = &*scene;

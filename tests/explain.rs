@@ -344,6 +344,11 @@ fn the_command_prints_the_tree_and_the_json_and_refuses_bad_pixels() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("outside the 640x480 image"));
     assert_eq!(run(&["explain", scene, "--pixel", "1"]).status.code(), Some(2));
+    let o = run(&["explain", scene, "--pixel", "5,400", "--tile", "0/4"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("outside the window rendered"));
+    let o = run(&["explain", scene, "--pixel", "5,100", "--tile", "0/4", "--json"]);
+    assert!(o.status.success(), "a pixel inside the tile: {}", String::from_utf8_lossy(&o.stderr));
     std::fs::write(
         dir.path().join("bad.toml"),
         "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 400.0\n",
