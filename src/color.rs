@@ -77,36 +77,28 @@ pub struct Display {
 }
 
 impl Display {
-    /// One channel's display value in [0, 1].
-    #[inline]
-    pub fn apply(self, c: f32) -> f32 {
-        self.scaled(c * self.exposure.exp2())
-    }
-
     /// The display values of a colour.
     #[inline]
     pub fn rgb(self, c: Rgb) -> Rgb {
-        let scale = self.exposure.exp2();
-        Rgb::new(self.scaled(c.x * scale), self.scaled(c.y * scale), self.scaled(c.z * scale))
+        self.map(c, srgb_encode)
     }
 
     /// The display values of a colour within [`SRGB_NEAR`] of [`Display::rgb`]'s, the sRGB curve
     /// taken from [`srgb_encode_near`].
     #[inline]
     pub fn rgb_near(self, c: Rgb) -> Rgb {
-        let scale = self.exposure.exp2();
-        let near = |c: f32| {
-            let t = self.tonemap.apply(c * scale);
-            srgb_encode_near(if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) })
-        };
-        Rgb::new(near(c.x), near(c.y), near(c.z))
+        self.map(c, srgb_encode_near)
     }
 
-    /// The display value of a value already exposed.
+    /// Each channel exposed, tone mapped, clamped to [0, 1] (NaN to 0), then through `curve`.
     #[inline]
-    fn scaled(self, c: f32) -> f32 {
-        let t = self.tonemap.apply(c);
-        srgb_encode(if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) })
+    fn map(self, c: Rgb, curve: impl Fn(f32) -> f32) -> Rgb {
+        let scale = self.exposure.exp2();
+        let channel = |c: f32| {
+            let t = self.tonemap.apply(c * scale);
+            curve(if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) })
+        };
+        Rgb::new(channel(c.x), channel(c.y), channel(c.z))
     }
 }
 

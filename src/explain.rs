@@ -9,10 +9,11 @@
 
 use crate::accel::{Hit, Visit, NO_SUB};
 use crate::color::{is_black, Rgb};
-use crate::geometry::{offset_ray_origin, Ray, Shape};
+use crate::geometry::{Ray, Shape};
 use crate::render::{self, RenderOptions};
 use crate::scene::{Sampling, Scene, Window};
 use crate::shade;
+use crate::trace::{shadow_segment, spawned_ray};
 use glam::Vec3A;
 use serde::Serialize;
 use std::cell::RefCell;
@@ -240,9 +241,7 @@ impl Explainer<'_> {
         let scene = self.scene;
         let s = scene.surface(h, ray);
         let m = &scene.materials[s.material as usize];
-        let entering = ray.dir.dot(s.ng) < 0.0;
-        let (n, ng) = if entering { (s.ns, s.ng) } else { (-s.ns, -s.ng) };
-        let mu = if entering { m.ior } else { 1.0 / m.ior };
+        let (n, ng, mu) = shade::facing(ray.dir, s.ns, s.ng, m.ior);
         let v = -ray.dir;
         let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
         let mut node = HitNode {
@@ -306,26 +305,12 @@ impl Explainer<'_> {
         }
         let mut color = local_sum;
         if depth < self.max_depth {
-            let (mut kr, mut kt) = if m.fresnel {
-                let f = shade::fresnel(n.dot(v), mu);
-                node.fresnel = Some(f);
-                (m.kr * f, m.kt * (1.0 - f))
-            } else {
-                (m.kr, m.kt)
-            };
-            let mut refracted = None;
-            if !is_black(kt) {
-                match shade::refract(ray.dir, n, 1.0 / mu) {
-                    Some(t) => refracted = Some(t),
-                    None => {
-                        kr += kt;
-                        kt = Rgb::ZERO;
-                    }
-                }
-            }
+            let shade::Secondary { kr, kt, fresnel, refracted } =
+                shade::secondary(m.kr, m.kt, m.fresnel, ray.dir, n, mu);
+            node.fresnel = fresnel;
             node.kr = kr.to_array();
             node.kt = kt.to_array();
-            if let Some(dir) = refracted.filter(|_| !is_black(kt)) {
+            if let Some(dir) = refracted {
                 if let Some(r) = self.spawn(s.p, -ng, dir, weight * kt, "refracted", depth + 1) {
                     color += kt * Rgb::from(r.color);
                     node.refracted = Some(Box::new(r));
@@ -352,22 +337,16 @@ impl Explainer<'_> {
         kind: &'static str,
         depth: u32,
     ) -> Option<RayNode> {
-        let ray = Ray::new(offset_ray_origin(p, side), dir);
-        (ray.is_valid() && weight.is_finite() && !is_black(weight))
-            .then(|| self.ray(kind, ray, depth, weight))
+        spawned_ray(p, side, dir, weight).map(|ray| self.ray(kind, ray, depth, weight))
     }
 
     /// `S` towards a light and the surfaces that make it (`Tracer::transmission`, recorded).
     fn transmission(&self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> (Rgb, Vec<Blocker>) {
         let scene = self.scene;
-        let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
-        let origin = offset_ray_origin(p, side);
-        let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
-        let ray = Ray::segment(origin, l, tmax);
-        if !ray.is_valid() {
-            let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
-            return (if finite { Rgb::ONE } else { Rgb::ZERO }, Vec::new());
-        }
+        let ray = match shadow_segment(p, ng, l, distance) {
+            Ok(ray) => ray,
+            Err(s) => return (s, Vec::new()),
+        };
         let mut s = Rgb::ONE;
         let mut blockers = Vec::new();
         let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, _| {

@@ -158,6 +158,55 @@ pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
     (d - 2.0 * d.dot(n) * n).normalize()
 }
 
+/// The side of a surface a ray meets: the shading normal `ns` and geometric normal `ng` turned to
+/// face the ray along `d`, and the relative index `μ` it sees: `ior` entering (`d·ng < 0`),
+/// `1/ior` leaving. The geometric normal decides the side.
+#[inline]
+pub fn facing(d: Vec3A, ns: Vec3A, ng: Vec3A, ior: f32) -> (Vec3A, Vec3A, f32) {
+    if d.dot(ng) < 0.0 {
+        (ns, ng, ior)
+    } else {
+        (-ns, -ng, 1.0 / ior)
+    }
+}
+
+/// The weights of the secondary rays at a hit and the refracted direction: `kr_eff = kr`,
+/// `kt_eff = kt`, or with the Fresnel equation `kr·F` and `kt·(1 - F)`, `F = fresnel(N·V, μ)`;
+/// under total internal reflection (no refracted direction) `kt_eff` goes to `kr_eff`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Secondary {
+    pub kr: Rgb,
+    pub kt: Rgb,
+    /// `F`, where the Fresnel equation was used.
+    pub fresnel: Option<f32>,
+    /// The refracted direction, where a ray is transmitted (`kt_eff` not zero).
+    pub refracted: Option<Vec3A>,
+}
+
+/// [`Secondary`] for a ray along `d` meeting a surface of normal `n` (facing the ray) with
+/// relative index `mu`.
+#[inline]
+pub fn secondary(kr: Rgb, kt: Rgb, use_fresnel: bool, d: Vec3A, n: Vec3A, mu: f32) -> Secondary {
+    let (mut kr, mut kt, f) = if use_fresnel {
+        let f = fresnel(n.dot(-d), mu);
+        (kr * f, kt * (1.0 - f), Some(f))
+    } else {
+        (kr, kt, None)
+    };
+    let mut refracted = None;
+    if !is_black(kt) {
+        match refract(d, n, 1.0 / mu) {
+            Some(t) => refracted = Some(t),
+            // Total internal reflection: the transmitted share goes to the reflected ray.
+            None => {
+                kr += kt;
+                kt = Rgb::ZERO;
+            }
+        }
+    }
+    Secondary { kr, kt, fresnel: f, refracted: refracted.filter(|_| !is_black(kt)) }
+}
+
 /// Snell's law: the refracted direction of the incoming unit direction `d` at a surface whose unit
 /// normal `n` faces the incoming ray (`d·n < 0`), with `eta = n_incident / n_transmitted`.
 /// `None` under total internal reflection.

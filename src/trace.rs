@@ -99,6 +99,32 @@ struct Lineage {
     branch: RayKind,
 }
 
+/// The secondary ray from `p` (moved off the surface to the side `side`) along `dir` with path
+/// weight `weight`, unless it is not traced: a ray that degenerate input made non-finite (it
+/// contributes nothing), or one whose weight has underflowed to zero (it cannot add anything, and
+/// without this a ray trapped inside a glass sphere, 10% reflected at each hit, would bounce on
+/// to max_depth).
+pub(crate) fn spawned_ray(p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb) -> Option<Ray> {
+    let ray = Ray::new(offset_ray_origin(p, side), dir);
+    (ray.is_valid() && weight.is_finite() && !is_black(weight)).then_some(ray)
+}
+
+/// The shadow ray from `p` (moved off the surface of normal `ng`, to the light's side) along
+/// `l` to the light `distance` away, or, where none is traced, the `S` to use instead: 1 when
+/// the light sits closer than the offset (nothing can lie between), 0 for a non-finite ray,
+/// which carries no light at all.
+pub(crate) fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Result<Ray, Rgb> {
+    let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
+    let origin = offset_ray_origin(p, side);
+    let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
+    let ray = Ray::segment(origin, l, tmax);
+    if ray.is_valid() {
+        return Ok(ray);
+    }
+    let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
+    Err(if finite { Rgb::ONE } else { Rgb::ZERO })
+}
+
 /// Traces rays through a scene. Holds the pending-ray list so that it is allocated once per thread.
 pub struct Tracer<'a> {
     scene: &'a Scene,
@@ -226,11 +252,7 @@ impl<'a> Tracer<'a> {
         let s = scene.surface(&hit, ray);
         let m = &scene.materials[s.material as usize];
 
-        // Turn the normals to face the incoming ray. The geometric normal decides the side: a ray
-        // along the outward normal is leaving the object, and sees the relative index 1/μ.
-        let entering = ray.dir.dot(s.ng) < 0.0;
-        let (n, ng) = if entering { (s.ns, s.ng) } else { (-s.ns, -s.ng) };
-        let mu = if entering { m.ior } else { 1.0 / m.ior };
+        let (n, ng, mu) = shade::facing(ray.dir, s.ns, s.ng, m.ior);
         let v = -ray.dir;
         let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
         if m.unlit {
@@ -279,24 +301,9 @@ impl<'a> Tracer<'a> {
         }
 
         if p.depth < self.max_depth {
-            let (mut kr, mut kt) = if m.fresnel {
-                let f = shade::fresnel(n.dot(v), mu);
-                (m.kr * f, m.kt * (1.0 - f))
-            } else {
-                (m.kr, m.kt)
-            };
-            let mut refracted = None;
-            if !is_black(kt) {
-                match shade::refract(ray.dir, n, 1.0 / mu) {
-                    Some(t) => refracted = Some(t),
-                    // Total internal reflection: the transmitted share goes to the reflected ray.
-                    None => {
-                        kr += kt;
-                        kt = Rgb::ZERO;
-                    }
-                }
-            }
-            if let Some(t) = refracted.filter(|_| !is_black(kt)) {
+            let shade::Secondary { kr, kt, refracted, .. } =
+                shade::secondary(m.kr, m.kt, m.fresnel, ray.dir, n, mu);
+            if let Some(t) = refracted {
                 self.spawn(s.p, -ng, t, p.weight * kt, p.child(RayKind::Refracted));
             }
             if !is_black(kr) {
@@ -309,11 +316,7 @@ impl<'a> Tracer<'a> {
     /// A ray from `p` (moved off the surface to the side `side`) along `dir`, pending with its
     /// weight and lineage.
     fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb, lineage: Lineage) {
-        let ray = Ray::new(offset_ray_origin(p, side), dir);
-        // A ray that degenerate input made non-finite is never traced (it contributes nothing), nor
-        // one whose weight has underflowed to zero: it cannot add anything, and without this a ray
-        // trapped inside a glass sphere (10% reflected at each hit) would bounce on to max_depth.
-        if ray.is_valid() && weight.is_finite() && !is_black(weight) {
+        if let Some(ray) = spawned_ray(p, side, dir, weight) {
             self.stack.push(Pending::new(ray, weight, lineage));
         }
     }
@@ -321,16 +324,10 @@ impl<'a> Tracer<'a> {
     /// `S`: the product of `kt` over every surface between `p` and the light (`distance` away along
     /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray.
     fn transmission(&mut self, light: usize, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
-        let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
-        let origin = offset_ray_origin(p, side);
-        let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
-        let ray = Ray::segment(origin, l, tmax);
-        if !ray.is_valid() {
-            // Never traced. A finite ray is invalid only when the light sits closer than the
-            // offset (nothing can lie between); a non-finite one carries no light at all.
-            let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
-            return if finite { Rgb::ONE } else { Rgb::ZERO };
-        }
+        let ray = match shadow_segment(p, ng, l, distance) {
+            Ok(ray) => ray,
+            Err(s) => return s,
+        };
         self.counts.shadow += 1;
         let scene = self.scene;
         let cached = self.occluders[light];
