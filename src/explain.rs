@@ -117,9 +117,8 @@ fn a3(v: Vec3A) -> [f32; 3] {
 }
 
 /// Explains pixel `(x, y)` of the scene as `render` renders it (its sampling, depth and every
-/// setting of `scene.image`, including a crop, which must hold the pixel). `scene.image` is
-/// changed while the pixel is rendered alone, and put back.
-pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, String> {
+/// setting of `scene.image`, including a crop, which must hold the pixel).
+pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String> {
     let img = scene.image;
     let inside = |w: Window| (w.x0..w.x1).contains(&x) && (w.y0..w.y1).contains(&y);
     if x >= img.width || y >= img.height {
@@ -132,7 +131,6 @@ pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, St
         ));
     }
     let color = pixel_color(scene, x, y)?;
-    let scene = &*scene;
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
     let (fx, fy) = (x as f32, y as f32);
     let places: Vec<([f32; 2], f32)> = match img.sampling {
@@ -163,13 +161,14 @@ pub fn explain(scene: &mut Scene, x: u32, y: u32) -> Result<PixelExplanation, St
 }
 
 /// The render's value of pixel `(x, y)`: a window of that one pixel, rendered.
-fn pixel_color(scene: &mut Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
-    let image = scene.image;
-    scene.image.crop = Some(Window { x0: x, x1: x + 1, y0: y, y1: y + 1 });
-    scene.image.aov = Default::default();
-    let result = render::render(scene, &RenderOptions { threads: Some(1), ..Default::default() });
-    scene.image = image;
-    let p = result?.0.get(0, 0);
+fn pixel_color(scene: &Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
+    let opts = RenderOptions {
+        threads: Some(1),
+        window: Some(Window { x0: x, x1: x + 1, y0: y, y1: y + 1 }),
+        layers: Some(Default::default()),
+        ..Default::default()
+    };
+    let p = render::render(scene, &opts)?.0.get(0, 0);
     Ok([p[0], p[1], p[2]])
 }
 

@@ -181,12 +181,12 @@ fn check_ray(r: &RayNode, seen: &mut [usize; 6]) {
 
 #[test]
 fn every_pixel_keeps_the_invariants_and_the_render_colour() {
-    let (_dir, mut scene) = every_term();
+    let (_dir, scene) = every_term();
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     let mut seen = [0usize; 6];
     for y in 0..30 {
         for x in 0..40 {
-            let e = explain(&mut scene, x, y).unwrap();
+            let e = explain(&scene, x, y).unwrap();
             let p = film.get(x, y);
             assert_eq!(e.color, [p[0], p[1], p[2]], "({x}, {y}) is the render's colour");
             let sum: [f32; 3] =
@@ -210,7 +210,7 @@ fn every_sampling_mode_gives_the_exr_value() {
         (scene.image.sampling, scene.image.samples) = (sampling, samples);
         let film = glint::render::render(&scene, &Default::default()).unwrap().0;
         for (x, y) in [(0, 0), (13, 17), (20, 9), (39, 29), (25, 22)] {
-            let e = explain(&mut scene, x, y).unwrap();
+            let e = explain(&scene, x, y).unwrap();
             let p = film.get(x, y);
             assert_eq!(e.color, [p[0], p[1], p[2]], "{sampling:?} ({x}, {y})");
             let n = match sampling {
@@ -235,7 +235,7 @@ fn the_terms_are_the_layers_of_a_one_sample_render() {
     scene.image.aov = glint::aov::AovSet::all();
     let film = glint::render::render(&scene, &Default::default()).unwrap().0;
     for (x, y) in [(13, 17), (20, 20), (25, 22), (8, 25)] {
-        let e = explain(&mut scene, x, y).unwrap();
+        let e = explain(&scene, x, y).unwrap();
         let h = e.samples[0].ray.hit.as_ref().expect("a hit");
         let layer = |name: &str| -> [f32; 3] {
             let v = film.layer(name, x, y).unwrap();
@@ -284,12 +284,12 @@ fn colours_follow_the_reference_model() {
         Prim::Sphere { c: [-0.8, 0.8, 0.0], r: 0.8, mat: 1 },
         Prim::Sphere { c: [0.9, 0.5, 0.8], r: 0.5, mat: 2 },
     ];
-    let mut scene = load_toml(&s.to_toml(), Path::new("."));
+    let scene = load_toml(&s.to_toml(), Path::new("."));
     let reference = s.render();
     let mut bad = 0;
     for y in 0..24 {
         for x in 0..32 {
-            let e = explain(&mut scene, x, y).unwrap();
+            let e = explain(&scene, x, y).unwrap();
             let want = reference[(y * 32 + x) as usize];
             if (0..3).any(|k| (e.samples[0].color[k] as f64 - want[k]).abs() > 1e-3) {
                 bad += 1;
@@ -321,6 +321,12 @@ fn the_command_prints_the_tree_and_the_json_and_refuses_bad_pixels() {
             + 1;
     assert_eq!(hit["source"], format!("{scene}:{line}:10"));
     assert!(hit["lights"][0]["distance"].is_number());
+    // Overrides that add lines above it (a key the file lacks) leave the places the file's.
+    let set = ["--set", "material.floor.ka=[0.1, 0.1, 0.1]", "--set", "ambient.intensity=[0.3, 0.3, 0.3]"];
+    let o = run(&[&["explain", scene, "--pixel", "380,300", "--json"][..], &set[..]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let with: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(with["samples"][0]["ray"]["hit"]["source"], hit["source"]);
     // The same pixel rendered: the EXR's value.
     let o = run(&["render", scene, "-o", "a.exr", "--quiet"]);
     assert!(o.status.success());

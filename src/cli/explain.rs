@@ -2,15 +2,15 @@
 //! explanation printed as an indented tree or as JSON.
 
 use super::args::ExplainArgs;
-use super::render::{load_for, outputs};
+use super::render::{display_for, load_for, outputs};
 use glint::explain::{explain, HitNode, PixelExplanation, RayNode};
 use std::fmt::Write;
 
 pub fn run(args: ExplainArgs) -> Result<(), String> {
     let out = outputs(&args.render)?;
-    let (mut scene, _) = load_for(&args.render, &out.targets, &out.png, out.aov)?;
+    let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None)?;
     let [x, y] = args.pixel;
-    let e = explain(&mut scene, x, y).map_err(|e| format!("glint: --pixel {x},{y}: {e}"))?;
+    let e = explain(&scene, x, y).map_err(|e| format!("glint: --pixel {x},{y}: {e}"))?;
     if args.json {
         // Plain numbers and strings: serialising cannot fail.
         println!("{}", serde_json::to_string_pretty(&e).unwrap_or_default());

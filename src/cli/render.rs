@@ -9,7 +9,7 @@ use glint::aov::AovSet;
 use glint::color::Display;
 use glint::output::{self, Format, PngOptions};
 use glint::render::{self, Progress, RenderOptions};
-use glint::scene::{self, LoadOptions, Scene};
+use glint::scene::{self, Files, LoadOptions, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -147,21 +147,30 @@ fn apply_image_args(
     Ok(())
 }
 
-/// The scene as the command line asks for it: read with its overrides, its warnings printed, the
-/// command line's image settings applied (adaptive sampling comparing colours as the PNG among
-/// `targets` will show them, by default where there is none).
+/// The display transform adaptive sampling compares colours under: the PNG's among `targets`,
+/// the default where there is none.
+pub(super) fn display_for(targets: &[(PathBuf, Format)], png: &PngOptions) -> Display {
+    match targets.iter().any(|(_, f)| *f == Format::Png) {
+        true => png.display,
+        false => Display::default(),
+    }
+}
+
+/// The scene as the command line asks for it: read with its overrides (through `files`, where
+/// given, instead of the disk's own gate), its warnings printed, the command line's image
+/// settings applied (adaptive sampling comparing colours under `display`).
 pub(super) fn load_for(
     args: &RenderArgs,
-    targets: &[(PathBuf, Format)],
-    png: &PngOptions,
+    display: Display,
     aov: AovSet,
+    files: Option<Files>,
 ) -> Result<(Scene, scene::LoadReport), String> {
     glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
         mtl: args.mtl.clone(),
         restrict_paths: args.restrict_paths,
-        files: None,
+        files,
     };
     if let Some(t) = args.threads {
         // Parsing and the BVH build keep to --threads too (the render and the PNG conversion
@@ -172,10 +181,6 @@ pub(super) fn load_for(
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let display = match targets.iter().any(|(_, f)| *f == Format::Png) {
-        true => png.display,
-        false => Display::default(),
-    };
     apply_image_args(&mut scene, args, aov, report.sampling_given, display)?;
     Ok((scene, report))
 }
@@ -189,7 +194,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         return Ok(());
     }
     check_paths(&targets, args.stats_json.as_deref())?;
-    let (scene, report) = load_for(&args, &targets, &png, aov)?;
+    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None)?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }
@@ -201,7 +206,11 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let cancel = progress.clone();
     let _ = ctrlc::set_handler(move || cancel.cancel.store(true, Ordering::Relaxed));
     let reporter = (!args.quiet).then(|| Reporter::start(progress.clone()));
-    let opts = RenderOptions { threads: args.threads.map(|t| t as usize), progress: Some(progress.clone()) };
+    let opts = RenderOptions {
+        threads: args.threads.map(|t| t as usize),
+        progress: Some(progress.clone()),
+        ..Default::default()
+    };
     // The render's workers convert the PNG's rows too, while they are awake (`render::pool`).
     let pool = render::pool(opts.threads).map_err(|e| format!("glint: {e}"))?;
     let result = pool.install(|| render::render(&scene, &opts));

@@ -2,7 +2,7 @@
 
 use super::worker::Progress;
 use super::{adaptive, corners, rows};
-use crate::aov;
+use crate::aov::{self, AovSet};
 use crate::film::Film;
 use crate::scene::{Sampling, Scene, Window};
 use crate::trace::RayCounts;
@@ -15,6 +15,11 @@ pub struct RenderOptions {
     pub threads: Option<usize>,
     /// Shared with whoever reports progress or may cancel the render.
     pub progress: Option<Arc<Progress>>,
+    /// The window to render instead of the image's own crop (a pixel alone, for `explain`):
+    /// the scene is read, never changed, so others may trace it meanwhile.
+    pub window: Option<Window>,
+    /// The layers to render instead of the image's own (`None`: `scene.image.aov`).
+    pub layers: Option<AovSet>,
 }
 
 /// Makes rayon's global pool `threads` workers, for a process that keeps to that many
@@ -51,16 +56,17 @@ fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
     pool(opts.threads).map(Some)
 }
 
-/// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for.
+/// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for
+/// (or the window and layers of `opts`).
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
     let pool = own_pool(opts)?;
     let img = &scene.image;
     // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
     // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
     let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
-    let layout = aov::layout(img.aov, scene.lights.len());
+    let layout = aov::layout(opts.layers.unwrap_or(img.aov), scene.lights.len());
     let progress = &opts.progress;
-    let win = img.crop.unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });
+    let win = opts.window.or(img.crop).unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });
     win.check(img.width, img.height)?;
     // The film's memory is known before a ray is cast: refuse what cannot fit.
     let floats = 4 + aov::width(&layout) as u64;

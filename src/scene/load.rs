@@ -8,6 +8,7 @@ use super::files::Files;
 use super::model::Scene;
 use super::nff;
 use super::obj::bare;
+use super::sources::Lines;
 use super::toml::{build, overrides};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -204,12 +205,23 @@ fn finish_timed(
 
 /// A TOML scene text: parsed into the file model, then built.
 fn load_toml(text: &str, label: &str, base: &Path, files: &Files) -> Result<(Scene, LoadReport), SceneError> {
+    load_toml_placed(text, Lines::new(text), label, base, files)
+}
+
+/// [`load_toml`] of an edited copy of a file, places told by `lines` (of the file).
+fn load_toml_placed(
+    text: &str,
+    lines: Lines,
+    label: &str,
+    base: &Path,
+    files: &Files,
+) -> Result<(Scene, LoadReport), SceneError> {
     let src = Source { file: label, text };
     let t0 = Instant::now();
     let def = build::parse(&src)?;
     let parse = t0.elapsed();
     let t1 = Instant::now();
-    let (scene, notes) = build::build(def, &src, base, files)?;
+    let (scene, notes) = build::build(def, &src, lines, base, files)?;
     Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
 }
 
@@ -224,11 +236,29 @@ fn apply_overrides(
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
     let parsed = sets.iter().map(|s| overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;
-    let mut result = None;
+    // Every override at once, one build; only where that fails are they replayed one by one,
+    // to blame the first that breaks the scene (a page of overrides would otherwise cost a
+    // build each, on every edit).
+    let mut all = doc.clone();
+    for o in &parsed {
+        overrides::apply(&mut all, o)?;
+    }
+    let text_of =
+        |doc: &toml::Table| toml::to_string(doc).map_err(|e| SceneError::whole("--set", e.to_string()));
+    // Written into the file's own text where they can be, so that places (`glint explain`'s
+    // sources) stay the file's; else the document written anew.
+    let first = match overrides::splice(text, &parsed) {
+        Some((edited, splices)) => {
+            load_toml_placed(&edited, Lines::before(text, splices), label, base, files)
+        }
+        None => load_toml(&text_of(&all)?, label, base, files),
+    };
+    if first.is_ok() || parsed.is_empty() {
+        return first;
+    }
     for o in &parsed {
         overrides::apply(&mut doc, o)?;
-        let modified = toml::to_string(&doc).map_err(|e| SceneError::whole("--set", e.to_string()))?;
-        let loaded = load_toml(&modified, label, base, files).map_err(|e| {
+        load_toml(&text_of(&doc)?, label, base, files).map_err(|e| {
             // An unknown key is the path's fault: the caret goes under its last part.
             let (col, len) = if e.message.starts_with("unknown key") {
                 (o.key_col, o.path.last().map_or(1, |k| k.chars().count()))
@@ -237,7 +267,6 @@ fn apply_overrides(
             };
             SceneError::at("--set", 1, col, format!("{} (in {})", e.message, o.text), &o.text, len)
         })?;
-        result = Some(loaded);
     }
-    result.ok_or_else(|| SceneError::whole("--set", "no override"))
+    first
 }

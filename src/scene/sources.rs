@@ -98,20 +98,49 @@ impl Sources {
 
 /// The starts of a text's lines, to turn byte offsets into places without a scan from the start
 /// each time (a TOML file of a million spheres has a million entries).
+/// One edit of a text: the bytes `start..start + old` became `new` bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Splice {
+    pub start: usize,
+    pub old: usize,
+    pub new: usize,
+}
+
+/// Maps a byte offset of a text after `splices` (applied in order) back to the text before
+/// them: an offset inside an edit goes to where the edit began.
+pub fn original_offset(splices: &[Splice], mut offset: usize) -> usize {
+    for s in splices.iter().rev() {
+        if offset >= s.start + s.new {
+            offset = offset - s.new + s.old;
+        } else if offset > s.start {
+            offset = s.start;
+        }
+    }
+    offset
+}
+
+/// Lines of a text, to turn byte offsets into lines and columns: of the text parsed, or of the
+/// text before edits where the text parsed is an edited copy (a scene with `--set` written in).
 pub struct Lines<'a> {
     text: &'a str,
     starts: Vec<usize>,
+    splices: Vec<Splice>,
 }
 
 impl<'a> Lines<'a> {
     pub fn new(text: &'a str) -> Self {
         let starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
-        Lines { text, starts }
+        Lines { text, starts, splices: Vec::new() }
+    }
+
+    /// Offsets of `text` after `splices` told as places of `text` before them.
+    pub fn before(original: &'a str, splices: Vec<Splice>) -> Self {
+        Lines { splices, ..Lines::new(original) }
     }
 
     /// The 1-based line and column (in characters) of byte `offset`.
     pub fn at(&self, offset: usize) -> (u32, u32) {
-        let offset = offset.min(self.text.len());
+        let offset = original_offset(&self.splices, offset).min(self.text.len());
         let line = self.starts.partition_point(|&s| s <= offset).max(1);
         let start = self.starts[line - 1];
         let col = self.text.get(start..offset).map_or(1, |s| s.chars().count() + 1);

@@ -72,7 +72,7 @@ pub fn tiny_render(data: &[u8]) {
     }
     img.max_depth = img.max_depth.min(3);
     img.crop = None;
-    let opts = glint::render::RenderOptions { threads: Some(1), progress: None };
+    let opts = glint::render::RenderOptions { threads: Some(1), ..Default::default() };
     let Ok((film, _)) = glint::render::render(&s, &opts) else { return };
     for name in film.channel_names() {
         let values = film.channel(&name).unwrap_or_default();

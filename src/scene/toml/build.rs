@@ -245,10 +245,12 @@ impl<'a> Build<'a> {
 
 /// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
 /// Every item is checked even after one fails, and all the errors come back together.
-/// Referenced files are read through `files`.
+/// Referenced files are read through `files`; the places of primitives are told by `lines` (of
+/// `src`'s text, or of the file before `--set` was written into it).
 pub fn build<'a>(
     def: SceneFile,
     src: &'a Source<'a>,
+    lines: Lines<'a>,
     base: &'a Path,
     files: &Files,
 ) -> Result<(Scene, BuildNotes), SceneError> {
@@ -270,7 +272,7 @@ pub fn build<'a>(
     b.files = files.clone();
     let file = b.sources.file(src.file);
     let materials = Materials { ids: HashMap::new() };
-    let mut t = Build { check, b, errors, materials, base, lines: Lines::new(src.text), file };
+    let mut t = Build { check, b, errors, materials, base, lines, file };
     if let Err(e) = image(&def.image, &mut t) {
         t.errors.push(e);
     }

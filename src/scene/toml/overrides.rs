@@ -2,12 +2,14 @@
 //! syntax (`material.red.kd=[1,0,0]`, `image.width=1920`, `point_light.0.intensity=[2,2,2]`).
 //!
 //! The file is first read and checked alone, so that its own errors point into it. The overrides
-//! are then applied one by one to the parsed document, each followed by a full check, so that an
-//! error they cause is reported against the override that caused it:
+//! are then applied to the parsed document and checked together; where that fails they are
+//! replayed one by one, each followed by a full check, so that the error is reported against
+//! the first override that causes it:
 //! `--set:1:COL: message (in PATH=VALUE)`, the column counting within PATH=VALUE.
 
 use crate::names::closest_name;
 use crate::scene::error::SceneError;
+use crate::scene::sources::Splice;
 use toml::{Table, Value};
 
 fn set_error(set: &str, col: usize, msg: impl std::fmt::Display) -> SceneError {
@@ -95,4 +97,106 @@ pub fn apply(doc: &mut Table, o: &Override) -> Result<(), SceneError> {
     }
     table.insert(last.clone(), o.value.clone());
     Ok(())
+}
+
+/// The scene text with the overrides written into it in place, each value where the file had
+/// it (a key the file lacks on a line of its own after its table's last key; a section it
+/// lacks at the end), so that everything else keeps its place; and the edits, to map places
+/// back. `None` where an override reaches somewhere this cannot write (an inline table, a
+/// table the file never names): the caller then writes the document anew.
+pub fn splice(text: &str, sets: &[Override]) -> Option<(String, Vec<Splice>)> {
+    let mut text = text.to_string();
+    let mut splices = Vec::with_capacity(sets.len());
+    for o in sets {
+        let (start, end, insert) = {
+            let doc = toml_edit::ImDocument::parse(text.as_str()).ok()?;
+            place_of(doc.as_table(), text.len(), &o.path, &o.value)?
+        };
+        text.replace_range(start..end, &insert);
+        splices.push(Splice { start, old: end - start, new: insert.len() });
+    }
+    Some((text, splices))
+}
+
+/// Where an override goes: the byte range it replaces and the text to put there.
+fn place_of(
+    root: &toml_edit::Table,
+    len: usize,
+    path: &[String],
+    value: &Value,
+) -> Option<(usize, usize, String)> {
+    use toml_edit::Item;
+    let (last, parents) = path.split_last()?;
+    let mut table = root;
+    let mut i = 0;
+    while i < parents.len() {
+        match table.get(&parents[i]) {
+            Some(Item::Table(t)) => {
+                table = t;
+                i += 1;
+            }
+            Some(Item::ArrayOfTables(a)) => {
+                table = a.get(parents.get(i + 1).or(Some(last)).and_then(|s| s.parse().ok())?)?;
+                i += 2;
+            }
+            // A section the file leaves out: written at the end, which TOML allows for a table
+            // named nowhere else.
+            None if i == 0 && parents.len() == 1 => {
+                return Some((len, len, format!("\n[{}]\n{last} = {value}\n", parents[0])));
+            }
+            _ => return None,
+        }
+    }
+    if i > parents.len() {
+        return None;
+    }
+    match table.get(last) {
+        Some(item @ Item::Value(_)) => {
+            let span = item.span()?;
+            Some((span.start, span.end, value.to_string()))
+        }
+        None => {
+            // After the table's last value, or its header where it has none.
+            let end = table.iter().filter_map(|(_, item)| item.as_value()?.span()).map(|s| s.end).max();
+            let at = end.or_else(|| table.span().map(|s| s.end))?;
+            Some((at, at, format!("\n{last} = {value}")))
+        }
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::sources::original_offset;
+
+    const TEXT: &str = "# a scene\n[material.a]\nkd = [0.5, 0.5, 0.5]\n\n[[sphere]]\nradius = 1.0\n\n[[sphere]]\nradius = 2.0 # two\n";
+
+    fn sets(lines: &[&str]) -> Vec<Override> {
+        lines.iter().map(|s| parse(s).unwrap()).collect()
+    }
+
+    #[test]
+    fn spliced_text_is_the_document_with_the_overrides() {
+        let o = sets(&["material.a.kd=[1,0,0]", "material.a.ks=0.5", "sphere.1.radius=3", "image.width=8"]);
+        let (edited, splices) = splice(TEXT, &o).unwrap();
+        let mut doc: Table = toml::from_str(TEXT).unwrap();
+        for o in &o {
+            apply(&mut doc, o).unwrap();
+        }
+        assert_eq!(toml::from_str::<Table>(&edited).unwrap(), doc);
+        // What was not edited keeps its place: the second sphere's `radius` key, after an
+        // inserted line.
+        let at = edited.rfind("radius").unwrap();
+        assert_eq!(original_offset(&splices, at), TEXT.rfind("radius").unwrap());
+        // An edited value maps to where the file's value began.
+        let at = edited.find("[1, 0, 0]").unwrap();
+        assert_eq!(original_offset(&splices, at + 3), TEXT.find("[0.5").unwrap());
+    }
+
+    #[test]
+    fn an_inline_table_is_left_to_the_rewrite() {
+        let text = "[material.a]\nchecker = { squares = 2 }\n";
+        assert!(splice(text, &sets(&["material.a.checker.squares=4"])).is_none());
+    }
 }
