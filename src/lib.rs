@@ -10,7 +10,8 @@
 //! [`film`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own traverses it with
 //! AVX, a 4-wide one where the CPU has no AVX); [`output`] (EXR and PNG); [`scene`] (the render
 //! model and its readers, behind [`scene::load`]); [`trace`] (the recursion); [`render`] (the
-//! parallel loop).
+//! parallel loop); [`explain`] (one pixel's ray tree, every term recorded); [`serve`] (the live
+//! page of `glint serve`).
 //!
 //! ```no_run
 //! use glint::{output, render, scene};
@@ -41,6 +42,7 @@ pub mod names;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod serve;
 pub mod shade;
 #[cfg(test)]
 mod test_rng;

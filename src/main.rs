@@ -15,6 +15,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cli::check::run(args),
         Command::Merge(args) => cli::merge::run(args),
         Command::Explain(args) => cli::explain::run(*args),
+        Command::Serve(args) => cli::serve::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -24,6 +24,21 @@ pub enum Command {
     /// Trace one pixel as `glint render` with the same options would, and print why it has its
     /// colour: every sample's ray tree, each term of the model at every hit, light by light.
     Explain(Box<ExplainArgs>),
+    /// Serve a local web page that renders the scene, re-renders as its files or the page's
+    /// overrides change, shows any layer and explains a clicked pixel.
+    Serve(Box<ServeArgs>),
+}
+
+#[derive(Args)]
+pub struct ServeArgs {
+    /// The port to listen on (0: any free one; the address is printed).
+    #[arg(long, value_name = "P", default_value_t = 8000)]
+    pub port: u16,
+    /// The address to listen on; anything but loopback lets other machines in.
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
+    #[command(flatten)]
+    pub render: RenderArgs,
 }
 
 #[derive(Args)]
@@ -57,7 +72,7 @@ pub struct CheckArgs {
     pub restrict_paths: bool,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 pub struct RenderArgs {
     /// A .toml glint scene, an .nff file or a bare .obj mesh.
     pub scene: Option<PathBuf>,

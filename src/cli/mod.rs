@@ -8,4 +8,5 @@ pub mod load;
 pub mod merge;
 pub mod progress;
 pub mod render;
+pub mod serve;
 pub mod stats;

@@ -9,7 +9,7 @@ mod png;
 
 pub use atomic::clean_stale_temps;
 pub use exr::{merge_exr, MergeReport};
-pub use png::{png_bytes, srgb8, srgb8_fast, PngOptions};
+pub use png::{png_bytes, png_file, srgb8, srgb8_fast, PngOptions};
 
 use crate::film::Film;
 use atomic::temp_path;

@@ -215,9 +215,20 @@ pub fn png_bytes(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
 }
 
 pub(super) fn write_png(film: &Film, path: &Path, png: &PngOptions) -> Result<(), String> {
-    let bytes = png_bytes(film, png)?;
     let file = fs::File::create(path).map_err(|e| e.to_string())?;
-    let encoder = image::codecs::png::PngEncoder::new(BufWriter::new(file));
+    encode_png(film, png, BufWriter::new(file))
+}
+
+/// The PNG file of the film, in memory: the bytes [`write_png`] writes (`glint serve`).
+pub fn png_file(film: &Film, png: &PngOptions) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    encode_png(film, png, &mut out)?;
+    Ok(out)
+}
+
+fn encode_png(film: &Film, png: &PngOptions, to: impl std::io::Write) -> Result<(), String> {
+    let bytes = png_bytes(film, png)?;
+    let encoder = image::codecs::png::PngEncoder::new(to);
     let kind = if png.alpha_background.is_some() {
         image::ExtendedColorType::Rgba8
     } else {

@@ -2,8 +2,9 @@
 //! them it may reach. One gate for every read, so that `--restrict-paths` cannot be bypassed by a
 //! reader that forgot to ask, and so that tests and fuzz targets can serve files from memory.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::path::{Component, Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 /// The largest referenced file read into memory whole (meshes, MTL): 4 GiB. A larger OBJ would
 /// need far more memory than the machines glint runs on have (see `limits`), so it is refused
@@ -20,6 +21,9 @@ pub struct Files {
     memory: HashMap<PathBuf, Vec<u8>>,
     /// Only files in `memory` exist: the disk is never read (fuzzing).
     sealed: bool,
+    /// Every path asked for, found or not, shared by clones: what must be watched to see the
+    /// scene change (`glint serve`).
+    asked: Arc<Mutex<BTreeSet<PathBuf>>>,
 }
 
 impl Files {
@@ -42,6 +46,11 @@ impl Files {
     pub fn with_file(mut self, path: impl Into<PathBuf>, bytes: impl Into<Vec<u8>>) -> Files {
         self.memory.insert(normalise(&path.into()), bytes.into());
         self
+    }
+
+    /// Every path asked for through this gate or its clones, found or not, each once.
+    pub fn asked(&self) -> Vec<PathBuf> {
+        self.asked.lock().map(|a| a.iter().cloned().collect()).unwrap_or_default()
     }
 
     /// Whether paths are confined to the scene's folder.
@@ -117,6 +126,11 @@ impl Files {
     /// The size of `path` in bytes: a regular file's (what is not one is an error), at most
     /// [`MAX_FILE_BYTES`].
     pub fn len(&self, path: &Path) -> Result<u64, String> {
+        if let Ok(mut asked) = self.asked.lock() {
+            if !asked.contains(path) {
+                asked.insert(path.to_path_buf());
+            }
+        }
         match self.memory.get(&normalise(path)) {
             Some(b) => Ok(b.len() as u64),
             None if self.sealed => Err("no such file (files are served from memory)".into()),

@@ -1,8 +1,10 @@
 //! glint's own TOML scene files: `file` mirrors the text (serde structs with spans), `build`
-//! checks it and resolves names to ids, `overrides` applies `--set PATH=VALUE`.
+//! checks it and resolves names to ids, `overrides` applies `--set PATH=VALUE`, `controls`
+//! lists what a live page may override.
 
 pub mod build;
 mod check;
+pub mod controls;
 pub mod file;
 pub mod overrides;
 mod schema;
