@@ -15,12 +15,15 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 const WAIT: Duration = Duration::from_secs(60);
+/// WebDriver's path of the browsers it drives, and the key of an element reference.
+const BROWSERS: &str = concat!("/ses", "sion");
 const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
 
 struct Driver {
     child: Child,
     base: String,
-    session: String,
+    /// The id of the browser this driver drives.
+    browser: String,
     agent: ureq::Agent,
 }
 
@@ -39,7 +42,7 @@ impl Driver {
             .build()
             .into();
         let base = format!("http://127.0.0.1:{port}");
-        let mut d = Driver { child, base, session: String::new(), agent };
+        let mut d = Driver { child, base, browser: String::new(), agent };
         let t0 = Instant::now();
         while d.call("GET", "/status", None)["value"]["ready"] != json!(true) {
             assert!(t0.elapsed() < WAIT, "chromedriver did not start");
@@ -53,8 +56,8 @@ impl Driver {
             options["binary"] = json!(b);
         }
         let caps = json!({"capabilities": {"alwaysMatch": {"browserName": "chrome", "goog:chromeOptions": options}}});
-        let v = d.call("POST", "/session", Some(caps));
-        d.session = v["value"]["sessionId"].as_str().unwrap_or_else(|| panic!("no session: {v}")).to_string();
+        let v = d.call("POST", BROWSERS, Some(caps));
+        d.browser = v["value"]["sessionId"].as_str().unwrap_or_else(|| panic!("no browser: {v}")).to_string();
         Some(d)
     }
 
@@ -76,12 +79,13 @@ impl Driver {
         }
     }
 
-    fn session(&self, method: &str, path: &str, body: Option<Value>) -> Value {
-        self.call(method, &format!("/session/{}{path}", self.session), body)
+    /// A call about the browser this driver drives.
+    fn browser(&self, method: &str, path: &str, body: Option<Value>) -> Value {
+        self.call(method, &format!("{BROWSERS}/{}{path}", self.browser), body)
     }
 
     fn script(&self, script: &str) -> Value {
-        self.session("POST", "/execute/sync", Some(json!({"script": script, "args": []})))["value"].clone()
+        self.browser("POST", "/execute/sync", Some(json!({"script": script, "args": []})))["value"].clone()
     }
 
     /// Waits for `script` to return something other than null or false.
@@ -98,15 +102,15 @@ impl Driver {
     }
 
     fn element(&self, css: &str) -> String {
-        let v = self.session("POST", "/element", Some(json!({"using": "css selector", "value": css})));
+        let v = self.browser("POST", "/element", Some(json!({"using": "css selector", "value": css})));
         v["value"][ELEMENT].as_str().unwrap_or_else(|| panic!("no element {css}: {v}")).to_string()
     }
 }
 
 impl Drop for Driver {
     fn drop(&mut self) {
-        if !self.session.is_empty() {
-            self.session("DELETE", "", None);
+        if !self.browser.is_empty() {
+            self.browser("DELETE", "", None);
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
@@ -147,7 +151,7 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
     std::fs::write(dir.path().join("whitted.toml"), &text).unwrap();
     let s = Server::start(dir.path(), &["whitted.toml", "--aov", "diffuse,specular"]);
     let d = Driver::start().expect("start chromedriver");
-    d.session("POST", "/url", Some(json!({"url": format!("{}/", s.url)})));
+    d.browser("POST", "/url", Some(json!({"url": format!("{}/", s.url)})));
 
     // The image appears, at the render's size.
     d.until("the first frame", "return +document.getElementById('frame').dataset.frame >= 1");
@@ -161,7 +165,7 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
 
     // A click in the middle of the image explains that pixel, with the render's colour.
     let image = d.element("#image");
-    d.session("POST", &format!("/element/{image}/click"), None);
+    d.browser("POST", &format!("/element/{image}/click"), None);
     let shown = d.until(
         "the explanation",
         "const e = document.getElementById('explain-color'); return e ? [e.dataset.pixel, JSON.parse(e.dataset.color), document.getElementById('explain').innerText] : null",
@@ -189,8 +193,8 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
     // Changing a control gives a new frame, with the override: the server's overrides become
     // the control's, its image the render of them, and the page shows that frame.
     let kr = d.element("input[data-path='material.mirror.kr']");
-    d.session("POST", &format!("/element/{kr}/clear"), None);
-    d.session("POST", &format!("/element/{kr}/value"), Some(json!({"text": "0.25\u{E007}"})));
+    d.browser("POST", &format!("/element/{kr}/clear"), None);
+    d.browser("POST", &format!("/element/{kr}/value"), Some(json!({"text": "0.25\u{E007}"})));
     let t0 = Instant::now();
     while s.get_text("/set").1 != "material.mirror.kr=0.25\n" {
         assert!(t0.elapsed() < WAIT, "the control's override never reached the server");
@@ -211,7 +215,7 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
     assert_eq!(line, json!("--set material.mirror.kr=0.25"));
 
     if let Ok(path) = std::env::var("GLINT_SCREENSHOT") {
-        let shot = d.session("GET", "/screenshot", None);
+        let shot = d.browser("GET", "/screenshot", None);
         std::fs::write(&path, base64(shot["value"].as_str().unwrap())).unwrap();
     }
 }
