@@ -1,7 +1,9 @@
 //! `glint serve`'s answer to an edit: the time from writing the scene file to the `preview` and
 //! the `frame` event on a client's `/events` stream, and to the new PNG in hand, over a run of
 //! edits of the default scene at 640 × 480 (a light's intensity, back and forth); medians and
-//! ranges. The server runs as a process of its own, as a user runs it.
+//! ranges. The server runs as a process of its own, as a user runs it. Between edits, `glint
+//! render` of the same file reports its render phase: what the frame cannot be faster than, on
+//! the machine as it is that minute.
 //!
 //! `cargo bench --bench serve` (`-- --edits N`, default 15).
 
@@ -62,7 +64,8 @@ fn main() {
             return;
         }
     };
-    let (mut preview, mut frame, mut png) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut preview, mut frame, mut png, mut render) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let stats = dir.path().join("stats.json");
     for k in 0..edits {
         let v = if k % 2 == 0 { "0.5" } else { "0.35" };
         let edited = text.replace("intensity = [0.35, 0.35, 0.35]", &format!("intensity = [{v}, {v}, {v}]"));
@@ -74,11 +77,26 @@ fn main() {
         frame.push(t0.elapsed().as_secs_f64());
         get(&addr, "/image.png");
         png.push(t0.elapsed().as_secs_f64());
-        std::thread::sleep(Duration::from_millis(300));
+        std::thread::sleep(Duration::from_millis(100));
+        let out = dir.path().join("render.png");
+        let status = Command::new(env!("CARGO_BIN_EXE_glint"))
+            .args(["render", "whitted.toml", "--quiet", "-o"])
+            .arg(&out)
+            .arg("--stats-json")
+            .arg(&stats)
+            .current_dir(dir.path())
+            .status()
+            .expect("glint render");
+        assert!(status.success());
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&stats).expect("stats")).expect("JSON");
+        render.push(json["seconds"]["render"].as_f64().expect("the render phase"));
+        std::thread::sleep(Duration::from_millis(100));
     }
     let _ = child.kill();
     let _ = child.wait();
     summary("edit to preview event", preview);
     summary("edit to frame event", frame);
     summary("edit to the new PNG received", png);
+    summary("glint render's render phase, same scene, between the edits", render);
 }
