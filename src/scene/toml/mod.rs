@@ -4,7 +4,10 @@
 
 pub mod build;
 mod check;
+mod context;
 pub mod controls;
 pub mod file;
 pub mod overrides;
 mod schema;
+mod shapes;
+mod view;

@@ -1,0 +1,165 @@
+//! How the file sees its scene: the camera, the `[image]` settings, the lights.
+
+use super::check::Check;
+use super::context::Build;
+use super::file::{self, SceneFile, Vec3Def};
+use crate::camera::Camera;
+use crate::light::Light;
+use crate::scene::error::SceneError;
+use crate::scene::settings::{ImageField, Sampling};
+use glam::{Vec3, Vec3A};
+
+/// The camera of the file, checked.
+pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneError> {
+    let Some(cam) = &def.camera else {
+        return Err(check.err(0..0, "missing [camera] section (eye, look_at, fov)"));
+    };
+    let cam_span = cam.span();
+    let cam = cam.get_ref();
+    let eye = check.vec3(&cam.eye, "camera eye")?;
+    let look_at = check.vec3(&cam.look_at, "camera look_at")?;
+    let up = match &cam.up {
+        Some(u) => check.direction(u, "camera up")?,
+        None => Vec3A::Y,
+    };
+    if eye == look_at {
+        return Err(check.err(cam.look_at.span(), "camera look_at must differ from eye"));
+    }
+    let hither = match &cam.hither {
+        Some(h) => check.non_negative(h, "camera hither")?,
+        None => 0.0,
+    };
+    let (key, fov) = match (&cam.fov, &cam.angle) {
+        (Some(f), None) => ("fov", f),
+        (None, Some(a)) => ("angle", a),
+        (Some(_), Some(a)) => return Err(check.err(a.span(), "camera takes fov or angle, not both")),
+        (None, None) => return Err(check.err(cam_span, "camera needs fov (vertical field of view, degrees)")),
+    };
+    let deg = check.finite(fov, &format!("camera {key}"))?;
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(check.err(
+            fov.span(),
+            format!("camera {key} must be between 0 and 180 degrees (exclusive), not {deg}"),
+        ));
+    }
+    let camera = if key == "fov" {
+        Camera::look_at(eye, look_at, up, deg).map(|mut c| {
+            c.hither = hither;
+            c
+        })
+    } else {
+        Camera::nff(eye, look_at, up, deg, hither)
+    };
+    let camera = camera.ok_or_else(|| {
+        let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
+        check.err(span, "camera up must not be parallel to the view direction")
+    })?;
+    Ok(camera)
+}
+
+/// The `[image]` table onto the builder's settings, checked.
+pub(super) fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
+    let (check, b) = (&t.check, &mut t.b);
+    if let Some(w) = &img.width {
+        b.image.width = *w.get_ref();
+    }
+    if let Some(h) = &img.height {
+        b.image.height = *h.get_ref();
+    }
+    if let Some(s) = &img.samples {
+        b.image.samples = *s.get_ref();
+    }
+    b.sampling_given = img.sampling.is_some();
+    b.image.sampling = match &img.sampling {
+        None => Sampling::for_samples(b.image.samples),
+        Some(m) => Sampling::parse(m.get_ref()).map_err(|e| check.err(m.span(), e))?,
+    };
+    if let Some(t) = &img.threshold {
+        b.image.adaptive.threshold = check.finite(t, "image threshold")?;
+    }
+    if let Some(d) = &img.adaptive_depth {
+        b.image.adaptive.depth = *d.get_ref();
+    }
+    if let Some(d) = &img.max_depth {
+        b.image.max_depth = *d.get_ref();
+        if let Some(w) = b.image.cap_depth() {
+            let (line, col) = check.src.line_col(d.span().start);
+            b.warnings.push(format!("{}:{line}:{col}: {w}", check.src.file));
+        }
+    }
+    if let Some(list) = &img.aov {
+        for name in list.get_ref() {
+            b.image.aov.add_name(name).map_err(|e| check.err(list.span(), e))?;
+        }
+    }
+    if let Some(bg) = &img.background {
+        b.image.background = check.rgb_def(bg, "image background")?;
+    }
+    if let Err((field, msg)) = b.image.validate() {
+        let span = match field {
+            ImageField::Width => img.width.as_ref().map(|v| v.span()),
+            ImageField::Height => img.height.as_ref().map(|v| v.span()),
+            ImageField::Samples => {
+                img.samples.as_ref().map(|v| v.span()).or(img.sampling.as_ref().map(|v| v.span()))
+            }
+            ImageField::Threshold => img.threshold.as_ref().map(|v| v.span()),
+            ImageField::AdaptiveDepth => img.adaptive_depth.as_ref().map(|v| v.span()),
+        };
+        return Err(check.err(span.unwrap_or(0..0), msg));
+    }
+    Ok(())
+}
+
+/// A light's `attenuation` (kc, kl, kq), checked: `[1, 0, 0]` when not given.
+fn attenuation(check: &Check, a: &Option<Vec3Def>, what: &str) -> Result<(f32, f32, f32), SceneError> {
+    match a {
+        Some(a) => {
+            let v = check.rgb_def(a, &format!("{what} attenuation"))?;
+            if v == Vec3::ZERO {
+                return Err(
+                    check.err(a.span(), format!("{what} attenuation must not be all zero (d' would be 0)"))
+                );
+            }
+            Ok((v.x, v.y, v.z))
+        }
+        None => Ok((1.0, 0.0, 0.0)),
+    }
+}
+
+/// Lights in file order by kind: point lights, then directional lights, then spot lights.
+pub(super) fn lights(def: &SceneFile, t: &mut Build) {
+    t.each(&def.point_light, |t, l| {
+        let position = t.check.vec3(&l.position, "point_light position")?;
+        let intensity = t.check.rgb_def(&l.intensity, "point_light intensity")?;
+        let (kc, kl, kq) = attenuation(&t.check, &l.attenuation, "point_light")?;
+        t.b.lights.push(Light::Point { position, intensity, kc, kl, kq });
+        Ok(())
+    });
+    t.each(&def.directional_light, |t, l| {
+        let direction = t.check.direction(&l.direction, "directional_light direction")?;
+        let intensity = t.check.rgb_def(&l.intensity, "directional_light intensity")?;
+        t.b.lights.push(Light::Directional { direction, intensity });
+        Ok(())
+    });
+    t.each(&def.spot_light, |t, l| {
+        let check = &t.check;
+        let position = check.vec3(&l.position, "spot_light position")?;
+        let direction = check.direction(&l.direction, "spot_light direction")?;
+        let cutoff = check.finite(&l.cutoff, "spot_light cutoff")?;
+        if !(cutoff > 0.0 && cutoff <= 90.0) {
+            return Err(check.err(
+                l.cutoff.span(),
+                format!("spot_light cutoff is a half-angle in (0, 90] degrees, not {cutoff}"),
+            ));
+        }
+        let exponent = match &l.exponent {
+            Some(e) => check.non_negative(e, "spot_light exponent")?,
+            None => 0.0,
+        };
+        let intensity = check.rgb_def(&l.intensity, "spot_light intensity")?;
+        let (kc, kl, kq) = attenuation(check, &l.attenuation, "spot_light")?;
+        let cos_cutoff = cutoff.to_radians().cos();
+        t.b.lights.push(Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq });
+        Ok(())
+    });
+}
