@@ -1,4 +1,5 @@
-//! The pinhole camera: a frame, a field of view, and how image points map onto it.
+//! The camera: a frame, a perspective field of view or an orthographic extent, and how image
+//! points map onto it.
 
 use crate::geometry::Ray;
 use glam::Vec3A;
@@ -13,6 +14,10 @@ pub enum Fov {
     /// (through the image corners when sampling at pixel corners, through the centres of the
     /// outermost pixels otherwise). Holds `tan(angle/2)`.
     Outermost { tan_half: f32 },
+    /// The orthographic projection: parallel eye rays along `forward`, from points of the plane
+    /// through the eye; the image spans `2·half_height` world units vertically (glint's
+    /// `ortho_height`, glTF's `2·ymag`), the width following from the aspect ratio.
+    Orthographic { half_height: f32 },
 }
 
 /// A pinhole camera: `forward = normalize(look_at - eye)`, `right = normalize(forward × up)`,
@@ -57,6 +62,14 @@ impl Camera {
         Self::frame(eye, look_at, up, Fov::Vertical { tan_half: Self::tan_half(fov_deg)? })
     }
 
+    /// The orthographic camera spanning `height` world units vertically; `None` where the frame
+    /// is undefined or `height` is not positive and finite.
+    pub fn orthographic(eye: Vec3A, look_at: Vec3A, up: Vec3A, height: f32) -> Option<Camera> {
+        let half_height = 0.5 * height;
+        (half_height > 0.0 && half_height.is_finite()).then_some(())?;
+        Self::frame(eye, look_at, up, Fov::Orthographic { half_height })
+    }
+
     /// NFF's camera: `angle` (degrees) between the outermost eye rays, primary rays from `hither`.
     pub fn nff(from: Vec3A, at: Vec3A, up: Vec3A, angle_deg: f32, hither: f32) -> Option<Camera> {
         let mut c = Self::frame(from, at, up, Fov::Outermost { tan_half: Self::tan_half(angle_deg)? })?;
@@ -73,6 +86,8 @@ impl Camera {
         let (w, h) = (width as f32, height as f32);
         let (sx, sy) = match self.fov {
             Fov::Vertical { tan_half } => (2.0 * tan_half / h, 2.0 * tan_half / h),
+            // World units a pixel, the same both ways.
+            Fov::Orthographic { half_height } => (2.0 * half_height / h, 2.0 * half_height / h),
             Fov::Outermost { tan_half } => {
                 let span = |n: f32| if corners || n <= 1.0 { n } else { n - 1.0 };
                 (2.0 * tan_half / span(w), 2.0 * tan_half / span(h))
@@ -90,10 +105,19 @@ impl Camera {
         (self.forward + u * self.right + v * self.up).normalize()
     }
 
-    /// The eye ray through the image point `(px, py)`, starting at `hither`.
+    /// The eye ray through the image point `(px, py)`, starting at `hither`: from the eye through
+    /// the view plane, or for the orthographic camera from `eye + u·right + v·up'` along
+    /// `forward`.
     #[inline]
     pub fn primary_ray(&self, r: &Raster, px: f32, py: f32) -> Ray {
-        let mut ray = Ray::new(self.eye, self.direction(r, px, py));
+        let mut ray = match self.fov {
+            Fov::Orthographic { .. } => {
+                let u = (px - r.cx) * r.sx;
+                let v = (r.cy - py) * r.sy;
+                Ray::new(self.eye + u * self.right + v * self.up, self.forward)
+            }
+            _ => Ray::new(self.eye, self.direction(r, px, py)),
+        };
         ray.tmin = self.hither;
         ray
     }

@@ -405,6 +405,8 @@ fn the_scene_reference_and_the_example_hold_the_same_keys() {
         "sampling",
         "hither",
         "angle",
+        "projection",
+        "ortho_height",
         "highlight",
         "kd_texture",
         "uv_scale",

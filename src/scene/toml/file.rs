@@ -65,6 +65,10 @@ pub struct CameraDef {
     pub fov: Option<Spanned<f32>>,
     /// NFF's angle between the outermost eye rays, horizontally and vertically (instead of `fov`).
     pub angle: Option<Spanned<f32>>,
+    /// "perspective" (the default) or "orthographic".
+    pub projection: Option<Spanned<String>>,
+    /// The orthographic camera's extent: the world-space height the image spans.
+    pub ortho_height: Option<Spanned<f32>>,
     pub hither: Option<Spanned<f32>>,
 }
 

@@ -5,6 +5,7 @@ use super::context::Build;
 use super::file::{self, SceneFile, Vec3Def};
 use crate::camera::Camera;
 use crate::light::Light;
+use crate::names::quote;
 use crate::scene::error::SceneError;
 use crate::scene::settings::{ImageField, Sampling};
 use glam::{Vec3, Vec3A};
@@ -29,6 +30,47 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
         Some(h) => check.non_negative(h, "camera hither")?,
         None => 0.0,
     };
+    let orthographic = match &cam.projection {
+        None => false,
+        Some(p) => match p.get_ref().as_str() {
+            "perspective" => false,
+            "orthographic" => true,
+            other => {
+                return Err(check.err(
+                    p.span(),
+                    format!(
+                        "camera projection is \"perspective\" or \"orthographic\", not \"{}\"",
+                        quote(other)
+                    ),
+                ))
+            }
+        },
+    };
+    if orthographic {
+        if let Some(f) = cam.fov.as_ref().or(cam.angle.as_ref()) {
+            return Err(check.err(f.span(), "an orthographic camera takes ortho_height, not fov or angle"));
+        }
+        let Some(h) = &cam.ortho_height else {
+            return Err(
+                check.err(cam_span, "an orthographic camera needs ortho_height (the height the image spans)")
+            );
+        };
+        let height = check.finite(h, "camera ortho_height")?;
+        if height <= 0.0 {
+            return Err(check.err(h.span(), format!("camera ortho_height must be positive, not {height}")));
+        }
+        let camera = Camera::orthographic(eye, look_at, up, height).map(|mut c| {
+            c.hither = hither;
+            c
+        });
+        return camera.ok_or_else(|| {
+            let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
+            check.err(span, "camera up must not be parallel to the view direction")
+        });
+    }
+    if let Some(h) = &cam.ortho_height {
+        return Err(check.err(h.span(), "ortho_height is for projection = \"orthographic\""));
+    }
     let (key, fov) = match (&cam.fov, &cam.angle) {
         (Some(f), None) => ("fov", f),
         (None, Some(a)) => ("angle", a),
