@@ -99,7 +99,7 @@ fn apply_image_args(
     img.width = args.width.unwrap_or(img.width);
     img.height = args.height.unwrap_or(img.height);
     // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
-    let bare_obj = args.scene.as_deref().is_some_and(|p| scene::Format::of(p) == Some(scene::Format::Obj));
+    let bare_obj = args.scene.as_deref().and_then(scene::Format::of).is_some_and(scene::Format::is_mesh);
     if bare_obj && (args.width.is_some() || args.height.is_some()) {
         let aspect = img.width as f32 / img.height as f32;
         if let Some(c) = scene.accel.bounds().and_then(|(lo, hi)| scene::auto_camera(lo, hi, aspect)) {

@@ -25,12 +25,19 @@ pub enum Format {
     Nff,
     /// A bare Wavefront OBJ: framed automatically.
     Obj,
+    /// A bare PLY mesh: framed automatically, as an OBJ.
+    Ply,
 }
 
 impl Format {
     /// Every format with the extension that names it.
-    pub const ALL: [(Format, &'static str); 3] =
-        [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj")];
+    pub const ALL: [(Format, &'static str); 4] =
+        [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj"), (Format::Ply, "ply")];
+
+    /// A bare mesh, framed and lit automatically.
+    pub fn is_mesh(self) -> bool {
+        matches!(self, Format::Obj | Format::Ply)
+    }
 
     /// The format a file's extension names (in any case); `None` for any other extension.
     pub fn of(path: &Path) -> Option<Format> {
@@ -132,7 +139,7 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
             format = Format::of_scene(path)?;
             base = folder;
             files = gate(opts, folder, &label)?;
-            if format == Format::Obj {
+            if format.is_mesh() {
                 check_options(opts, format)?;
                 if let Some(mtl) = &opts.mtl {
                     files.given(mtl).map_err(|e| SceneError::whole("--mtl", e))?;
@@ -160,7 +167,7 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
             let src = Source { file: &label, text };
             finish_timed(Instant::now(), || nff::parse(&src))
         }
-        Format::Obj => Err(SceneError::whole(&label, "a bare OBJ is read from its file")),
+        Format::Obj | Format::Ply => Err(SceneError::whole(&label, "a bare mesh is read from its file")),
         Format::Toml if opts.sets.is_empty() => load_toml(text, &label, base, &files),
         Format::Toml => {
             // The file alone first, so that its own errors point into it.

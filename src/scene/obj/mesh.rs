@@ -1,6 +1,7 @@
-//! Wavefront OBJ meshes: read by glint's parallel reader ([`super::reader`]), or by tobj
+//! Mesh files: Wavefront OBJ, read by glint's parallel reader ([`super::reader`]), or by tobj
 //! (triangulated, one index per vertex) for what that reader leaves to it, with their MTL
-//! materials, transformed into the scene, degenerate triangles dropped and counted. A file used by
+//! materials, and PLY ([`super::ply`]) in the same form; transformed into the scene, degenerate
+//! triangles dropped and counted. A file used by
 //! several `[[mesh]]` entries is read once; each entry transforms it anew.
 
 use super::guard::{guarded, tobj_options};
@@ -43,7 +44,12 @@ impl LoadedObj {
     }
 }
 
-/// Reads an OBJ and, unless `with_mtl` is false, its MTL: `mtl` names one explicitly, else the
+/// Whether `path` names a PLY file (by its extension, in any case); every other mesh is OBJ.
+pub fn is_ply(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+}
+
+/// Reads an OBJ (or a PLY: [`super::ply`], which has no materials) and, unless `with_mtl` is false, its MTL: `mtl` names one explicitly, else the
 /// file's own `mtllib` is used. A missing or unreadable MTL, and `usemtl` names it lacks, are
 /// warnings with file and line, and those faces get the default material.
 pub fn read_obj(
@@ -59,6 +65,14 @@ pub fn read_obj(
         &format!("a mesh of {}", crate::limits::human(len)),
         len.saturating_mul(crate::limits::OBJ_BYTES_PER_TEXT_BYTE),
     )?;
+    if is_ply(path) {
+        let label = path.display().to_string();
+        let ply = super::ply::read(&b.files.read(path)?)?;
+        if ply.dropped > 0 {
+            b.warnings.push(format!("{label}: dropped {} face(s) of fewer than three corners", ply.dropped));
+        }
+        return Ok(LoadedObj { mesh: ply.mesh, materials: Vec::new(), first: None, mtl_named: false });
+    }
     let text = b.files.read_text(path)?;
     let label = path.display().to_string();
     let dir = path.parent().unwrap_or(Path::new("."));

@@ -1,8 +1,9 @@
-//! Wavefront OBJ and MTL: glint's parallel OBJ reader, tobj for what it leaves, the MTL
-//! statements mapped onto the model, and meshes added to a scene (flattened or instanced).
+//! Mesh files: Wavefront OBJ and MTL (glint's parallel OBJ reader, tobj for what it leaves, the
+//! MTL statements mapped onto the model) and PLY, added to a scene (flattened or instanced).
 
 pub mod bare;
 mod guard;
 pub mod mesh;
 pub mod mtl;
+mod ply;
 pub mod reader;
