@@ -262,7 +262,7 @@ impl Explainer<'_> {
             node.ambient = kd.to_array(); // MTL's illum 0: kd, no lighting, no rays
             return (kd, node);
         }
-        let ambient = shade::ambient(ka, scene.ambient);
+        let ambient = m.ambient_term(ka, scene.ambient);
         node.ambient = ambient.to_array();
         let mut local_sum = ambient;
         for (i, light) in scene.lights.iter().enumerate() {

@@ -14,12 +14,15 @@ pub enum Light {
     /// OpenGL's spot light: a point light whose light is confined to a cone around the unit
     /// `direction` `s`, of half-angle `cutoff` (`cos_cutoff` its cosine), and concentrated by
     /// `exponent`: the spot factor is `max(-L·s, 0)^exponent` inside the cone, 0 outside
-    /// (glLight, OpenGL 1.x specification §2.13.1), times the attenuation `1/d'`.
+    /// (glLight, OpenGL 1.x specification §2.13.1), times the attenuation `1/d'`. With
+    /// `cos_inner`, glTF's cone instead: [`shade::spot_cone`] between the outer cone
+    /// (`cos_cutoff`) and the inner one.
     Spot {
         position: Vec3A,
         direction: Vec3A,
         cos_cutoff: f32,
         exponent: f32,
+        cos_inner: Option<f32>,
         intensity: Rgb,
         kc: f32,
         kl: f32,
@@ -69,14 +72,17 @@ impl Light {
                 ip: intensity,
                 attenuation: 1.0,
             }),
-            Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq } => {
+            Light::Spot { position, direction, cos_cutoff, exponent, cos_inner, intensity, kc, kl, kq } => {
                 let to = position - p;
                 let d = to.length();
                 if !(d > 0.0 && d.is_finite()) {
                     return None;
                 }
                 let l = to / d;
-                let factor = shade::spot_factor(-l.dot(direction), cos_cutoff, exponent);
+                let factor = match cos_inner {
+                    None => shade::spot_factor(-l.dot(direction), cos_cutoff, exponent),
+                    Some(inner) => shade::spot_cone(-l.dot(direction), cos_cutoff, inner),
+                };
                 let dp = shade::attenuation(kc, kl, kq, d);
                 Some(Incident {
                     l,

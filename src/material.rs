@@ -32,6 +32,8 @@ pub struct Material {
     pub ks_texture: Option<TextureRef>,
     /// No lighting at all: the colour is `kd` (MTL's illum 0).
     pub unlit: bool,
+    /// Light the surface gives off, added to the ambient term (glTF's `emissiveFactor`).
+    pub emission: Rgb,
 }
 
 /// A checker pattern over the surface's texture coordinates: squares of side `1/squares` in u and v;
@@ -62,11 +64,18 @@ impl Default for Material {
             kd_texture: None,
             ks_texture: None,
             unlit: false,
+            emission: Rgb::ZERO,
         }
     }
 }
 
 impl Material {
+    /// The ambient term `ka·Ia`, plus the light the surface gives off.
+    #[inline]
+    pub fn ambient_term(&self, ka: Rgb, ia: Rgb) -> Rgb {
+        crate::shade::ambient(ka, ia) + self.emission
+    }
+
     /// Whether anything about the material varies over the surface's texture coordinates (a
     /// checker or a texture): where nothing does, the hit's coordinates need not be computed (a
     /// sphere's cost an `atan2` and an `acos`, a twentieth of a render of spheres).

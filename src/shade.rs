@@ -48,6 +48,15 @@ pub fn spot_factor(cos_angle: f32, cos_cutoff: f32, exponent: f32) -> f32 {
     }
 }
 
+/// glTF's spot cone (KHR_lights_punctual): full inside the inner cone, nothing outside the outer,
+/// and between them `t²` with `t = (cos_angle - cos_outer) / (cos_inner - cos_outer)`, the
+/// extension's smooth falloff.
+#[inline]
+pub fn spot_cone(cos_angle: f32, cos_outer: f32, cos_inner: f32) -> f32 {
+    let t = ((cos_angle - cos_outer) / (cos_inner - cos_outer).max(1e-4)).clamp(0.0, 1.0);
+    t * t
+}
+
 /// The attenuation divisor of a point light at distance `d`: `d' = kc + kl·d + kq·d²`.
 #[inline]
 pub fn attenuation(kc: f32, kl: f32, kq: f32, d: f32) -> f32 {

@@ -266,7 +266,7 @@ impl<'a> Tracer<'a> {
             return kd;
         }
 
-        let mut local = shade::ambient(ka, scene.ambient);
+        let mut local = m.ambient_term(ka, scene.ambient);
         if let Some(t) = terms.as_deref_mut() {
             t.ambient = local;
             t.z = hit.t;

@@ -186,7 +186,11 @@ fn scenes_are_known_by_their_extension() {
     let s = scene(dir.path(), "scene.txt", "");
     let o = glint(&["render", s.to_str().unwrap()], dir.path());
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("scenes are known by their extension (.toml, .nff, .obj, .ply)"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("scenes are known by their extension (.toml, .nff, .obj, .ply, .gltf, .glb)"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

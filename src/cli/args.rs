@@ -65,16 +65,22 @@ pub struct MergeArgs {
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// A .toml, .nff or .obj scene (without SCENE: the built-in default scene).
+    /// A .toml, .nff, .gltf, .glb, .obj or .ply scene (without SCENE: the built-in default scene).
     pub scene: Option<PathBuf>,
     /// Refuse files the scene references outside its own folder (absolute paths, `..`, links).
     #[arg(long)]
     pub restrict_paths: bool,
+    /// For a glTF scene: which of its scenes (from 0) instead of its default one.
+    #[arg(long, value_name = "N")]
+    pub scene_index: Option<usize>,
+    /// For a glTF scene: the camera (its node's or its own name) instead of the first.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
 }
 
 #[derive(Args, Clone)]
 pub struct RenderArgs {
-    /// A .toml glint scene, an .nff file or a bare .obj mesh.
+    /// A .toml glint scene, an .nff file, a glTF scene (.gltf, .glb) or a bare .obj or .ply mesh.
     pub scene: Option<PathBuf>,
     /// Output file, .exr (linear HDR) or .png (sRGB); may repeat. Default: <scene stem>.png here.
     #[arg(short = 'o', long = "output", value_name = "OUT")]
@@ -138,6 +144,12 @@ pub struct RenderArgs {
     /// For a bare .obj scene: the MTL to use instead of the file's own mtllib.
     #[arg(long, value_name = "FILE")]
     pub mtl: Option<PathBuf>,
+    /// For a glTF scene: which of its scenes (from 0) instead of its default one.
+    #[arg(long, value_name = "N")]
+    pub scene_index: Option<usize>,
+    /// For a glTF scene: the camera (its node's or its own name) instead of the first.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
     /// Refuse files the scene references outside its own folder (absolute paths, `..` escapes,
     /// symbolic links): for render services that take scenes from others.
     #[arg(long)]

@@ -11,7 +11,11 @@ fn count(n: usize, one: &str, many: &str) -> String {
 }
 
 pub fn run(args: CheckArgs) -> Result<(), String> {
-    let opts = LoadOptions { restrict_paths: args.restrict_paths, ..Default::default() };
+    let opts = LoadOptions {
+        restrict_paths: args.restrict_paths,
+        gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
+        ..Default::default()
+    };
     let (scene, report) = load(&args.scene, &opts)?;
     let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
     let (spheres, triangles, cones) = scene.primitive_counts();
@@ -59,6 +63,9 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
         None => println!("  bounds: empty scene"),
     }
     println!("  BVH nodes: {}", scene.accel.node_count());
+    for line in &report.summary {
+        println!("  {line}");
+    }
     let t = report.times;
     println!("  parse {:.3} s, build {:.3} s", t.parse.as_secs_f64(), t.build.as_secs_f64());
     for w in &report.warnings {

@@ -171,6 +171,7 @@ pub(super) fn load_for(
         mtl: args.mtl.clone(),
         restrict_paths: args.restrict_paths,
         files,
+        gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
     };
     if let Some(t) = args.threads {
         // Parsing and the BVH build keep to --threads too (the render and the PNG conversion

@@ -85,6 +85,8 @@ pub struct SceneBuilder {
     /// The scene's own primitives (a mesh used once is flattened in here).
     pub(crate) top: MeshGeom,
     pub warnings: Vec<String>,
+    /// What the file holds, in words, for `glint check` (glTF's nodes, instances, cameras).
+    pub summary: Vec<String>,
     default_material: Option<u32>,
     textures: Vec<Texture>,
     texture_ids: HashMap<PathBuf, u32>,
@@ -109,6 +111,8 @@ pub struct SceneBuilder {
 pub struct BuildNotes {
     /// Things the reader accepted but the user should hear about.
     pub warnings: Vec<String>,
+    /// What the file holds, in words (see [`SceneBuilder::summary`]).
+    pub summary: Vec<String>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
     /// The scene names its sampling (the `sampling` key): `--samples` then keeps it, and is held
@@ -127,6 +131,7 @@ impl SceneBuilder {
             lights: Vec::new(),
             top: MeshGeom::default(),
             warnings: Vec::new(),
+            summary: Vec::new(),
             default_material: None,
             textures: Vec::new(),
             texture_ids: HashMap::new(),
@@ -161,6 +166,24 @@ impl SceneBuilder {
             return Ok(id);
         }
         let t = Texture::decode(&self.files.read(path)?)?;
+        self.textures.push(t);
+        let id = (self.textures.len() - 1) as u32;
+        self.texture_ids.insert(key, id);
+        Ok(id)
+    }
+
+    /// The id of the texture decoded from the bytes `read` gives, known by `key` (an image inside
+    /// a glTF file), read on first use only.
+    pub fn texture_from(
+        &mut self,
+        key: &str,
+        read: impl FnOnce() -> Result<Vec<u8>, String>,
+    ) -> Result<u32, String> {
+        let key = PathBuf::from(key);
+        if let Some(&id) = self.texture_ids.get(&key) {
+            return Ok(id);
+        }
+        let t = Texture::decode(&read()?)?;
         self.textures.push(t);
         let id = (self.textures.len() - 1) as u32;
         self.texture_ids.insert(key, id);
@@ -250,6 +273,23 @@ impl SceneBuilder {
         }
     }
 
+    /// The bounds of everything added so far, instances placed; `None` where there is nothing.
+    pub fn scene_bounds(&self) -> Option<(Vec3A, Vec3A)> {
+        let mut all = crate::accel::bounds(&self.top.shapes).into_iter().collect::<Vec<_>>();
+        for i in &self.instances {
+            let Some((lo, hi)) =
+                self.meshes.get(i.mesh as usize).and_then(|m| crate::accel::bounds(&m.shapes))
+            else {
+                continue;
+            };
+            let corners = crate::geometry::box_corners(lo, hi).map(|c| i.to_world.transform_point3a(c));
+            let lo = corners.iter().fold(Vec3A::INFINITY, |a, &c| a.min(c));
+            let hi = corners.iter().fold(Vec3A::NEG_INFINITY, |a, &c| a.max(c));
+            all.push((lo, hi));
+        }
+        all.into_iter().reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+    }
+
     /// Builds the BVH and hands over the finished scene, with what the reader had to say.
     pub fn finish(self) -> (Scene, BuildNotes) {
         let mesh_shapes: Vec<&[Shape]> = self.meshes.iter().map(|m| &m.shapes[..]).collect();
@@ -258,6 +298,7 @@ impl SceneBuilder {
         let accel = Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
         let notes = BuildNotes {
             warnings: self.warnings,
+            summary: self.summary,
             meshes_read: self.meshes_read,
             sampling_given: self.sampling_given,
         };

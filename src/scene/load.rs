@@ -5,6 +5,7 @@
 use super::builder::{BuildNotes, SceneBuilder};
 use super::error::{SceneError, Source};
 use super::files::Files;
+use super::gltf::{self, GltfOptions};
 use super::model::Scene;
 use super::nff;
 use super::obj::bare;
@@ -27,12 +28,21 @@ pub enum Format {
     Obj,
     /// A bare PLY mesh: framed automatically, as an OBJ.
     Ply,
+    /// A glTF 2.0 scene, as JSON (with its buffers) or binary.
+    Gltf,
+    Glb,
 }
 
 impl Format {
     /// Every format with the extension that names it.
-    pub const ALL: [(Format, &'static str); 4] =
-        [(Format::Toml, "toml"), (Format::Nff, "nff"), (Format::Obj, "obj"), (Format::Ply, "ply")];
+    pub const ALL: [(Format, &'static str); 6] = [
+        (Format::Toml, "toml"),
+        (Format::Nff, "nff"),
+        (Format::Obj, "obj"),
+        (Format::Ply, "ply"),
+        (Format::Gltf, "gltf"),
+        (Format::Glb, "glb"),
+    ];
 
     /// A bare mesh, framed and lit automatically.
     pub fn is_mesh(self) -> bool {
@@ -96,6 +106,8 @@ pub struct LoadOptions {
     /// The gate the files a scene references are read through instead of the disk's (tests and
     /// fuzzing serve them from memory).
     pub files: Option<Files>,
+    /// For a glTF scene: which of its scenes and cameras (`--scene-index`, `--camera`).
+    pub gltf: GltfOptions,
 }
 
 /// How long reading took, split as the statistics report it.
@@ -110,6 +122,8 @@ pub struct LoadTimes {
 pub struct LoadReport {
     /// Things the reader accepted but the user should hear about.
     pub warnings: Vec<String>,
+    /// What the file holds, in words, for `glint check` (glTF's nodes, instances, cameras).
+    pub summary: Vec<String>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
     /// The scene names its sampling (see [`BuildNotes::sampling_given`]).
@@ -121,6 +135,7 @@ impl LoadReport {
     fn new(notes: BuildNotes, parse: Duration, build: Duration) -> LoadReport {
         LoadReport {
             warnings: notes.warnings,
+            summary: notes.summary,
             meshes_read: notes.meshes_read,
             sampling_given: notes.sampling_given,
             times: LoadTimes { parse, build },
@@ -146,6 +161,14 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                 }
                 return finish_timed(Instant::now(), || bare::read(path, opts.mtl.as_deref(), &files));
             }
+            if matches!(format, Format::Gltf | Format::Glb) {
+                check_options(opts, format)?;
+                return finish_timed(Instant::now(), || {
+                    let (mut b, summary) = gltf::bare(path, &files, &opts.gltf)?;
+                    b.summary = summary;
+                    Ok(b)
+                });
+            }
             owned = Files::default()
                 .read_text(path)
                 .map_err(|e| SceneError::whole(&label, format!("cannot read scene file: {e}")))?;
@@ -167,7 +190,9 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
             let src = Source { file: &label, text };
             finish_timed(Instant::now(), || nff::parse(&src))
         }
-        Format::Obj | Format::Ply => Err(SceneError::whole(&label, "a bare mesh is read from its file")),
+        Format::Obj | Format::Ply | Format::Gltf | Format::Glb => {
+            Err(SceneError::whole(&label, "a bare mesh or a glTF scene is read from its file"))
+        }
         Format::Toml if opts.sets.is_empty() => load_toml(text, &label, base, &files),
         Format::Toml => {
             // The file alone first, so that its own errors point into it.
@@ -191,6 +216,10 @@ fn gate(opts: &LoadOptions, folder: &Path, label: &str) -> Result<Files, SceneEr
 fn check_options(opts: &LoadOptions, format: Format) -> Result<(), SceneError> {
     if opts.mtl.is_some() && format != Format::Obj {
         return Err(SceneError::whole("--mtl", "applies to a bare .obj scene only"));
+    }
+    let gltf = matches!(format, Format::Gltf | Format::Glb);
+    if !gltf && (opts.gltf.scene.is_some() || opts.gltf.camera.is_some()) {
+        return Err(SceneError::whole("--scene-index/--camera", "apply to glTF scenes only (.gltf, .glb)"));
     }
     if !opts.sets.is_empty() && format != Format::Toml {
         return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));

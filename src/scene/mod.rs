@@ -7,6 +7,7 @@
 pub mod builder;
 pub mod error;
 pub mod files;
+pub mod gltf;
 pub mod load;
 pub mod model;
 pub mod nff;

@@ -50,8 +50,14 @@ pub fn read(path: &Path, mtl: Option<&Path>, files: &Files) -> Result<SceneBuild
     let aspect = b.image.width as f32 / b.image.height as f32;
     b.camera = auto_camera(lo, hi, aspect)
         .ok_or_else(|| SceneError::whole(&label, "the mesh's bounds are not finite"))?;
-    b.ambient = Rgb::splat(0.12);
     b.image.background = Rgb::splat(0.18);
+    auto_lights(&mut b);
+    Ok(b)
+}
+
+/// The lights of a bare mesh: a key and a fill light at infinity, some ambient light.
+pub fn auto_lights(b: &mut SceneBuilder) {
+    b.ambient = Rgb::splat(0.12);
     b.lights.push(Light::Directional {
         direction: -Vec3A::new(-0.6, 1.0, 0.8).normalize(),
         intensity: Rgb::splat(0.85),
@@ -60,7 +66,6 @@ pub fn read(path: &Path, mtl: Option<&Path>, files: &Files) -> Result<SceneBuild
         direction: -Vec3A::new(1.0, 0.3, 0.4).normalize(),
         intensity: Rgb::splat(0.3),
     });
-    Ok(b)
 }
 
 /// The camera of a bare OBJ: from the front right and above (a three-quarter view), a 35°

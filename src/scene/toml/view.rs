@@ -201,7 +201,17 @@ pub(super) fn lights(def: &SceneFile, t: &mut Build) {
         let intensity = check.rgb_def(&l.intensity, "spot_light intensity")?;
         let (kc, kl, kq) = attenuation(check, &l.attenuation, "spot_light")?;
         let cos_cutoff = cutoff.to_radians().cos();
-        t.b.lights.push(Light::Spot { position, direction, cos_cutoff, exponent, intensity, kc, kl, kq });
+        t.b.lights.push(Light::Spot {
+            position,
+            direction,
+            cos_cutoff,
+            exponent,
+            cos_inner: None,
+            intensity,
+            kc,
+            kl,
+            kq,
+        });
         Ok(())
     });
 }

@@ -1,0 +1,225 @@
+//! glTF scenes written by the test: a pixel whose camera, light and material give a value worked
+//! out by hand; a two-level hierarchy whose instances land where the matrix product says; broken
+//! files as located errors.
+
+use glint::scene::{load, Input, LoadOptions};
+use serde_json::json;
+use std::path::Path;
+
+fn f32s(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn u16s(v: &[u16]) -> Vec<u8> {
+    let mut b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+    b.resize(b.len().div_ceil(4) * 4, 0);
+    b
+}
+
+/// A GLB of `doc` with `bin` as its binary chunk.
+fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = doc.to_string().into_bytes();
+    j.resize(j.len().div_ceil(4) * 4, b' ');
+    let mut b = bin.to_vec();
+    b.resize(b.len().div_ceil(4) * 4, 0);
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&b);
+    out
+}
+
+/// A unit square (two triangles, normals +z) in a buffer: positions, normals, indices; and the
+/// glTF accessors and views describing it, starting at buffer `buffer`.
+fn square(half: f32) -> (Vec<u8>, serde_json::Value, serde_json::Value) {
+    let h = half;
+    let pos = f32s(&[-h, -h, 0.0, h, -h, 0.0, h, h, 0.0, -h, h, 0.0]);
+    let nrm = f32s(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let idx = u16s(&[0, 1, 2, 0, 2, 3]);
+    let mut bin = pos.clone();
+    bin.extend_from_slice(&nrm);
+    bin.extend_from_slice(&idx);
+    let views = json!([
+        {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+        {"buffer": 0, "byteOffset": 48, "byteLength": 48},
+        {"buffer": 0, "byteOffset": 96, "byteLength": 12}
+    ]);
+    let accessors = json!([
+        {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-h, -h, 0.0], "max": [h, h, 0.0]},
+        {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}
+    ]);
+    (bin, views, accessors)
+}
+
+fn load_file(path: &Path) -> Result<(glint::Scene, glint::scene::LoadReport), String> {
+    load(Input::Path(path), &LoadOptions::default()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bin, views, accessors) = square(1.0);
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "color": [1.0, 0.9, 0.8], "intensity": 2.0}]}},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2]}],
+        "nodes": [
+            {"camera": 0, "translation": [0.0, 0.0, 5.0], "name": "Camera"},
+            {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0.5, 0.5, 3.0]},
+            {"mesh": 0}
+        ],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "aspectRatio": 1.0, "znear": 0.1}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "material": 0}]}],
+        "materials": [{"name": "Clay", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.4, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}, "emissiveFactor": [0.05, 0.0, 0.0]}],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": views,
+        "accessors": accessors
+    });
+    let path = dir.path().join("one.glb");
+    std::fs::write(&path, glb(&doc, &bin)).unwrap();
+    let (mut scene, report) = load_file(&path).unwrap();
+    assert_eq!((scene.image.width, scene.image.height), (640, 640), "640 wide at the camera's aspect ratio");
+    assert!(report.summary.iter().any(|l| l.contains("1 camera(s), 1 light(s)")), "{:?}", report.summary);
+    scene.image.width = 64;
+    scene.image.height = 64;
+    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
+    // By hand: pixel (40, 20)'s ray leaves (0, 0, 5) along (u, v, -1), u = (40.5 - 32)·s,
+    // v = (32 - 20.5)·s with s = 2·tan(0.4)/64, and meets z = 0 at p = (5u, 5v, 0). There the
+    // light at (0.5, 0.5, 3), Ip = 2·(1, 0.9, 0.8), arrives over d² (attenuation 0, 0, 1):
+    // colour = emission + kd·Ip·(N·L)/d², kd = (0.8, 0.4, 0.2) (no metal, roughness 1: ks = 0),
+    // no ambient light (glTF has none).
+    let s = 2.0 * 0.4f64.tan() / 64.0;
+    let (u, v) = ((40.5 - 32.0) * s, (32.0 - 20.5) * s);
+    let p = [5.0 * u, 5.0 * v, 0.0];
+    let to = [0.5 - p[0], 0.5 - p[1], 3.0 - p[2]];
+    let d2 = to[0] * to[0] + to[1] * to[1] + to[2] * to[2];
+    let n_dot_l = to[2] / d2.sqrt();
+    let ip = [2.0, 1.8, 1.6];
+    let kd = [0.8, 0.4, 0.2];
+    let emission = [0.05, 0.0, 0.0];
+    let got = film.get(40, 20);
+    for c in 0..3 {
+        let want = emission[c] + kd[c] * ip[c] * n_dot_l / d2;
+        assert!(
+            (got[c] as f64 - want).abs() < 2e-5 * want.max(1.0),
+            "channel {c}: {} by hand, {}",
+            want,
+            got[c]
+        );
+    }
+    // The material keeps its glTF name (explain shows it).
+    assert!(scene.material_names.iter().any(|n| n == "Clay"));
+}
+
+#[test]
+fn instances_land_where_the_matrix_product_says() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bin, views, accessors) = square(0.1);
+    std::fs::write(dir.path().join("square.bin"), &bin).unwrap();
+    // Parent: translate (2, 0, 0), scale 2. Child A: translate (1, 1, 0) -> centre (4, 2), half
+    // size 0.2. Child B: a matrix rotating 90° about z and translating (0, -1, 0) -> centre
+    // (2, -2). Both use mesh 0: one mesh, two instances.
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0, 3]}],
+        "nodes": [
+            {"translation": [2.0, 0.0, 0.0], "scale": [2.0, 2.0, 2.0], "children": [1, 2]},
+            {"mesh": 0, "translation": [1.0, 1.0, 0.0]},
+            {"mesh": 0, "matrix": [0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 1.0]},
+            {"camera": 0, "translation": [0.0, 0.0, 10.0]}
+        ],
+        "cameras": [{"type": "orthographic", "orthographic": {"xmag": 5.0, "ymag": 5.0, "znear": 0.1, "zfar": 100.0}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
+        "buffers": [{"byteLength": bin.len(), "uri": "square.bin"}],
+        "bufferViews": views,
+        "accessors": accessors
+    });
+    let path = dir.path().join("two.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let (mut scene, report) = load_file(&path).unwrap();
+    assert!(
+        report.summary.iter().any(|l| l.contains("1 of them instanced (2 instance(s))")),
+        "{:?}",
+        report.summary
+    );
+    assert_eq!(scene.instances.len(), 2);
+    // The orthographic camera spans 10 × 10 units: 100 × 100 pixels of 0.1, world (x, y) at
+    // pixel ((x + 5)·10, (5 - y)·10).
+    scene.image.width = 100;
+    scene.image.height = 100;
+    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
+    let covered = |x: u32, y: u32| film.get(x, y)[3] > 0.5;
+    for (x, y) in [(90, 30), (88, 28), (91, 31), (70, 70), (68, 68), (71, 71)] {
+        assert!(covered(x, y), "pixel ({x}, {y}) inside an instance");
+    }
+    for (x, y) in [(50, 50), (93, 30), (86, 30), (70, 74), (30, 70)] {
+        assert!(!covered(x, y), "pixel ({x}, {y}) outside both");
+    }
+    let hits = (0..100).flat_map(|y| (0..100).map(move |x| (x, y))).filter(|&(x, y)| covered(x, y)).count();
+    assert_eq!(hits, 2 * 16, "two squares of 0.4 × 0.4 units: 4 × 4 pixel centres each");
+}
+
+#[test]
+fn broken_files_are_errors_with_their_json_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bin, views, accessors) = square(1.0);
+    let write = |name: &str, doc: &serde_json::Value, bin: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, glb(doc, bin)).unwrap();
+        load_file(&p).err().unwrap_or_default()
+    };
+    let base = json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 2}]}],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": views,
+        "accessors": accessors
+    });
+    assert!(load_file(&{
+        let p = dir.path().join("ok.glb");
+        std::fs::write(&p, glb(&base, &bin)).unwrap();
+        p
+    })
+    .is_ok());
+    // An index out of range in the JSON.
+    let mut bad = base.clone();
+    bad["meshes"][0]["primitives"][0]["indices"] = json!(7);
+    let e = write("index.glb", &bad, &bin);
+    assert!(e.contains("index.glb") && e.contains("meshes[0].primitives[0].indices"), "{e}");
+    // A buffer shorter than it says.
+    let e = write("short.glb", &base, &bin[..60]);
+    assert!(e.contains("buffers[0]"), "{e}");
+    // An accessor running past its view.
+    let mut bad = base.clone();
+    bad["accessors"][0]["count"] = json!(400);
+    let e = write("accessor.glb", &bad, &bin);
+    assert!(e.contains("accessors[0]"), "{e}");
+    // A vertex index past the positions.
+    let mut big = bin.clone();
+    big[96] = 9;
+    let e = write("vertex.glb", &base, &big);
+    assert!(e.contains("meshes[0].primitives[0]") && e.contains("index 9"), "{e}");
+    // Not glTF at all; a buffer file outside the folder under --restrict-paths.
+    let p = dir.path().join("junk.gltf");
+    std::fs::write(&p, "{ not json").unwrap();
+    assert!(load_file(&p).err().unwrap_or_default().contains("junk.gltf"));
+    let mut outside = base.clone();
+    outside["buffers"][0]["uri"] = json!("../elsewhere.bin");
+    let p = dir.path().join("outside.gltf");
+    std::fs::write(&p, outside.to_string()).unwrap();
+    let opts = LoadOptions { restrict_paths: true, ..Default::default() };
+    let e = load(Input::Path(&p), &opts).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("buffers[0]") && e.contains("--restrict-paths"), "{e}");
+}
