@@ -425,6 +425,9 @@ fn the_scene_reference_and_the_example_hold_the_same_keys() {
         "polygon",
         "quad",
         "aov",
+        "gltf",
+        "use_camera",
+        "use_lights",
     ] {
         assert!(want.contains(&k.to_string()), "the reference lacks {k}");
     }

@@ -43,3 +43,13 @@ fn obj_mtl_corpus() {
 fn tiny_render_corpus() {
     assert!(replay("tiny_render", targets::tiny_render) > 0);
 }
+
+#[test]
+fn gltf_scene_corpus() {
+    assert!(replay("gltf_scene", targets::gltf_scene) > 0);
+}
+
+#[test]
+fn ply_mesh_corpus() {
+    assert!(replay("ply_mesh", targets::ply_mesh) > 0);
+}

@@ -3,6 +3,7 @@
 //! files as located errors.
 
 use glint::scene::{load, Input, LoadOptions};
+use image::ImageEncoder;
 use serde_json::json;
 use std::path::Path;
 
@@ -63,9 +64,9 @@ fn load_file(path: &Path) -> Result<(glint::Scene, glint::scene::LoadReport), St
     load(Input::Path(path), &LoadOptions::default()).map_err(|e| e.to_string())
 }
 
-#[test]
-fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
-    let dir = tempfile::tempdir().unwrap();
+/// The scene of the hand-worked pixel: a camera at (0, 0, 5), a point light at (0.5, 0.5, 3), a
+/// 2 × 2 square at z = 0 in material "Clay".
+fn hand_scene(dir: &Path) -> std::path::PathBuf {
     let (bin, views, accessors) = square(1.0);
     let doc = json!({
         "asset": {"version": "2.0"},
@@ -85,19 +86,16 @@ fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
         "bufferViews": views,
         "accessors": accessors
     });
-    let path = dir.path().join("one.glb");
+    let path = dir.join("one.glb");
     std::fs::write(&path, glb(&doc, &bin)).unwrap();
-    let (mut scene, report) = load_file(&path).unwrap();
-    assert_eq!((scene.image.width, scene.image.height), (640, 640), "640 wide at the camera's aspect ratio");
-    assert!(report.summary.iter().any(|l| l.contains("1 camera(s), 1 light(s)")), "{:?}", report.summary);
-    scene.image.width = 64;
-    scene.image.height = 64;
-    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
-    // By hand: pixel (40, 20)'s ray leaves (0, 0, 5) along (u, v, -1), u = (40.5 - 32)·s,
-    // v = (32 - 20.5)·s with s = 2·tan(0.4)/64, and meets z = 0 at p = (5u, 5v, 0). There the
-    // light at (0.5, 0.5, 3), Ip = 2·(1, 0.9, 0.8), arrives over d² (attenuation 0, 0, 1):
-    // colour = emission + kd·Ip·(N·L)/d², kd = (0.8, 0.4, 0.2) (no metal, roughness 1: ks = 0),
-    // no ambient light (glTF has none).
+    path
+}
+
+/// Pixel (40, 20) of a 64 × 64 render of the hand scene, by hand, for a diffuse `kd` and
+/// `emission`: the ray leaves (0, 0, 5) along (u, v, -1), u = (40.5 - 32)·s, v = (32 - 20.5)·s,
+/// s = 2·tan(0.4)/64, and meets z = 0 at p = (5u, 5v, 0); the light, Ip = 2·(1, 0.9, 0.8),
+/// arrives over d² (attenuation 0, 0, 1): colour = emission + kd·Ip·(N·L)/d².
+fn by_hand(kd: [f64; 3], emission: [f64; 3]) -> [f64; 3] {
     let s = 2.0 * 0.4f64.tan() / 64.0;
     let (u, v) = ((40.5 - 32.0) * s, (32.0 - 20.5) * s);
     let p = [5.0 * u, 5.0 * v, 0.0];
@@ -105,20 +103,112 @@ fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
     let d2 = to[0] * to[0] + to[1] * to[1] + to[2] * to[2];
     let n_dot_l = to[2] / d2.sqrt();
     let ip = [2.0, 1.8, 1.6];
-    let kd = [0.8, 0.4, 0.2];
-    let emission = [0.05, 0.0, 0.0];
+    [0, 1, 2].map(|c| emission[c] + kd[c] * ip[c] * n_dot_l / d2)
+}
+
+fn assert_pixel(scene: &mut glint::Scene, want: [f64; 3]) {
+    scene.image.width = 64;
+    scene.image.height = 64;
+    let (film, _) = glint::render::render(scene, &Default::default()).unwrap();
     let got = film.get(40, 20);
     for c in 0..3 {
-        let want = emission[c] + kd[c] * ip[c] * n_dot_l / d2;
         assert!(
-            (got[c] as f64 - want).abs() < 2e-5 * want.max(1.0),
+            (got[c] as f64 - want[c]).abs() < 2e-5 * want[c].max(1.0),
             "channel {c}: {} by hand, {}",
-            want,
+            want[c],
             got[c]
         );
     }
+}
+
+#[test]
+fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = hand_scene(dir.path());
+    let (mut scene, report) = load_file(&path).unwrap();
+    assert_eq!((scene.image.width, scene.image.height), (640, 640), "640 wide at the camera's aspect ratio");
+    assert!(report.summary.iter().any(|l| l.contains("1 camera(s), 1 light(s)")), "{:?}", report.summary);
+    // kd = (0.8, 0.4, 0.2): no metal, roughness 1 (so ks = 0); no ambient light (glTF has none).
+    assert_pixel(&mut scene, by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
     // The material keeps its glTF name (explain shows it).
     assert!(scene.material_names.iter().any(|n| n == "Clay"));
+}
+
+#[test]
+fn the_base_colour_texture_multiplies_the_factor() {
+    // A 1 × 1 texture of sRGB (255, 128, 0) in the GLB's buffer, on TEXCOORD_0: kd = factor ×
+    // the texel decoded from sRGB by the IEC formula.
+    let dir = tempfile::tempdir().unwrap();
+    let (mut bin, mut views, mut accessors) = square(1.0);
+    let uv = f32s(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&[255, 128, 0], 1, 1, image::ExtendedColorType::Rgb8)
+        .unwrap();
+    let uv_at = bin.len();
+    bin.extend_from_slice(&uv);
+    let png_at = bin.len();
+    bin.extend_from_slice(&png);
+    views.as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": uv_at, "byteLength": uv.len()}));
+    views.as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": png_at, "byteLength": png.len()}));
+    accessors.as_array_mut().unwrap().push(json!({"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"}));
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "color": [1.0, 0.9, 0.8], "intensity": 2.0}]}},
+        "scenes": [{"nodes": [0, 1, 2]}],
+        "nodes": [
+            {"camera": 0, "translation": [0.0, 0.0, 5.0]},
+            {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0.5, 0.5, 3.0]},
+            {"mesh": 0}
+        ],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "aspectRatio": 1.0, "znear": 0.1}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 3}, "indices": 2, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.4, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0, "baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": 4, "mimeType": "image/png"}],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": views,
+        "accessors": accessors
+    });
+    let path = dir.path().join("tex.glb");
+    std::fs::write(&path, glb(&doc, &bin)).unwrap();
+    let (mut scene, _) = load_file(&path).unwrap();
+    let srgb = |c: f64| if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
+    let texel = [srgb(1.0), srgb(128.0 / 255.0), srgb(0.0)];
+    assert_pixel(&mut scene, by_hand([0.8 * texel[0], 0.4 * texel[1], 0.2 * texel[2]], [0.0; 3]));
+}
+
+#[test]
+fn a_toml_scene_places_gltf_content_and_overrides_its_materials_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    hand_scene(dir.path());
+    let toml = |extra: &str| {
+        format!("[image]\nwidth = 64\nheight = 64\n[[gltf]]\nfile = \"one.glb\"\nuse_camera = true\nuse_lights = true\n{extra}")
+    };
+    let load_toml = |text: &str, sets: &[&str]| {
+        let opts = LoadOptions { sets: sets.iter().map(|s| s.to_string()).collect(), ..Default::default() };
+        load(Input::toml(text, "s.toml", dir.path()), &opts).map(|(s, _)| s).map_err(|e| e.to_string())
+    };
+    // Moved as a whole, camera and all: the same picture.
+    let mut moved = load_toml(&toml("translate = [3.0, -1.0, 2.0]\nrotate = [0.0, 90.0, 0.0]"), &[]).unwrap();
+    assert_pixel(&mut moved, by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
+    // The scene's material of the same name replaces the file's (its emission with it).
+    let text = toml("[material.\"Clay\"]\nkd = [0.2, 0.2, 0.2]\nks = 0.0");
+    assert_pixel(&mut load_toml(&text, &[]).unwrap(), by_hand([0.2, 0.2, 0.2], [0.0; 3]));
+    // --set reaches it through TOML's quoted keys.
+    let mut set = load_toml(&text, &["material.\"Clay\".kd=[0.4, 0.1, 0.0]"]).unwrap();
+    assert_pixel(&mut set, by_hand([0.4, 0.1, 0.0], [0.0; 3]));
+    // The file's camera and the scene's own cannot both be taken.
+    let both =
+        format!("{}[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n", toml(""));
+    let e = load_toml(&both, &[]).err().unwrap_or_default();
+    assert!(e.contains("use_camera") && e.contains("[camera]"), "{e}");
+    // Without use_lights the file's light stays out: only the emission is left.
+    let text = "[image]\nwidth = 64\nheight = 64\n[[gltf]]\nfile = \"one.glb\"\nuse_camera = true\n";
+    assert_pixel(&mut load_toml(text, &[]).unwrap(), [0.05, 0.0, 0.0]);
+    let e = load_toml("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[gltf]]\nfile = \"none.glb\"\n", &[]).err().unwrap_or_default();
+    assert!(e.contains("s.toml:") && e.contains("none.glb"), "{e}");
 }
 
 #[test]

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../.."
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(toml_scene nff_scene obj_mtl tiny_render)
+[ ${#targets[@]} -eq 0 ] && targets=(toml_scene nff_scene obj_mtl tiny_render gltf_scene ply_mesh)
 for t in "${targets[@]}"; do
   mkdir -p "tests/fuzz/artifacts/$t"
   echo "== $t: ${secs}s"

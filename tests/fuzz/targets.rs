@@ -49,6 +49,32 @@ pub fn obj_mtl(data: &[u8]) {
     );
 }
 
+/// A glTF file (binary when the bytes start as a GLB does, else JSON) through the reader and the
+/// builder, with a second file `b.bin` beside it: the bytes after the first NUL.
+pub fn gltf_scene(data: &[u8]) {
+    let (doc, bin) = match data.iter().position(|&b| b == 0) {
+        Some(i) if !data.starts_with(b"glTF") => (&data[..i], &data[i + 1..]),
+        _ => (data, &[][..]),
+    };
+    let name = if data.starts_with(b"glTF") { "f.glb" } else { "f.gltf" };
+    let path = format!("{DIR}/{name}");
+    let files = Files::memory_only().with_file(&path, doc).with_file(format!("{DIR}/b.bin"), bin);
+    let _ = glint::scene::load(
+        glint::scene::Input::Path(Path::new(&path)),
+        &glint::scene::LoadOptions { files: Some(files), ..Default::default() },
+    );
+}
+
+/// A PLY file (any encoding) through the mesh loader, as a bare scene.
+pub fn ply_mesh(data: &[u8]) {
+    let path = format!("{DIR}/m.ply");
+    let files = Files::memory_only().with_file(&path, data);
+    let _ = glint::scene::load(
+        glint::scene::Input::Path(Path::new(&path)),
+        &glint::scene::LoadOptions { files: Some(files), ..Default::default() },
+    );
+}
+
 /// A tiny render (at most 8 x 8 pixels, 4 samples, depth 3) of any TOML (first byte even) or NFF
 /// (odd) scene that builds. Every pixel of every layer must come out finite.
 pub fn tiny_render(data: &[u8]) {

@@ -237,8 +237,19 @@ fn light_of(l: &gltf::khr_lights_punctual::Light, to_world: &Affine3A) -> Light 
 }
 
 /// Reads the glTF file at `path` into `b`, every node placed by `place` first; materials whose
-/// names `overrides` knows take its ids.
+/// names `overrides` knows take its ids. The gltf crate runs behind a guard that turns a panic
+/// inside it into an error (the accessors are checked first, so that none is known to happen).
 pub fn read(
+    path: &Path,
+    b: &mut SceneBuilder,
+    place: Affine3A,
+    opts: &GltfOptions,
+    overrides: &dyn Fn(&str) -> Option<u32>,
+) -> Result<Found, String> {
+    crate::scene::obj::guard::guarded("glTF (gltf)", || read_unguarded(path, b, place, opts, overrides))?
+}
+
+fn read_unguarded(
     path: &Path,
     b: &mut SceneBuilder,
     place: Affine3A,

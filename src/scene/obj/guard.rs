@@ -15,7 +15,7 @@ pub(crate) fn tobj_options() -> tobj::LoadOptions {
     }
 }
 
-/// Runs a tobj reader, turning a panic inside it into an error. glint's own checks run first
+/// Runs a reader of another crate (tobj, gltf), turning a panic inside it into an error. glint's own checks run first
 /// (one-component colours, sizes), so that known panics never happen; this is the net for the
 /// ones not known yet. The panic message is kept off stderr: the error says it instead.
 pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
@@ -29,6 +29,6 @@ pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String>
             .map(|s| s.to_string())
             .or_else(|| e.downcast_ref::<String>().cloned())
             .unwrap_or_default();
-        format!("the {what} reader (tobj) failed on this file: {msg}")
+        format!("the {what} reader failed on this file: {msg}")
     })
 }

@@ -178,7 +178,7 @@ fn read_with_tobj(
         for_tobj.push('\n');
     }
     let (models, _) =
-        guarded("OBJ", || tobj::load_obj_buf(&mut BufReader::new(for_tobj.as_bytes()), opts, loader))?
+        guarded("OBJ (tobj)", || tobj::load_obj_buf(&mut BufReader::new(for_tobj.as_bytes()), opts, loader))?
             .map_err(|e| match locate(text, &e) {
                 Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
                 None => format!("{e}"),

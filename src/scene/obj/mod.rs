@@ -2,7 +2,7 @@
 //! MTL statements mapped onto the model) and PLY, added to a scene (flattened or instanced).
 
 pub mod bare;
-mod guard;
+pub(crate) mod guard;
 pub mod mesh;
 pub mod mtl;
 mod ply;

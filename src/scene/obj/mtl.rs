@@ -106,7 +106,7 @@ pub fn parse(path: &Path, files: &Files) -> Result<Parsed, String> {
         }
     }
     let (materials, _) =
-        super::guard::guarded("MTL", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
+        super::guard::guarded("MTL (tobj)", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
             .map_err(|e| e.to_string())?;
     Ok(Parsed { materials, warnings, illum_lines, map_lines, label })
 }

@@ -4,7 +4,7 @@
 use super::check::Check;
 use super::context::{Build, Materials};
 use super::file::{self, SceneFile};
-use super::shapes::{cone, meshes, polygon, quad, sphere, triangle, ConeDef};
+use super::shapes::{cone, gltf, meshes, polygon, quad, sphere, triangle, ConeDef};
 use super::view::{camera, image, lights};
 use crate::camera::Camera;
 use crate::material::{Checker, Material};
@@ -216,6 +216,7 @@ pub fn build<'a>(
     t.each(&def.triangle, triangle);
     t.each(&def.quad, quad);
     let cache = meshes(&def.mesh, &mut t);
+    t.each(&def.gltf, gltf);
     // The OBJ files as read are not needed any more: freed before the BVH build allocates (peak
     // memory for a 1M-triangle OBJ 7% lower).
     drop(cache);

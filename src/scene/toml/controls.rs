@@ -64,8 +64,8 @@ const LIGHTS: [(&str, &str, &[Offered]); 3] = [
     ),
 ];
 
-/// The controls of a TOML scene's text with `sets` applied: its materials (those named as bare
-/// TOML keys, which `--set` paths can reach) and its lights, in file order.
+/// The controls of a TOML scene's text with `sets` applied: its materials and its lights, in
+/// file order.
 pub fn controls(text: &str, label: &str, sets: &[String]) -> Result<Vec<Control>, SceneError> {
     let mut doc: Table =
         toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
@@ -78,15 +78,18 @@ pub fn controls(text: &str, label: &str, sets: &[String]) -> Result<Vec<Control>
             let bare =
                 !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
             let Value::Table(m) = m else { continue };
-            if !bare {
-                continue;
-            }
+            // Other names as TOML's quoted keys, as `--set` takes them.
+            let path = match (bare, name.contains('"')) {
+                (true, _) => format!("material.{name}"),
+                (false, false) => format!("material.\"{name}\""),
+                (false, true) => continue,
+            };
             let kd = m.get("kd").map_or(MATERIAL[1].2.to_string(), Value::to_string);
             let keys = MATERIAL
                 .iter()
                 .map(|&(key, kind, default)| key_of(m, key, kind, if key == "ka" { &kd } else { default }))
                 .collect();
-            out.push(Control { path: format!("material.{name}"), label: name.clone(), keys });
+            out.push(Control { path, label: name.clone(), keys });
         }
     }
     for (array, what, keys) in LIGHTS {

@@ -40,6 +40,24 @@ pub struct SceneFile {
     pub cone: Vec<ConeDef>,
     #[serde(default)]
     pub polygon: Vec<PolygonDef>,
+    #[serde(default)]
+    pub gltf: Vec<GltfDef>,
+}
+
+/// `[[gltf]]`: a glTF file's content placed like a mesh, its camera and lights taken on request.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GltfDef {
+    pub file: Spanned<String>,
+    pub translate: Option<Vec3Def>,
+    pub rotate: Option<Vec3Def>,
+    pub scale: Option<Spanned<Num3>>,
+    /// Take the file's camera (then the scene has no `[camera]`).
+    pub use_camera: Option<Spanned<bool>>,
+    /// Take the file's lights, besides the scene's own.
+    pub use_lights: Option<bool>,
+    /// Which of the file's scenes (from 0) instead of its default one.
+    pub scene_index: Option<usize>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -27,18 +27,67 @@ pub struct Override {
     pub key_col: usize,
 }
 
+/// The parts of a `--set` path and the column (1-based, within the path) of the last: parts
+/// split at dots, a part in double or single quotes taken whole as TOML's quoted keys are
+/// (`material."Material.001".kd`).
+fn split_path(path: &str) -> Result<(Vec<String>, usize), String> {
+    let mut parts = Vec::new();
+    let mut last_col;
+    let mut rest = path;
+    let mut at = 0;
+    loop {
+        last_col = at + 1;
+        let (part, used) = match rest.chars().next() {
+            Some(q @ ('"' | '\'')) => {
+                let end = rest[1..]
+                    .find(q)
+                    .ok_or_else(|| format!("the quoted part at column {} has no closing {q}", at + 1))?;
+                (rest[1..1 + end].to_string(), end + 2)
+            }
+            _ => {
+                let end = rest.find('.').unwrap_or(rest.len());
+                (rest[..end].trim().to_string(), end)
+            }
+        };
+        parts.push(part);
+        at += used;
+        rest = &rest[used..];
+        match rest.strip_prefix('.') {
+            Some(r) => {
+                rest = r;
+                at += 1;
+            }
+            None if rest.trim().is_empty() => break,
+            None => return Err(format!("expected a dot after the part ending at column {at}")),
+        }
+    }
+    Ok((parts, last_col))
+}
+
 /// Parses `PATH=VALUE`.
 pub fn parse(set: &str) -> Result<Override, SceneError> {
-    let Some((path, value)) = set.split_once('=') else {
+    // The path ends at the first `=` outside quotes.
+    let mut quote: Option<char> = None;
+    let eq = set.char_indices().find_map(|(i, c)| {
+        match (quote, c) {
+            (None, '"' | '\'') => quote = Some(c),
+            (Some(q), c) if c == q => quote = None,
+            (None, '=') => return Some(i),
+            _ => {}
+        }
+        None
+    });
+    let Some(eq) = eq else {
         return Err(set_error(set, 1, "expected PATH=VALUE"));
     };
-    let path: Vec<String> = path.trim().split('.').map(str::to_string).collect();
+    let (path_text, value) = (&set[..eq], &set[eq + 1..]);
+    let lead = path_text.len() - path_text.trim_start().len();
+    let (path, last) = split_path(path_text.trim()).map_err(|e| set_error(set, 1, e))?;
     if path.iter().any(|p| p.is_empty()) {
         return Err(set_error(set, 1, "the path has an empty part"));
     }
-    let value_col = set.find('=').map_or(1, |i| i + 2);
-    let path_text = &set[..value_col - 2];
-    let key_col = path_text.rfind('.').map_or(path_text.len() - path_text.trim_start().len(), |i| i + 1) + 1;
+    let value_col = eq + 2;
+    let key_col = lead + last;
     let doc: Table = toml::from_str(&format!("v = {value}")).map_err(|e| {
         let col = e.span().map_or(value_col, |s| value_col + s.start.saturating_sub(4));
         set_error(set, col, format!("invalid value: {}", e.message().lines().next().unwrap_or("")))
@@ -192,6 +241,18 @@ mod tests {
         // An edited value maps to where the file's value began.
         let at = edited.find("[1, 0, 0]").unwrap();
         assert_eq!(original_offset(&splices, at + 3), TEXT.find("[0.5").unwrap());
+    }
+
+    #[test]
+    fn quoted_parts_keep_their_dots() {
+        let o = parse("material.\"Material.001\".kd=[1, 0, 0]").unwrap();
+        assert_eq!(o.path, ["material", "Material.001", "kd"]);
+        assert_eq!((o.key_col, o.value_col), (25, 28));
+        let o = parse(" point_light.0.intensity = [2, 2, 2]").unwrap();
+        assert_eq!(o.path, ["point_light", "0", "intensity"]);
+        assert_eq!(o.key_col, 16);
+        assert!(parse("material.\"open.kd=1").is_err());
+        assert!(parse("a..b=1").is_err());
     }
 
     #[test]

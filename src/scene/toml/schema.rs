@@ -69,6 +69,8 @@ pub(super) const POLYGON: &[&str] = &["vertices", "normals", "material"];
 pub(super) const TRIANGLE: &[&str] = &["vertices", "normals", "uv", "material"];
 pub(super) const QUAD: &[&str] = &["corner", "edge1", "edge2", "material"];
 pub(super) const MESH: &[&str] = &["file", "mtl", "material", "translate", "rotate", "scale"];
+pub(super) const GLTF: &[&str] =
+    &["file", "translate", "rotate", "scale", "use_camera", "use_lights", "scene_index"];
 pub(super) const TOP: &[&str] = &[
     "image",
     "camera",
@@ -84,6 +86,7 @@ pub(super) const TOP: &[&str] = &[
     "cylinder",
     "cone",
     "polygon",
+    "gltf",
 ];
 
 static CHECKER_S: Schema = leaf(CHECKER);
@@ -102,6 +105,7 @@ static SCENE: Schema = Schema {
         ("triangle", Child::Array(&leaf(TRIANGLE))),
         ("quad", Child::Array(&leaf(QUAD))),
         ("mesh", Child::Array(&leaf(MESH))),
+        ("gltf", Child::Array(&leaf(GLTF))),
         ("cylinder", Child::Array(&leaf(CYLINDER))),
         ("cone", Child::Array(&leaf(CONE))),
         ("polygon", Child::Array(&leaf(POLYGON))),
@@ -209,6 +213,7 @@ mod tests {
             ("[[triangle]]", TRIANGLE),
             ("[[quad]]", QUAD),
             ("[[mesh]]", MESH),
+            ("[[gltf]]", GLTF),
         ] {
             assert_eq!(serde_keys(header), sorted(keys), "{header}");
         }

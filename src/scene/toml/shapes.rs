@@ -233,22 +233,61 @@ pub(super) fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
 }
 
 fn mesh_transform(md: &file::MeshDef, check: &Check) -> Result<glam::Affine3A, SceneError> {
-    let translate =
-        md.translate.as_ref().map(|t| check.vec3(t, "mesh translate")).transpose()?.unwrap_or(Vec3A::ZERO);
-    let rotate = md.rotate.as_ref().map(|r| check.vec3(r, "mesh rotate")).transpose()?.unwrap_or(Vec3A::ZERO);
-    let scale = match &md.scale {
+    placement(&md.translate, &md.rotate, &md.scale, "mesh", check)
+}
+
+/// `translate`, `rotate` (degrees about x, then y, then z) and `scale` as one transform: scale,
+/// then rotate, then translate.
+fn placement(
+    translate: &Option<Vec3Def>,
+    rotate: &Option<Vec3Def>,
+    scale: &Option<Spanned<file::Num3>>,
+    what: &str,
+    check: &Check,
+) -> Result<glam::Affine3A, SceneError> {
+    let translate = translate
+        .as_ref()
+        .map(|t| check.vec3(t, &format!("{what} translate")))
+        .transpose()?
+        .unwrap_or(Vec3A::ZERO);
+    let rotate =
+        rotate.as_ref().map(|r| check.vec3(r, &format!("{what} rotate"))).transpose()?.unwrap_or(Vec3A::ZERO);
+    let scale = match scale {
         Some(s) => {
-            let v = check.triple(s.span(), s.get_ref().to_array(), "mesh scale")?;
+            let v = check.triple(s.span(), s.get_ref().to_array(), &format!("{what} scale"))?;
             if v.x == 0.0 || v.y == 0.0 || v.z == 0.0 {
-                return Err(check.err(s.span(), "mesh scale must not be zero on any axis"));
+                return Err(check.err(s.span(), format!("{what} scale must not be zero on any axis")));
             }
             v
         }
         None => Vec3A::ONE,
     };
-    // Scale, then rotate about x, then y, then z (degrees), then translate.
     let r = glam::Quat::from_rotation_z(rotate.z.to_radians())
         * glam::Quat::from_rotation_y(rotate.y.to_radians())
         * glam::Quat::from_rotation_x(rotate.x.to_radians());
     Ok(glam::Affine3A::from_scale_rotation_translation(scale.into(), r, translate.into()))
+}
+
+/// `[[gltf]]`: the file's nodes placed by the entry's transform; its materials, except those the
+/// scene names itself; its camera and lights where the entry asks for them.
+pub(super) fn gltf(t: &mut Build, g: &file::GltfDef) -> Result<(), SceneError> {
+    let transform = placement(&g.translate, &g.rotate, &g.scale, "gltf", &t.check)?;
+    let path = t.b.files.resolve(t.base, g.file.get_ref()).map_err(|e| t.check.err(g.file.span(), e))?;
+    let opts = crate::scene::gltf::GltfOptions { scene: g.scene_index, camera: None };
+    let ids = &t.materials.ids;
+    let overrides = |name: &str| ids.get(name).copied();
+    let found = crate::scene::gltf::read(&path, &mut t.b, transform, &opts, &overrides).map_err(|e| {
+        t.check.err(g.file.span(), format!("cannot load glTF \"{}\": {e}", quote(g.file.get_ref())))
+    })?;
+    if g.use_camera.as_ref().is_some_and(|u| *u.get_ref()) {
+        let Some((camera, _)) = found.camera else {
+            return Err(t.check.err(g.file.span(), "use_camera = true, but the glTF scene has no camera"));
+        };
+        t.b.camera = camera;
+    }
+    if g.use_lights == Some(true) {
+        t.b.lights.extend(found.lights);
+    }
+    t.b.summary.extend(found.summary);
+    Ok(())
 }

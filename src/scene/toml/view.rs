@@ -12,9 +12,21 @@ use glam::{Vec3, Vec3A};
 
 /// The camera of the file, checked.
 pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneError> {
+    let taken = def.gltf.iter().find_map(|g| g.use_camera.as_ref().filter(|u| *u.get_ref()));
     let Some(cam) = &def.camera else {
+        if taken.is_some() {
+            // A stand-in until the glTF file's camera is read.
+            return Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 40.0)
+                .ok_or_else(|| check.err(0..0, "cannot set up a camera"));
+        }
         return Err(check.err(0..0, "missing [camera] section (eye, look_at, fov)"));
     };
+    if let Some(u) = taken {
+        return Err(check.err(
+            u.span(),
+            "use_camera = true takes the glTF file's camera: the scene's [camera] must go (or set use_camera = false)",
+        ));
+    }
     let cam_span = cam.span();
     let cam = cam.get_ref();
     let eye = check.vec3(&cam.eye, "camera eye")?;
