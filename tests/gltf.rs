@@ -151,7 +151,10 @@ fn the_base_colour_texture_multiplies_the_factor() {
     bin.extend_from_slice(&png);
     views.as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": uv_at, "byteLength": uv.len()}));
     views.as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": png_at, "byteLength": png.len()}));
-    accessors.as_array_mut().unwrap().push(json!({"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"}));
+    accessors
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"}));
     let doc = json!({
         "asset": {"version": "2.0"},
         "extensionsUsed": ["KHR_lights_punctual"],

@@ -342,6 +342,26 @@ fn read_unguarded(
         ),
         format!("glTF: {} camera(s), {} light(s)", cameras.len(), lights.len()),
     ];
+    let named = |p: &Placed, what: String| {
+        format!("glTF: {what} at nodes[{}] \"{}\"", p.node.index(), p.node.name().unwrap_or(""))
+    };
+    let mut summary = summary;
+    for p in &cameras {
+        let kind = p.node.camera().map_or("", |c| match c.projection() {
+            gltf::camera::Projection::Perspective(_) => "perspective",
+            gltf::camera::Projection::Orthographic(_) => "orthographic",
+        });
+        summary.push(named(p, format!("{kind} camera")));
+    }
+    for p in placed.iter().filter(|p| p.node.light().is_some()) {
+        use gltf::khr_lights_punctual::Kind;
+        let kind = p.node.light().map_or("", |l| match l.kind() {
+            Kind::Directional => "directional",
+            Kind::Point => "point",
+            Kind::Spot { .. } => "spot",
+        });
+        summary.push(named(p, format!("{kind} light")));
+    }
     Ok(Found { camera, lights, summary })
 }
 
