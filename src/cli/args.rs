@@ -76,6 +76,9 @@ pub struct CheckArgs {
     /// For a glTF scene: the camera (its node's or its own name) instead of the first.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
+    /// For an animated scene: check frame K (from 0) instead of frame 0.
+    #[arg(long, value_name = "K")]
+    pub frame: Option<u32>,
 }
 
 #[derive(Args, Clone)]
@@ -150,6 +153,14 @@ pub struct RenderArgs {
     /// For a glTF scene: the camera (its node's or its own name) instead of the first.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
+    /// For an animated scene: render frame K alone (from 0). K may be `auto`, read from
+    /// $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "K", value_parser = frame, conflicts_with = "frames")]
+    pub frame: Option<Frame>,
+    /// For an animated scene: render frames A to B inclusive (default: every frame). Outputs
+    /// name the frame with {frame} or {frame:04}.
+    #[arg(long, value_name = "A..B", value_parser = frames)]
+    pub frames: Option<[u32; 2]>,
     /// Refuse files the scene references outside its own folder (absolute paths, `..` escapes,
     /// symbolic links): for render services that take scenes from others.
     #[arg(long)]
@@ -160,6 +171,30 @@ pub struct RenderArgs {
     /// Print nothing but errors and warnings.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `--frame K`: frame `K`, or `None` for `auto` (the batch scheduler's array index).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frame(pub Option<u32>);
+
+fn frame(s: &str) -> Result<Frame, String> {
+    match s.trim() {
+        "auto" => Ok(Frame(None)),
+        k => k
+            .parse()
+            .map(|k| Frame(Some(k)))
+            .map_err(|_| format!("expected a frame number or auto, not \"{}\"", glint::names::quote(s))),
+    }
+}
+
+fn frames(s: &str) -> Result<[u32; 2], String> {
+    let bad = || format!("expected A..B (two frame numbers, A <= B), not \"{}\"", glint::names::quote(s));
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    let (a, b): (u32, u32) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if a > b {
+        return Err(bad());
+    }
+    Ok([a, b])
 }
 
 /// `--tile I/N`: tile `index` of `count` (`None`: `auto`, from the batch scheduler's index).

@@ -14,6 +14,7 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     let opts = LoadOptions {
         restrict_paths: args.restrict_paths,
         gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
+        frame: args.frame,
         ..Default::default()
     };
     let (scene, report) = load(&args.scene, &opts)?;
@@ -63,6 +64,9 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
         None => println!("  bounds: empty scene"),
     }
     println!("  BVH nodes: {}", scene.accel.node_count());
+    if let Some(n) = report.frames {
+        println!("  animation: {n} frame(s)");
+    }
     for line in &report.summary {
         println!("  {line}");
     }

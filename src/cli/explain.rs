@@ -7,6 +7,9 @@ use glint::explain::{explain, HitNode, PixelExplanation, RayNode};
 use std::fmt::Write;
 
 pub fn run(args: ExplainArgs) -> Result<(), String> {
+    if args.render.frames.is_some() {
+        return Err("glint: --frames is for glint render; explain one frame with --frame K".into());
+    }
     let out = outputs(&args.render)?;
     let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None)?;
     let [x, y] = args.pixel;

@@ -4,6 +4,7 @@
 pub mod args;
 pub mod check;
 pub mod explain;
+pub mod frames;
 pub mod load;
 pub mod merge;
 pub mod progress;

@@ -74,15 +74,7 @@ fn check_paths(targets: &[(PathBuf, Format)], stats: Option<&Path>) -> Result<()
 fn tile_window(t: Tile, width: u32, height: u32) -> Result<scene::Window, String> {
     let i = match t.index {
         Some(i) => i,
-        None => {
-            let (var, v) = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
-                .iter()
-                .find_map(|var| std::env::var(var).ok().map(|v| (var, v)))
-                .ok_or("I is auto but neither $SLURM_ARRAY_TASK_ID nor $JOB_COMPLETION_INDEX is set")?;
-            v.trim()
-                .parse()
-                .map_err(|_| format!("${var} is \"{}\", not a whole number", glint::names::quote(&v)))?
-        }
+        None => super::frames::array_index("I")?,
     };
     scene::Window::band(i, t.count, width, height)
 }
@@ -172,6 +164,18 @@ pub(super) fn load_for(
         restrict_paths: args.restrict_paths,
         files,
         gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
+        frame: match args.frame {
+            None => None,
+            Some(super::args::Frame(Some(k))) => Some(k),
+            Some(super::args::Frame(None)) => {
+                if args.tile.is_some_and(|t| t.index.is_none()) {
+                    return Err(
+                        "glint: --frame auto and --tile auto/N: one array index cannot be both".into()
+                    );
+                }
+                Some(super::frames::array_index("--frame").map_err(|e| format!("glint: --frame: {e}"))?)
+            }
+        },
     };
     if let Some(t) = args.threads {
         // Parsing and the BVH build keep to --threads too (the render and the PNG conversion
@@ -187,6 +191,15 @@ pub(super) fn load_for(
 }
 
 pub fn run(args: RenderArgs) -> Result<(), String> {
+    match super::frames::plan(&args)? {
+        None => render_one(&args),
+        Some(frames) => super::frames::render_frames(&args, &frames, render_one),
+    }
+}
+
+/// One render of the command line's scene (for an animated scene, of `args.frame`).
+fn render_one(args: &RenderArgs) -> Result<(), String> {
+    let args = args.clone();
     let Outputs { targets, mut png, aov } = outputs(&args)?;
     if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
         if !args.quiet {

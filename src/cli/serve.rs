@@ -14,6 +14,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         (!render.outputs.is_empty(), "-o/--output"),
         (render.stats_json.is_some(), "--stats-json"),
         (render.no_overwrite, "--no-overwrite"),
+        (render.frames.is_some(), "--frames"),
     ] {
         if given {
             return Err(format!("glint: {flag} is for glint render; serve writes no files"));

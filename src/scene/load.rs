@@ -10,7 +10,7 @@ use super::model::Scene;
 use super::nff;
 use super::obj::bare;
 use super::sources::Lines;
-use super::toml::{build, overrides};
+use super::toml::{animation, build, overrides};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -108,6 +108,9 @@ pub struct LoadOptions {
     pub files: Option<Files>,
     /// For a glTF scene: which of its scenes and cameras (`--scene-index`, `--camera`).
     pub gltf: GltfOptions,
+    /// For an animated TOML scene: the frame (`None`: frame 0). Its keys' values are set before
+    /// `sets`, as `--set` would set them.
+    pub frame: Option<u32>,
 }
 
 /// How long reading took, split as the statistics report it.
@@ -124,6 +127,8 @@ pub struct LoadReport {
     pub warnings: Vec<String>,
     /// What the file holds, in words, for `glint check` (glTF's nodes, instances, cameras).
     pub summary: Vec<String>,
+    /// An animated scene's number of frames.
+    pub frames: Option<u32>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
     /// The scene names its sampling (see [`BuildNotes::sampling_given`]).
@@ -136,6 +141,7 @@ impl LoadReport {
         LoadReport {
             warnings: notes.warnings,
             summary: notes.summary,
+            frames: None,
             meshes_read: notes.meshes_read,
             sampling_given: notes.sampling_given,
             times: LoadTimes { parse, build },
@@ -193,11 +199,32 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
         Format::Obj | Format::Ply | Format::Gltf | Format::Glb => {
             Err(SceneError::whole(&label, "a bare mesh or a glTF scene is read from its file"))
         }
-        Format::Toml if opts.sets.is_empty() => load_toml(text, &label, base, &files),
         Format::Toml => {
-            // The file alone first, so that its own errors point into it.
-            load_toml(text, &label, base, &files)?;
-            apply_overrides(text, &label, base, &opts.sets, &files)
+            let animation = animation::read(&Source { file: &label, text })?;
+            let mut sets = match (&animation, opts.frame) {
+                (None, Some(_)) => return Err(SceneError::whole("--frame", "the scene has no [animation]")),
+                (None, None) => Vec::new(),
+                (Some(a), f) => {
+                    let f = f.unwrap_or(0);
+                    if f >= a.frames {
+                        return Err(SceneError::whole(
+                            "--frame",
+                            format!("frame {f} is past the scene's last frame, {}", a.frames - 1),
+                        ));
+                    }
+                    a.sets(f)
+                }
+            };
+            sets.extend(opts.sets.iter().cloned());
+            let (scene, mut report) = if sets.is_empty() {
+                load_toml(text, &label, base, &files)?
+            } else {
+                // The file alone first, so that its own errors point into it.
+                load_toml(text, &label, base, &files)?;
+                apply_overrides(text, &label, base, &sets, &files)?
+            };
+            report.frames = animation.map(|a| a.frames);
+            Ok((scene, report))
         }
     }
 }
@@ -220,6 +247,9 @@ fn check_options(opts: &LoadOptions, format: Format) -> Result<(), SceneError> {
     let gltf = matches!(format, Format::Gltf | Format::Glb);
     if !gltf && (opts.gltf.scene.is_some() || opts.gltf.camera.is_some()) {
         return Err(SceneError::whole("--scene-index/--camera", "apply to glTF scenes only (.gltf, .glb)"));
+    }
+    if opts.frame.is_some() && format != Format::Toml {
+        return Err(SceneError::whole("--frame", "frames are those of a TOML scene's [animation]"));
     }
     if !opts.sets.is_empty() && format != Format::Toml {
         return Err(SceneError::whole("--set", "overrides apply to TOML scenes only"));

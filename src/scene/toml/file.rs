@@ -42,6 +42,8 @@ pub struct SceneFile {
     pub polygon: Vec<PolygonDef>,
     #[serde(default)]
     pub gltf: Vec<GltfDef>,
+    /// Read by [`super::animation`]; a frame's scene is the file with its keys set.
+    pub animation: Option<AnimationDef>,
 }
 
 /// `[[gltf]]`: a glTF file's content placed like a mesh, its camera and lights taken on request.
@@ -303,4 +305,22 @@ impl<'de> Deserialize<'de> for Numbers {
         }
         d.deserialize_any(V)
     }
+}
+
+/// `[animation]`: the frames and the keys (read by `animation`, not by the build).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnimationDef {
+    pub frames: Spanned<u32>,
+    #[serde(default)]
+    pub key: Vec<KeyDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyDef {
+    pub path: Spanned<String>,
+    pub frame: Spanned<u32>,
+    pub value: Spanned<toml::Value>,
+    pub interpolation: Option<Spanned<String>>,
 }

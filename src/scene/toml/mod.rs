@@ -2,6 +2,7 @@
 //! checks it and resolves names to ids, `overrides` applies `--set PATH=VALUE`, `controls`
 //! lists what a live page may override.
 
+pub mod animation;
 pub mod build;
 mod check;
 mod context;

@@ -87,8 +87,13 @@ pub(super) const TOP: &[&str] = &[
     "cone",
     "polygon",
     "gltf",
+    "animation",
 ];
 
+pub(super) const ANIMATION: &[&str] = &["frames", "key"];
+pub(super) const ANIMATION_KEY: &[&str] = &["path", "frame", "value", "interpolation"];
+static KEY_S: Schema = leaf(ANIMATION_KEY);
+static ANIMATION_S: Schema = Schema { keys: ANIMATION, children: &[("key", Child::Array(&KEY_S))] };
 static CHECKER_S: Schema = leaf(CHECKER);
 static MATERIAL_S: Schema = Schema { keys: MATERIAL, children: &[("checker", Child::Table(&CHECKER_S))] };
 static SCENE: Schema = Schema {
@@ -109,6 +114,7 @@ static SCENE: Schema = Schema {
         ("cylinder", Child::Array(&leaf(CYLINDER))),
         ("cone", Child::Array(&leaf(CONE))),
         ("polygon", Child::Array(&leaf(POLYGON))),
+        ("animation", Child::Table(&ANIMATION_S)),
     ],
 };
 
@@ -214,6 +220,8 @@ mod tests {
             ("[[quad]]", QUAD),
             ("[[mesh]]", MESH),
             ("[[gltf]]", GLTF),
+            ("[animation]\nframes = 1", ANIMATION),
+            ("[animation]\nframes = 1\n[[animation.key]]\npath = \"a\"\nframe = 0\nvalue = 1", ANIMATION_KEY),
         ] {
             assert_eq!(serde_keys(header), sorted(keys), "{header}");
         }
