@@ -31,6 +31,16 @@ pub struct Camera {
     pub fov: Fov,
     /// Primary rays start this far from the eye (NFF's `hither`); 0 for glint scenes.
     pub hither: f32,
+    /// A thin lens instead of the pinhole (depth of field).
+    pub lens: Option<Lens>,
+}
+
+/// A thin lens: eye rays leave a disc of `radius` around the eye (in the plane of `right` and
+/// `up'`) and meet where the pinhole ray meets the focal plane, `focus` along `forward`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lens {
+    pub radius: f32,
+    pub focus: f32,
 }
 
 /// The map from image points (pixel units, x right, y down) to the view plane at distance 1:
@@ -41,14 +51,73 @@ pub struct Raster {
     pub cy: f32,
     pub sx: f32,
     pub sy: f32,
+    /// A pixel's grid of stratified samples (columns, rows): the lens is stratified over the
+    /// same cells. (1, 1) for one point a pixel.
+    pub strata: (u32, u32),
+}
+
+/// A well-mixed 64-bit hash (SplitMix64's finaliser).
+fn scramble(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A point of the unit disc for `(a, b)` in [0, 1)², by Shirley and Chiu's concentric map (which
+/// keeps strata of the square strata of the disc).
+fn concentric(a: f32, b: f32) -> (f32, f32) {
+    let (x, y) = (2.0 * a - 1.0, 2.0 * b - 1.0);
+    if x == 0.0 && y == 0.0 {
+        return (0.0, 0.0);
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (r, phi) =
+        if x.abs() > y.abs() { (x, quarter * (y / x)) } else { (y, 2.0 * quarter - quarter * (x / y)) };
+    (r * phi.cos(), r * phi.sin())
 }
 
 impl Camera {
+    /// The point of the lens disc (unit radius) for the image point `(px, py)`: which of the
+    /// pixel's strata the point lies in picks a lens stratum, through a permutation of the pixel's
+    /// own, jittered inside it; all from the point's coordinates alone, so that a point shared by
+    /// pixels or traced by a region render gets the same lens point.
+    pub fn lens_point(r: &Raster, px: f32, py: f32) -> (f32, f32) {
+        let (cols, rows) = (r.strata.0.max(1), r.strata.1.max(1));
+        let n = cols * rows;
+        let (x, y) = (px.floor(), py.floor());
+        let cell = ((px - x) * cols as f32).min(cols as f32 - 1.0) as u32
+            + cols * ((py - y) * rows as f32).min(rows as f32 - 1.0) as u32;
+        let pixel = scramble(((x as i64 as u64) << 32) ^ (y as i64 as u64 & 0xffff_ffff));
+        // s -> (s·m + o) mod n with m coprime to n: a permutation of the cells.
+        let mut m = (pixel % n as u64) as u32 | 1;
+        while gcd(m, n) != 1 {
+            m += 1;
+        }
+        let o = ((pixel >> 32) % n as u64) as u32;
+        let lens_cell = ((cell as u64 * m as u64 + o as u64) % n as u64) as u32;
+        let jitter = scramble(pixel ^ ((px.to_bits() as u64) << 32 | py.to_bits() as u64));
+        let ja = (jitter >> 40) as f32 / (1u64 << 24) as f32;
+        let jb = ((jitter >> 16) & 0xff_ffff) as f32 / (1u64 << 24) as f32;
+        let a = ((lens_cell % cols) as f32 + ja) / cols as f32;
+        let b = ((lens_cell / cols) as f32 + jb) / rows as f32;
+        concentric(a.min(0.999_999_9), b.min(0.999_999_9))
+    }
+
+    /// The thin lens's eye ray through `(px, py)`: from the lens point towards the point where
+    /// the pinhole ray meets the focal plane `focus` along `forward`.
+    fn lens_ray(&self, r: &Raster, lens: Lens, px: f32, py: f32) -> Ray {
+        let d = self.direction(r, px, py);
+        let focal = self.eye + d * (lens.focus / d.dot(self.forward));
+        let (lx, ly) = Self::lens_point(r, px, py);
+        let origin = self.eye + lens.radius * (lx * self.right + ly * self.up);
+        Ray::new(origin, (focal - origin).normalize())
+    }
+
     fn frame(eye: Vec3A, look_at: Vec3A, up: Vec3A, fov: Fov) -> Option<Camera> {
         let forward = (look_at - eye).try_normalize()?;
         let right = forward.cross(up).try_normalize()?;
         let up = right.cross(forward);
-        Some(Camera { eye, forward, right, up, fov, hither: 0.0 })
+        Some(Camera { eye, forward, right, up, fov, hither: 0.0, lens: None })
     }
 
     fn tan_half(deg: f32) -> Option<f32> {
@@ -93,7 +162,7 @@ impl Camera {
                 (2.0 * tan_half / span(w), 2.0 * tan_half / span(h))
             }
         };
-        Raster { cx: 0.5 * w, cy: 0.5 * h, sx, sy }
+        Raster { cx: 0.5 * w, cy: 0.5 * h, sx, sy, strata: (1, 1) }
     }
 
     /// The unit direction through the image point `(px, py)`:
@@ -116,9 +185,19 @@ impl Camera {
                 let v = (r.cy - py) * r.sy;
                 Ray::new(self.eye + u * self.right + v * self.up, self.forward)
             }
-            _ => Ray::new(self.eye, self.direction(r, px, py)),
+            _ => match self.lens {
+                None => Ray::new(self.eye, self.direction(r, px, py)),
+                Some(lens) => self.lens_ray(r, lens, px, py),
+            },
         };
         ray.tmin = self.hither;
         ray
     }
+}
+
+fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
 }

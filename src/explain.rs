@@ -131,7 +131,7 @@ pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String
         ));
     }
     let color = pixel_color(scene, x, y)?;
-    let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
+    let raster = render::raster_for(scene, &img);
     let (fx, fy) = (x as f32, y as f32);
     let places: Vec<([f32; 2], f32)> = match img.sampling {
         Sampling::Centre => vec![([fx + 0.5, fy + 0.5], 1.0)],

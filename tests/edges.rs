@@ -411,6 +411,8 @@ fn the_scene_reference_and_the_example_hold_the_same_keys() {
         "angle",
         "projection",
         "ortho_height",
+        "aperture",
+        "focus_distance",
         "highlight",
         "kd_texture",
         "uv_scale",

@@ -16,5 +16,5 @@ mod worker;
 
 pub use adaptive::pixel_points;
 pub use rows::{render_pixel, sample_offset, sample_random};
-pub use run::{pool, render, use_threads, RenderOptions};
+pub use run::{pool, raster_for, render, use_threads, RenderOptions};
 pub use worker::{Progress, Worker};

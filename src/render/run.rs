@@ -56,14 +56,25 @@ fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
     pool(opts.threads).map(Some)
 }
 
+/// The raster map of the scene's camera for the image settings `img`: the SPD's corner framing
+/// for corner sampling, and the stratified grid of a pixel (which a thin lens stratifies over).
+pub fn raster_for(scene: &Scene, img: &crate::scene::ImageSettings) -> crate::camera::Raster {
+    // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
+    // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
+    let mut raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
+    if img.sampling == Sampling::Stratified {
+        let cols = (img.samples as f64).sqrt().ceil() as u32;
+        raster.strata = (cols, img.samples.div_ceil(cols.max(1)));
+    }
+    raster
+}
+
 /// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for
 /// (or the window and layers of `opts`).
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
     let pool = own_pool(opts)?;
     let img = &scene.image;
-    // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
-    // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
-    let raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
+    let raster = raster_for(scene, img);
     let layout = aov::layout(opts.layers.unwrap_or(img.aov), scene.lights.len());
     let progress = &opts.progress;
     let win = opts.window.or(img.crop).unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });

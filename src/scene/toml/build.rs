@@ -156,6 +156,7 @@ pub fn build<'a>(
             up: Vec3A::Y,
             fov: crate::camera::Fov::Vertical { tan_half: 0.5 },
             hither: 0.0,
+            lens: None,
         }
     });
     let mut b = SceneBuilder::new(camera);

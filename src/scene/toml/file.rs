@@ -89,6 +89,9 @@ pub struct CameraDef {
     pub projection: Option<Spanned<String>>,
     /// The orthographic camera's extent: the world-space height the image spans.
     pub ortho_height: Option<Spanned<f32>>,
+    /// The thin lens's radius (0: the pinhole) and focus distance (default: eye to look_at).
+    pub aperture: Option<Spanned<f32>>,
+    pub focus_distance: Option<Spanned<f32>>,
     pub hither: Option<Spanned<f32>>,
 }
 

@@ -38,8 +38,18 @@ pub(super) const IMAGE: &[&str] = &[
     "background",
     "aov",
 ];
-pub(super) const CAMERA: &[&str] =
-    &["eye", "look_at", "up", "fov", "angle", "projection", "ortho_height", "hither"];
+pub(super) const CAMERA: &[&str] = &[
+    "eye",
+    "look_at",
+    "up",
+    "fov",
+    "angle",
+    "projection",
+    "ortho_height",
+    "aperture",
+    "focus_distance",
+    "hither",
+];
 pub(super) const AMBIENT: &[&str] = &["intensity"];
 pub(super) const MATERIAL: &[&str] = &[
     "ka",

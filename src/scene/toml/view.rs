@@ -58,6 +58,27 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
             }
         },
     };
+    let aperture = match &cam.aperture {
+        Some(a) => check.non_negative(a, "camera aperture")?,
+        None => 0.0,
+    };
+    if orthographic && aperture > 0.0 {
+        let span = cam.aperture.as_ref().map_or(cam_span.clone(), |a| a.span());
+        return Err(
+            check.err(span, "a thin lens (aperture > 0) needs a perspective camera, not an orthographic one")
+        );
+    }
+    let focus = match &cam.focus_distance {
+        Some(f) => {
+            let v = check.finite(f, "camera focus_distance")?;
+            if v <= 0.0 {
+                return Err(check.err(f.span(), format!("camera focus_distance must be positive, not {v}")));
+            }
+            v
+        }
+        None => (look_at - eye).length(),
+    };
+    let lens = (aperture > 0.0).then_some(crate::camera::Lens { radius: aperture, focus });
     if orthographic {
         if let Some(f) = cam.fov.as_ref().or(cam.angle.as_ref()) {
             return Err(check.err(f.span(), "an orthographic camera takes ortho_height, not fov or angle"));
@@ -104,6 +125,10 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
     } else {
         Camera::nff(eye, look_at, up, deg, hither)
     };
+    let camera = camera.map(|mut c| {
+        c.lens = lens;
+        c
+    });
     let camera = camera.ok_or_else(|| {
         let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
         check.err(span, "camera up must not be parallel to the view direction")
