@@ -193,8 +193,14 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
     // Changing a control gives a new frame, with the override: the server's overrides become
     // the control's, its image the render of them, and the page shows that frame.
     let kr = d.element("input[data-path='material.mirror.kr']");
-    d.browser("POST", &format!("/element/{kr}/clear"), None);
-    d.browser("POST", &format!("/element/{kr}/value"), Some(json!({"text": "0.25\u{E007}"})));
+    // Select all and type over it (Ctrl+A, the modifier released, the value, Enter): one change
+    // event. Clearing first would send a change of its own, and its new frame's refresh could
+    // put the file's value back before the typing.
+    d.browser(
+        "POST",
+        &format!("/element/{kr}/value"),
+        Some(json!({"text": "\u{E009}a\u{E000}0.25\u{E007}"})),
+    );
     let t0 = Instant::now();
     while s.get_text("/set").1 != "material.mirror.kr=0.25\n" {
         assert!(t0.elapsed() < WAIT, "the control's override never reached the server");
