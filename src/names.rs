@@ -1,5 +1,5 @@
 //! Names a user may misspell (keys, materials, layers): the closest valid one, for "did you mean",
-//! and values quoted short in messages.
+//! values quoted short in messages, and names percent-encoded in URIs decoded.
 
 /// The most characters of a value a message quotes; longer values are cut with an ellipsis.
 pub const QUOTE_MAX: usize = 60;
@@ -11,6 +11,29 @@ pub fn quote(value: &str) -> String {
         None => value.to_string(),
         Some((end, _)) => format!("{}… ({} characters)", &value[..end], value.chars().count()),
     }
+}
+
+/// `s` with its `%XX` escapes decoded (a `%` not followed by two hex digits kept as it is), and
+/// `+` read as a space where `plus_is_space` (HTML form encoding, as in query strings; a URI's
+/// path keeps its `+`). Bytes that do not make UTF-8 become U+FFFD.
+pub fn percent_decode(s: &str, plus_is_space: bool) -> String {
+    let b = s.as_bytes();
+    let hex = |i: usize| b.get(i).and_then(|&c| (c as char).to_digit(16));
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        match (b[i], hex(i + 1), hex(i + 2)) {
+            (b'%', Some(h), Some(l)) => {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+            (b'+', _, _) if plus_is_space => out.push(b' '),
+            (c, _, _) => out.push(c),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 /// The closest of `names` to `name` by edit distance, if it is close enough to be a typo.

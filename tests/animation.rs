@@ -71,7 +71,9 @@ value = 64
 "#;
 
 fn sets(frame: u32) -> Vec<String> {
-    let a = animation::read(&Source { file: "a.toml", text: SCENE }).unwrap().unwrap();
+    let src = Source { file: "a.toml", text: SCENE };
+    let def = glint::scene::toml::build::parse(&src).unwrap().animation.unwrap();
+    let a = animation::read(&src, &def).unwrap();
     assert_eq!(a.frames, 11);
     a.sets(frame)
 }

@@ -70,15 +70,28 @@ pub struct CheckArgs {
     /// Refuse files the scene references outside its own folder (absolute paths, `..`, links).
     #[arg(long)]
     pub restrict_paths: bool,
+    #[command(flatten)]
+    pub gltf: GltfArgs,
+    /// For an animated scene: check frame K (from 0) instead of frame 0.
+    #[arg(long, value_name = "K")]
+    pub frame: Option<u32>,
+}
+
+/// Which of a glTF file's scenes and cameras (render, explain, serve and check alike).
+#[derive(Args, Clone)]
+pub struct GltfArgs {
     /// For a glTF scene: which of its scenes (from 0) instead of its default one.
     #[arg(long, value_name = "N")]
     pub scene_index: Option<usize>,
     /// For a glTF scene: the camera (its node's or its own name) instead of the first.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
-    /// For an animated scene: check frame K (from 0) instead of frame 0.
-    #[arg(long, value_name = "K")]
-    pub frame: Option<u32>,
+}
+
+impl GltfArgs {
+    pub fn options(&self) -> glint::scene::gltf::GltfOptions {
+        glint::scene::gltf::GltfOptions { scene: self.scene_index, camera: self.camera.clone() }
+    }
 }
 
 #[derive(Args, Clone)]
@@ -147,12 +160,8 @@ pub struct RenderArgs {
     /// For a bare .obj scene: the MTL to use instead of the file's own mtllib.
     #[arg(long, value_name = "FILE")]
     pub mtl: Option<PathBuf>,
-    /// For a glTF scene: which of its scenes (from 0) instead of its default one.
-    #[arg(long, value_name = "N")]
-    pub scene_index: Option<usize>,
-    /// For a glTF scene: the camera (its node's or its own name) instead of the first.
-    #[arg(long, value_name = "NAME")]
-    pub camera: Option<String>,
+    #[command(flatten)]
+    pub gltf: GltfArgs,
     /// For an animated scene: render frame K alone (from 0). K may be `auto`, read from
     /// $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "K", value_parser = frame, conflicts_with = "frames")]

@@ -13,7 +13,7 @@ fn count(n: usize, one: &str, many: &str) -> String {
 pub fn run(args: CheckArgs) -> Result<(), String> {
     let opts = LoadOptions {
         restrict_paths: args.restrict_paths,
-        gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
+        gltf: args.gltf.options(),
         frame: args.frame,
         ..Default::default()
     };

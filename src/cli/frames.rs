@@ -15,25 +15,36 @@ pub fn array_index(what: &str) -> Result<u32, String> {
     v.trim().parse().map_err(|_| format!("${var} is \"{}\", not a whole number", glint::names::quote(&v)))
 }
 
+/// The frame `--frame` names: its number, or for `auto` the batch scheduler's array index
+/// (which `--tile auto/N` cannot take as well).
+pub fn frame_asked(args: &RenderArgs) -> Result<Option<u32>, String> {
+    match args.frame {
+        None => Ok(None),
+        Some(Frame(Some(k))) => Ok(Some(k)),
+        Some(Frame(None)) if args.tile.is_some_and(|t| t.index.is_none()) => {
+            Err("glint: --frame auto and --tile auto/N: one array index cannot be both".into())
+        }
+        Some(Frame(None)) => array_index("--frame").map(Some).map_err(|e| format!("glint: {e}")),
+    }
+}
+
 /// The frames to render: `None` for a still (a scene without `[animation]` and no frame asked
 /// for); else the list (`--frame K` alone, `--frames A..B`, or every frame of the scene).
 pub fn plan(args: &RenderArgs) -> Result<Option<Vec<u32>>, String> {
-    if let Some(Frame(k)) = args.frame {
-        if k.is_none() && args.tile.is_some_and(|t| t.index.is_none()) {
-            return Err("glint: --frame auto and --tile auto/N: one array index cannot be both".into());
-        }
-        let k = match k {
-            Some(k) => k,
-            None => array_index("--frame").map_err(|e| format!("glint: {e}"))?,
-        };
+    if let Some(k) = frame_asked(args)? {
         return Ok(Some(vec![k]));
     }
     // A file that cannot be read, or whose animation is in error, is left to the load, which
-    // says so in its own words.
+    // says so in its own words. A file that never says "animation" has none: stills are not
+    // parsed an extra time to learn it.
     let frames = match &args.scene {
         Some(p) if Format::of(p) == Some(Format::Toml) => std::fs::read_to_string(p).ok().and_then(|text| {
+            if !text.contains("animation") {
+                return None;
+            }
             let src = scene::Source { file: &p.display().to_string(), text: &text };
-            scene::toml::animation::read(&src).ok().flatten().map(|a| a.frames)
+            let def = scene::toml::build::parse(&src).ok()?.animation?;
+            scene::toml::animation::read(&src, &def).ok().map(|a| a.frames)
         }),
         _ => None,
     };

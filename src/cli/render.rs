@@ -163,19 +163,8 @@ pub(super) fn load_for(
         mtl: args.mtl.clone(),
         restrict_paths: args.restrict_paths,
         files,
-        gltf: scene::gltf::GltfOptions { scene: args.scene_index, camera: args.camera.clone() },
-        frame: match args.frame {
-            None => None,
-            Some(super::args::Frame(Some(k))) => Some(k),
-            Some(super::args::Frame(None)) => {
-                if args.tile.is_some_and(|t| t.index.is_none()) {
-                    return Err(
-                        "glint: --frame auto and --tile auto/N: one array index cannot be both".into()
-                    );
-                }
-                Some(super::frames::array_index("--frame").map_err(|e| format!("glint: --frame: {e}"))?)
-            }
-        },
+        gltf: args.gltf.options(),
+        frame: super::frames::frame_asked(args)?,
     };
     if let Some(t) = args.threads {
         // Parsing and the BVH build keep to --threads too (the render and the PNG conversion

@@ -200,7 +200,10 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
             Err(SceneError::whole(&label, "a bare mesh or a glTF scene is read from its file"))
         }
         Format::Toml => {
-            let animation = animation::read(&Source { file: &label, text })?;
+            let src = Source { file: &label, text };
+            let t0 = Instant::now();
+            let def = build::parse(&src)?;
+            let animation = def.animation.as_ref().map(|a| animation::read(&src, a)).transpose()?;
             let mut sets = match (&animation, opts.frame) {
                 (None, Some(_)) => return Err(SceneError::whole("--frame", "the scene has no [animation]")),
                 (None, None) => Vec::new(),
@@ -216,13 +219,11 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                 }
             };
             sets.extend(opts.sets.iter().cloned());
-            let (scene, mut report) = if sets.is_empty() {
-                load_toml(text, &label, base, &files)?
-            } else {
-                // The file alone first, so that its own errors point into it.
-                load_toml(text, &label, base, &files)?;
-                apply_overrides(text, &label, base, &sets, &files)?
-            };
+            // The file alone first, so that its own errors point into it.
+            let (mut scene, mut report) = build_toml(def, &src, Lines::new(text), t0, base, &files)?;
+            if !sets.is_empty() {
+                (scene, report) = apply_overrides(text, &label, base, &sets, &files)?;
+            }
             report.frames = animation.map(|a| a.frames);
             Ok((scene, report))
         }
@@ -285,9 +286,21 @@ fn load_toml_placed(
     let src = Source { file: label, text };
     let t0 = Instant::now();
     let def = build::parse(&src)?;
+    build_toml(def, &src, lines, t0, base, files)
+}
+
+/// Builds a parsed TOML file model whose parse began at `t0`.
+fn build_toml(
+    def: super::toml::file::SceneFile,
+    src: &Source,
+    lines: Lines,
+    t0: Instant,
+    base: &Path,
+    files: &Files,
+) -> Result<(Scene, LoadReport), SceneError> {
     let parse = t0.elapsed();
     let t1 = Instant::now();
-    let (scene, notes) = build::build(def, &src, lines, base, files)?;
+    let (scene, notes) = build::build(def, src, lines, base, files)?;
     Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
 }
 

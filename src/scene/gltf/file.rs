@@ -23,28 +23,8 @@ pub fn uri_bytes(uri: &str, base: &Path, files: &Files) -> Result<Vec<u8>, Strin
             .decode(data)
             .map_err(|e| format!("a bad base64 data: URI: {e}"));
     }
-    let path = files.resolve(base, &percent_decode(uri))?;
+    let path = files.resolve(base, &crate::names::percent_decode(uri, false))?;
     files.read(&path).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let hex = |i: usize| b.get(i).and_then(|&c| (c as char).to_digit(16));
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        match (b[i], hex(i + 1), hex(i + 2)) {
-            (b'%', Some(h), Some(l)) => {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-            }
-            (c, _, _) => {
-                out.push(c);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }
 
 /// Reads and validates the document at `path` and its buffers.

@@ -16,7 +16,6 @@
 use super::file::AnimationDef;
 use super::overrides;
 use crate::scene::error::{SceneError, Source};
-use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::{Table, Value};
 
@@ -78,16 +77,10 @@ fn lookup<'a>(doc: &'a Table, path: &[String]) -> Option<&'a Value> {
     Some(v)
 }
 
-/// The file's `[animation]`, its keys checked against the document: each path must be one
-/// `--set` accepts whose value is a number or an array of numbers of the same shape as the
-/// file's (where the file gives one). `None` where the file has no animation.
-pub fn read(src: &Source) -> Result<Option<Animation>, SceneError> {
-    #[derive(Deserialize)]
-    struct Only {
-        animation: Option<AnimationDef>,
-    }
-    let Ok(only) = toml::from_str::<Only>(src.text) else { return Ok(None) };
-    let Some(def) = only.animation else { return Ok(None) };
+/// The file's `[animation]` (`def`, as the file model parsed it from `src`), its keys checked
+/// against the document: each path must be one `--set` accepts whose value is a number or an
+/// array of numbers of the same shape as the file's (where the file gives one).
+pub fn read(src: &Source, def: &AnimationDef) -> Result<Animation, SceneError> {
     if *def.frames.get_ref() == 0 {
         return Err(src.error(def.frames.span(), "animation frames must be at least 1"));
     }
@@ -190,7 +183,7 @@ pub fn read(src: &Source) -> Result<Option<Animation>, SceneError> {
     for t in &mut tracks {
         t.keys.sort_by_key(|k| k.0);
     }
-    Ok(Some(Animation { frames: *def.frames.get_ref(), tracks }))
+    Ok(Animation { frames: *def.frames.get_ref(), tracks })
 }
 
 /// The tangent at key `i` of a smooth track, per component.
