@@ -2,6 +2,7 @@
 //! points map onto it.
 
 use crate::geometry::Ray;
+use crate::sampling::{concentric, scramble, unit_pair};
 use glam::Vec3A;
 
 /// How the field of view is given.
@@ -56,26 +57,6 @@ pub struct Raster {
     pub strata: (u32, u32),
 }
 
-/// A well-mixed 64-bit hash (SplitMix64's finaliser).
-fn scramble(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// A point of the unit disc for `(a, b)` in [0, 1)², by Shirley and Chiu's concentric map (which
-/// keeps strata of the square strata of the disc).
-fn concentric(a: f32, b: f32) -> (f32, f32) {
-    let (x, y) = (2.0 * a - 1.0, 2.0 * b - 1.0);
-    if x == 0.0 && y == 0.0 {
-        return (0.0, 0.0);
-    }
-    let quarter = std::f32::consts::FRAC_PI_4;
-    let (r, phi) =
-        if x.abs() > y.abs() { (x, quarter * (y / x)) } else { (y, 2.0 * quarter - quarter * (x / y)) };
-    (r * phi.cos(), r * phi.sin())
-}
-
 impl Camera {
     /// The point of the lens disc (unit radius) for the image point `(px, py)`: which of the
     /// pixel's strata the point lies in picks a lens stratum, through a permutation of the pixel's
@@ -96,8 +77,7 @@ impl Camera {
         let o = ((pixel >> 32) % n as u64) as u32;
         let lens_cell = ((cell as u64 * m as u64 + o as u64) % n as u64) as u32;
         let jitter = scramble(pixel ^ ((px.to_bits() as u64) << 32 | py.to_bits() as u64));
-        let ja = (jitter >> 40) as f32 / (1u64 << 24) as f32;
-        let jb = ((jitter >> 16) & 0xff_ffff) as f32 / (1u64 << 24) as f32;
+        let (ja, jb) = unit_pair(jitter);
         let a = ((lens_cell % cols) as f32 + ja) / cols as f32;
         let b = ((lens_cell / cols) as f32 + jb) / rows as f32;
         concentric(a.min(0.999_999_9), b.min(0.999_999_9))

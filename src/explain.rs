@@ -10,6 +10,8 @@
 use crate::accel::{Hit, Visit, NO_SUB};
 use crate::color::{is_black, Rgb};
 use crate::geometry::{Ray, Shape};
+use crate::light::{AreaShape, Incident, Light};
+use crate::material::Material;
 use crate::render::{self, RenderOptions};
 use crate::scene::{Sampling, Scene, Window};
 use crate::shade;
@@ -67,7 +69,7 @@ pub struct HitNode {
     pub material: String,
     /// `ka·Ia`.
     pub ambient: [f32; 3],
-    pub lights: Vec<LightTerm>,
+    pub lights: Vec<LightEntry>,
     /// `F` where the material uses the Fresnel equation for `kr` and `kt`.
     pub fresnel: Option<f32>,
     /// The weights used: `kr_eff`, `kt_eff` (total internal reflection moves `kt` to `kr`; zero
@@ -78,7 +80,52 @@ pub struct HitNode {
     pub refracted: Option<Box<RayNode>>,
 }
 
-/// One light's line at a hit.
+/// One light's entry at a hit: a point light's, a directional or spot light's terms, or an area
+/// light's points.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum LightEntry {
+    Point(LightTerm),
+    Area(AreaTerm),
+}
+
+impl LightEntry {
+    /// The light's number, from 1.
+    pub fn light(&self) -> usize {
+        match self {
+            LightEntry::Point(t) => t.light,
+            LightEntry::Area(a) => a.light,
+        }
+    }
+
+    /// What the light adds to the local intensity.
+    pub fn local(&self) -> [f32; 3] {
+        match self {
+            LightEntry::Point(t) => t.local,
+            LightEntry::Area(a) => a.local,
+        }
+    }
+}
+
+/// An area light at a hit: one entry for each of its points, each shaped as a point light's.
+#[derive(Clone, Debug, Serialize)]
+pub struct AreaTerm {
+    pub light: usize,
+    /// `parallelogram` or `sphere`.
+    pub area: &'static str,
+    pub samples: u32,
+    /// The whole light's `Ip` (each point has `Ip/samples`).
+    pub intensity: [f32; 3],
+    /// The mean of the points' `S` (0 for a point with no shadow ray): the `shadow` layer's
+    /// share of this light.
+    pub shadow: [f32; 3],
+    /// The sum of the points' `local`.
+    pub local: [f32; 3],
+    pub points: Vec<LightTerm>,
+}
+
+/// One light's line at a hit: a point, directional or spot light, or one of an area light's
+/// points.
 #[derive(Clone, Debug, Serialize)]
 pub struct LightTerm {
     /// Numbered from 1, as the `light<k>` layers.
@@ -170,6 +217,16 @@ fn pixel_color(scene: &Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
     };
     let p = render::render(scene, &opts)?.0.get(0, 0);
     Ok([p[0], p[1], p[2]])
+}
+
+/// A hit's point and the vectors its terms use: `N` and `Ng` facing the ray, `V`, and `μ`.
+#[derive(Clone, Copy)]
+struct At {
+    p: Vec3A,
+    n: Vec3A,
+    ng: Vec3A,
+    v: Vec3A,
+    mu: f32,
 }
 
 /// The tracer's recursion, recorded.
@@ -265,42 +322,44 @@ impl Explainer<'_> {
         let ambient = m.ambient_term(ka, scene.ambient);
         node.ambient = ambient.to_array();
         let mut local_sum = ambient;
+        let at = At { p: s.p, n, ng, v, mu };
         for (i, light) in scene.lights.iter().enumerate() {
-            let Some(inc) = light.illuminate(s.p) else { continue };
-            let n_dot_l = n.dot(inc.l);
-            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
-            let r_dot_v = shade::highlight_cos(m.highlight, n, inc.l, v);
-            let lit = n_dot_l > 0.0 && !is_black(inc.ip_over_d);
-            let mut term = LightTerm {
-                light: i + 1,
-                l: a3(inc.l),
-                distance: inc.distance.is_finite().then_some(inc.distance),
-                intensity: inc.ip.to_array(),
-                attenuation: inc.attenuation,
-                n_dot_l,
-                shadow: None,
-                blockers: Vec::new(),
-                diffuse: if lit { shade::diffuse(kd, n_dot_l).to_array() } else { [0.0; 3] },
-                r_dot_v,
-                specular: if lit && !is_black(ks) {
-                    shade::specular(ks, r_dot_v, m.n).to_array()
-                } else {
-                    [0.0; 3]
-                },
-                local: [0.0; 3],
-            };
-            if lit {
-                let (sv, blockers) = self.transmission(s.p, ng, inc.l, inc.distance);
-                term.shadow = Some(sv.to_array());
-                term.blockers = blockers;
-                if !is_black(sv) {
-                    let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
-                    let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
-                    term.local = (d + sp).to_array();
-                    local_sum += d + sp;
+            let mut points = Vec::new();
+            light.for_each_incident(s.p, i, |inc, share| {
+                points.push((self.light_term(i, &inc, m, (kd, ks_tex), &at), share));
+            });
+            match light {
+                Light::Area(a) => {
+                    let mut area = AreaTerm {
+                        light: i + 1,
+                        area: match a.shape {
+                            AreaShape::Parallelogram { .. } => "parallelogram",
+                            AreaShape::Sphere { .. } => "sphere",
+                        },
+                        samples: a.samples,
+                        intensity: a.intensity.to_array(),
+                        shadow: [0.0; 3],
+                        local: [0.0; 3],
+                        points: Vec::with_capacity(points.len()),
+                    };
+                    let (mut sv, mut local) = (Rgb::ZERO, Rgb::ZERO);
+                    for (term, share) in points {
+                        sv += Rgb::from(term.shadow.unwrap_or([0.0; 3])) * share;
+                        local += Rgb::from(term.local);
+                        area.points.push(term);
+                    }
+                    (area.shadow, area.local) = (sv.to_array(), local.to_array());
+                    // The tracer adds an area light's points up first, then the sum.
+                    local_sum += local;
+                    node.lights.push(LightEntry::Area(area));
+                }
+                _ => {
+                    for (term, _) in points {
+                        local_sum += Rgb::from(term.local);
+                        node.lights.push(LightEntry::Point(term));
+                    }
                 }
             }
-            node.lights.push(term);
         }
         let mut color = local_sum;
         if depth < self.max_depth {
@@ -324,6 +383,51 @@ impl Explainer<'_> {
             }
         }
         (color, node)
+    }
+
+    /// One incident's terms at a hit (the body of `Tracer::shade_hit`'s light loop, recorded).
+    fn light_term(
+        &self,
+        i: usize,
+        inc: &Incident,
+        m: &Material,
+        (kd, ks_tex): (Rgb, Rgb),
+        at: &At,
+    ) -> LightTerm {
+        let At { p, n, ng, v, mu } = *at;
+        let n_dot_l = n.dot(inc.l);
+        let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
+        let r_dot_v = shade::highlight_cos(m.highlight, n, inc.l, v);
+        let lit = n_dot_l > 0.0 && !is_black(inc.ip_over_d);
+        let mut term = LightTerm {
+            light: i + 1,
+            l: a3(inc.l),
+            distance: inc.distance.is_finite().then_some(inc.distance),
+            intensity: inc.ip.to_array(),
+            attenuation: inc.attenuation,
+            n_dot_l,
+            shadow: None,
+            blockers: Vec::new(),
+            diffuse: if lit { shade::diffuse(kd, n_dot_l).to_array() } else { [0.0; 3] },
+            r_dot_v,
+            specular: if lit && !is_black(ks) {
+                shade::specular(ks, r_dot_v, m.n).to_array()
+            } else {
+                [0.0; 3]
+            },
+            local: [0.0; 3],
+        };
+        if lit {
+            let (sv, blockers) = self.transmission(p, ng, inc.l, inc.distance);
+            term.shadow = Some(sv.to_array());
+            term.blockers = blockers;
+            if !is_black(sv) {
+                let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
+                let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
+                term.local = (d + sp).to_array();
+            }
+        }
+        term
     }
 
     /// A spawned ray traced, unless the tracer would not trace it (`Tracer::spawn`).

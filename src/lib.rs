@@ -41,6 +41,7 @@ pub mod material;
 pub mod names;
 pub mod output;
 pub mod render;
+pub mod sampling;
 pub mod scene;
 pub mod serve;
 pub mod shade;

@@ -16,6 +16,8 @@ pub const MAX_IMAGE_SIDE: u32 = 65536;
 pub const MAX_PIXELS: u64 = 1 << 27;
 /// Largest number of samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
+/// The most points an area light may take per shading point: each is a shadow ray.
+pub const MAX_AREA_SAMPLES: u32 = 4096;
 /// The most times adaptive sampling splits a pixel: at 8 a pixel may rest on 257 × 257 points
 /// (the corner grid's coordinates, `2^8` a pixel, stay exact in f32 up to the largest image).
 pub const MAX_ADAPTIVE_DEPTH: u32 = 8;

@@ -10,6 +10,8 @@ use crate::accel::{Hit, Occluder, Visit};
 use crate::aov::Terms;
 use crate::color::{is_black, Rgb};
 use crate::geometry::{offset_ray_origin, Ray};
+use crate::light::{AreaLight, Incident, Light};
+use crate::material::Material;
 use crate::scene::Scene;
 use crate::shade;
 use glam::Vec3A;
@@ -123,6 +125,20 @@ pub(crate) fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Re
     }
     let finite = origin.is_finite() && l.is_finite() && l != Vec3A::ZERO;
     Err(if finite { Rgb::ONE } else { Rgb::ZERO })
+}
+
+/// A hit as the local model sees it: the point, `N` and `Ng` facing the ray, `V`, `μ`, the
+/// material and its coefficients there.
+#[derive(Clone, Copy)]
+struct At<'m> {
+    p: Vec3A,
+    n: Vec3A,
+    ng: Vec3A,
+    v: Vec3A,
+    mu: f32,
+    m: &'m Material,
+    kd: Rgb,
+    ks_tex: Rgb,
 }
 
 /// Traces rays through a scene. Holds the pending-ray list so that it is allocated once per thread.
@@ -273,27 +289,16 @@ impl<'a> Tracer<'a> {
             t.n = n;
             t.albedo = kd;
         }
+        let at = At { p: s.p, n, ng, v, mu, m, kd, ks_tex };
         for (i, light) in scene.lights.iter().enumerate() {
-            let Some(inc) = light.illuminate(s.p) else {
-                continue;
-            };
-            let n_dot_l = n.dot(inc.l);
-            if n_dot_l <= 0.0 || is_black(inc.ip_over_d) {
-                continue; // no shadow ray where N·L ≤ 0 or no light arrives (outside a spot's cone)
-            }
-            let sv = self.transmission(i, s.p, ng, inc.l, inc.distance);
-            if is_black(sv) {
+            // An area light's points in a loop of their own, apart from the other lights' one
+            // incident: through one closure for both, mount's render took 6% longer.
+            if let Light::Area(a) = light {
+                local += self.area_light(i, a, &at, terms.as_deref_mut());
                 continue;
             }
-            let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
-            let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
-            let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
-            local += d + sp;
-            if let Some(t) = terms.as_deref_mut() {
-                t.diffuse += d;
-                t.specular += sp;
-                t.lights[i] = d + sp;
-                t.shadow += sv;
+            if let Some(inc) = light.illuminate(s.p) {
+                local += self.incident(i, &inc, 1.0, &at, terms.as_deref_mut());
             }
         }
         if let Some(t) = terms {
@@ -311,6 +316,47 @@ impl<'a> Tracer<'a> {
             }
         }
         local
+    }
+
+    /// What one incident adds to the local intensity at `at`: `S·Ip/d'·(kd (N·L) + ks (R·V)^n)`,
+    /// nothing (and no shadow ray) where `N·L ≤ 0` or no light arrives (outside a spot's cone).
+    /// Its terms go to `terms`, `S` by `share`, the incident's share of its light.
+    #[inline(always)]
+    fn incident(&mut self, i: usize, inc: &Incident, share: f32, at: &At, terms: Option<&mut Terms>) -> Rgb {
+        let At { p, n, ng, v, mu, m, kd, ks_tex } = *at;
+        let n_dot_l = n.dot(inc.l);
+        if n_dot_l <= 0.0 || is_black(inc.ip_over_d) {
+            return Rgb::ZERO;
+        }
+        let sv = self.transmission(i, p, ng, inc.l, inc.distance);
+        if is_black(sv) {
+            return Rgb::ZERO;
+        }
+        let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
+        let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
+        let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
+        if let Some(t) = terms {
+            t.diffuse += d;
+            t.specular += sp;
+            // An area light's points add up to its one layer, and their mean `S` to its `S`.
+            t.lights[i] += d + sp;
+            t.shadow += sv * share;
+        }
+        d + sp
+    }
+
+    /// The sum of an area light's points' [`Tracer::incident`]s at `at`.
+    #[inline(never)]
+    fn area_light(&mut self, i: usize, a: &AreaLight, at: &At, mut terms: Option<&mut Terms>) -> Rgb {
+        let seed = AreaLight::seed(at.p, i);
+        let share = 1.0 / a.samples.max(1) as f32;
+        let mut sum = Rgb::ZERO;
+        for j in 0..a.samples {
+            if let Some(inc) = a.point_light(a.point(at.p, j, seed)).illuminate(at.p) {
+                sum += self.incident(i, &inc, share, at, terms.as_deref_mut());
+            }
+        }
+        sum
     }
 
     /// A ray from `p` (moved off the surface to the side `side`) along `dir`, pending with its

@@ -234,3 +234,59 @@ fn keys_in_error_are_located() {
     let e = bad("[[animation.key]]\npath = \"camera.fov\"\nframe = 0\nvalue = 30.0\nspeed = 2\n");
     assert!(e.contains("unknown key `speed`"), "{e}");
 }
+
+/// An animated scene with one key on `path`, frames 0 to 3.
+fn keyed(path: &str, from: &str, to: &str) -> String {
+    format!(
+        "[image]\nwidth = 32\nheight = 24\n[camera]\neye = [0.0, 1.0, 6.0]\nlook_at = [0.0, 0.5, 0.0]\nfov = 40\n\
+         [[point_light]]\nposition = [3.0, 5.0, 4.0]\nintensity = [1.0, 1.0, 1.0]\n\
+         [material.m]\nkd = [0.7, 0.3, 0.2]\nks = 0.4\n\
+         [[sphere]]\ncenter = [0.0, 0.5, 0.0]\nradius = 0.5\nmaterial = \"m\"\n\
+         [[sphere]]\ncenter = [1.2, 0.4, 0.3]\nradius = 0.4\n\
+         [animation]\nframes = 4\n\
+         [[animation.key]]\npath = \"{path}\"\nframe = 0\nvalue = {from}\n\
+         [[animation.key]]\npath = \"{path}\"\nframe = 3\nvalue = {to}\n"
+    )
+}
+
+#[test]
+fn frames_share_the_bvh_where_only_camera_lights_or_materials_move() {
+    use glint::scene::{load, Input, LoadOptions, Reuse};
+    let frames = |text: &str| -> Vec<(bool, Vec<[f32; 4]>)> {
+        let reuse = Reuse::default();
+        (0..4)
+            .map(|f| {
+                let opts = LoadOptions { frame: Some(f), reuse: Some(reuse.clone()), ..Default::default() };
+                let (scene, report) = load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap();
+                let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+                reuse.keep(scene);
+                (report.bvh_reused, film.pixels)
+            })
+            .collect()
+    };
+    let alone = |text: &str, f: u32| {
+        let opts = LoadOptions { frame: Some(f), ..Default::default() };
+        let scene = load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap().0;
+        glint::render::render(&scene, &Default::default()).unwrap().0.pixels
+    };
+    for (path, from, to) in [
+        ("camera.eye", "[0.0, 1.0, 6.0]", "[3.0, 2.0, 5.0]"),
+        ("point_light.0.intensity", "[1.0, 1.0, 1.0]", "[0.2, 0.4, 0.9]"),
+        ("material.m.kd", "[0.7, 0.3, 0.2]", "[0.1, 0.8, 0.3]"),
+    ] {
+        let text = keyed(path, from, to);
+        for (f, (reused, pixels)) in frames(&text).into_iter().enumerate() {
+            assert!(reused, "{path}: frame {f} built its BVH again");
+            assert!(pixels == alone(&text, f as u32), "{path}: frame {f} differs from its own load");
+        }
+    }
+    // A moving sphere is new geometry each frame: frames 1 to 3 build their own BVH, and still
+    // render as their own loads do.
+    let text = keyed("sphere.1.center", "[1.2, 0.4, 0.3]", "[-1.0, 0.4, 0.8]");
+    let got = frames(&text);
+    assert!(got[0].0, "frame 0's value is the file's: the file's BVH serves it");
+    for (f, (reused, pixels)) in got.into_iter().enumerate().skip(1) {
+        assert!(!reused, "frame {f}: the sphere moved, yet the BVH was reused");
+        assert!(pixels == alone(&text, f as u32), "frame {f} differs from its own load");
+    }
+}

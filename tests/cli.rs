@@ -198,7 +198,7 @@ fn check_prints_what_the_scene_holds() {
     let out = String::from_utf8_lossy(&o.stdout);
     for want in [
         "primitives: 1 sphere, 69453 triangles, 0 cones",
-        "lights: 2 (1 point, 1 directional, 0 spot)",
+        "lights: 2 (1 point, 1 directional, 0 spot, 0 area)",
         "materials: 3",
         "BVH nodes:",
         "bounds:",

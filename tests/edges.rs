@@ -422,6 +422,7 @@ fn the_scene_reference_and_the_example_hold_the_same_keys() {
         "uv",
         "mtl",
         "spot_light",
+        "area_light",
         "cylinder",
         "cone",
         "polygon",

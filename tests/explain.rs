@@ -5,7 +5,7 @@
 mod common;
 
 use common::{Light, Mat, Prim, RefScene};
-use glint::explain::{explain, RayNode};
+use glint::explain::{explain, LightEntry, RayNode};
 use glint::scene::{Input, LoadOptions, Sampling, Scene};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -138,7 +138,8 @@ fn close(a: [f32; 3], b: [f32; 3], what: &str) {
 fn check_ray(r: &RayNode, seen: &mut [usize; 6]) {
     let Some(h) = &r.hit else { return };
     let mut want = h.ambient;
-    for l in &h.lights {
+    for entry in &h.lights {
+        let LightEntry::Point(l) = entry else { panic!("no area lights here") };
         match l.shadow {
             None => assert_eq!(l.local, [0.0; 3], "no shadow ray, no light"),
             Some(s) => {
@@ -243,7 +244,7 @@ fn the_terms_are_the_layers_of_a_one_sample_render() {
         };
         close(h.ambient, layer("ambient"), "ambient layer");
         for l in &h.lights {
-            close(l.local, layer(&format!("light{}", l.light)), "light layer");
+            close(l.local(), layer(&format!("light{}", l.light())), "light layer");
         }
         let reflected =
             h.reflected.as_ref().map_or([0.0; 3], |r| std::array::from_fn(|k| h.kr[k] * r.color[k]));

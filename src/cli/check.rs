@@ -50,11 +50,12 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     }
     let kinds = |f: fn(&Light) -> bool| scene.lights.iter().filter(|l| f(l)).count();
     println!(
-        "  lights: {} ({} point, {} directional, {} spot)",
+        "  lights: {} ({} point, {} directional, {} spot, {} area)",
         scene.lights.len(),
         kinds(|l| matches!(l, Light::Point { .. })),
         kinds(|l| matches!(l, Light::Directional { .. })),
-        kinds(|l| matches!(l, Light::Spot { .. }))
+        kinds(|l| matches!(l, Light::Spot { .. })),
+        kinds(|l| matches!(l, Light::Area(_)))
     );
     println!("  materials: {}", scene.materials.len());
     match scene.bounds() {

@@ -3,7 +3,7 @@
 
 use super::args::ExplainArgs;
 use super::render::{display_for, load_for, outputs};
-use glint::explain::{explain, HitNode, PixelExplanation, RayNode};
+use glint::explain::{explain, HitNode, LightEntry, LightTerm, PixelExplanation, RayNode};
 use std::fmt::Write;
 
 pub fn run(args: ExplainArgs) -> Result<(), String> {
@@ -11,7 +11,7 @@ pub fn run(args: ExplainArgs) -> Result<(), String> {
         return Err("glint: --frames is for glint render; explain one frame with --frame K".into());
     }
     let out = outputs(&args.render)?;
-    let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None)?;
+    let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None, None)?;
     let [x, y] = args.pixel;
     let e = explain(&scene, x, y).map_err(|e| format!("glint: --pixel {x},{y}: {e}"))?;
     if args.json {
@@ -79,38 +79,60 @@ fn hit(s: &mut String, h: &HitNode, indent: usize) {
         h.material
     );
     let _ = writeln!(s, "{pad}ambient ka·Ia = {}", v3(h.ambient));
-    for l in &h.lights {
-        let d = l.distance.map_or("at infinity".to_string(), |d| format!("d = {d}"));
-        let shadow = match l.shadow {
-            None => "no shadow ray (N·L <= 0 or no light arrives)".to_string(),
-            Some(sv) if l.blockers.is_empty() => format!("S = {} (nothing in the way)", v3(sv)),
-            Some(sv) => {
-                let b: Vec<String> =
-                    l.blockers.iter().map(|b| format!("{} kt {}", b.source, v3(b.kt))).collect();
-                format!("S = {} (crossing {})", v3(sv), b.join(", "))
+    for entry in &h.lights {
+        match entry {
+            LightEntry::Point(l) => light_lines(s, &pad, &format!("light {}", l.light), l),
+            LightEntry::Area(a) => {
+                let _ = writeln!(
+                    s,
+                    "{pad}light {}: area light ({}), {} points of Ip/{} each, Ip = {}, mean S = {}, local = {} (the sum of its points)",
+                    a.light,
+                    a.area,
+                    a.samples,
+                    a.samples,
+                    v3(a.intensity),
+                    v3(a.shadow),
+                    v3(a.local)
+                );
+                let inner = format!("{pad}  ");
+                for (j, l) in a.points.iter().enumerate() {
+                    light_lines(s, &inner, &format!("point {}", j + 1), l);
+                }
             }
-        };
-        let _ = writeln!(
-            s,
-            "{pad}light {}: L = {}, {d}, Ip = {}, d' = {}, N·L = {}, {shadow}",
-            l.light,
-            v3(l.l),
-            v3(l.intensity),
-            l.attenuation,
-            l.n_dot_l
-        );
-        let _ = writeln!(
-            s,
-            "{pad}  diffuse kd (N·L) = {}, specular ks (R·V)^n = {} (R·V = {}), local S·Ip/d'·(diffuse + specular) = {}",
-            v3(l.diffuse),
-            v3(l.specular),
-            l.r_dot_v,
-            v3(l.local)
-        );
+        }
     }
     let fresnel = h.fresnel.map_or(String::new(), |f| format!(" (Fresnel F = {f})"));
     let _ = writeln!(s, "{pad}kr_eff = {}, kt_eff = {}{fresnel}", v3(h.kr), v3(h.kt));
     for child in [&h.reflected, &h.refracted].into_iter().flatten() {
         ray(s, child, indent + 1);
     }
+}
+
+/// A light's (or an area light's point's) two lines: where it is, its shadow, then its terms.
+fn light_lines(s: &mut String, pad: &str, label: &str, l: &LightTerm) {
+    let d = l.distance.map_or("at infinity".to_string(), |d| format!("d = {d}"));
+    let shadow = match l.shadow {
+        None => "no shadow ray (N·L <= 0 or no light arrives)".to_string(),
+        Some(sv) if l.blockers.is_empty() => format!("S = {} (nothing in the way)", v3(sv)),
+        Some(sv) => {
+            let b: Vec<String> = l.blockers.iter().map(|b| format!("{} kt {}", b.source, v3(b.kt))).collect();
+            format!("S = {} (crossing {})", v3(sv), b.join(", "))
+        }
+    };
+    let _ = writeln!(
+        s,
+        "{pad}{label}: L = {}, {d}, Ip = {}, d' = {}, N·L = {}, {shadow}",
+        v3(l.l),
+        v3(l.intensity),
+        l.attenuation,
+        l.n_dot_l
+    );
+    let _ = writeln!(
+        s,
+        "{pad}  diffuse kd (N·L) = {}, specular ks (R·V)^n = {} (R·V = {}), local S·Ip/d'·(diffuse + specular) = {}",
+        v3(l.diffuse),
+        v3(l.specular),
+        l.r_dot_v,
+        v3(l.local)
+    );
 }

@@ -3,7 +3,7 @@
 //! each written as soon as it is done.
 
 use super::args::{Frame, RenderArgs};
-use glint::scene::{self, Format};
+use glint::scene::{self, Format, Reuse};
 use std::path::{Path, PathBuf};
 
 /// The batch scheduler's array index (Slurm's, or a Kubernetes Indexed Job's), for `auto`.
@@ -90,12 +90,14 @@ pub fn frame_path(path: &Path, frame: u32) -> Result<PathBuf, String> {
     Ok(PathBuf::from(out))
 }
 
-/// Renders `frames` one by one with `one`, each frame's outputs named by it.
+/// Renders `frames` one by one with `one`, each frame's outputs named by it; the BVH of one
+/// frame serves the next where the geometry is the same.
 pub fn render_frames(
     args: &RenderArgs,
     frames: &[u32],
-    one: fn(&RenderArgs) -> Result<(), String>,
+    one: fn(&RenderArgs, &Reuse) -> Result<(), String>,
 ) -> Result<(), String> {
+    let reuse = Reuse::default();
     let mut outputs = args.outputs.clone();
     if outputs.is_empty() {
         let stem = args
@@ -127,7 +129,7 @@ pub fn render_frames(
         a.frame = Some(Frame(Some(f)));
         a.outputs = outputs.iter().map(|p| frame_path(p, f)).collect::<Result<_, _>>()?;
         a.stats_json = args.stats_json.as_deref().map(|p| frame_path(p, f)).transpose()?;
-        one(&a)?;
+        one(&a, &reuse)?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use glint::aov::AovSet;
 use glint::color::Display;
 use glint::output::{self, Format, PngOptions};
 use glint::render::{self, Progress, RenderOptions};
-use glint::scene::{self, Files, LoadOptions, Scene};
+use glint::scene::{self, Files, LoadOptions, Reuse, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -156,6 +156,7 @@ pub(super) fn load_for(
     display: Display,
     aov: AovSet,
     files: Option<Files>,
+    reuse: Option<&Reuse>,
 ) -> Result<(Scene, scene::LoadReport), String> {
     glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
@@ -165,6 +166,7 @@ pub(super) fn load_for(
         files,
         gltf: args.gltf.options(),
         frame: super::frames::frame_asked(args)?,
+        reuse: reuse.cloned(),
     };
     if let Some(t) = args.threads {
         // Parsing and the BVH build keep to --threads too (the render and the PNG conversion
@@ -181,13 +183,14 @@ pub(super) fn load_for(
 
 pub fn run(args: RenderArgs) -> Result<(), String> {
     match super::frames::plan(&args)? {
-        None => render_one(&args),
+        None => render_one(&args, &Reuse::default()),
         Some(frames) => super::frames::render_frames(&args, &frames, render_one),
     }
 }
 
-/// One render of the command line's scene (for an animated scene, of `args.frame`).
-fn render_one(args: &RenderArgs) -> Result<(), String> {
+/// One render of the command line's scene (for an animated scene, of `args.frame`); its BVH is
+/// handed back to `reuse` for the next frame.
+fn render_one(args: &RenderArgs, reuse: &Reuse) -> Result<(), String> {
     let args = args.clone();
     let Outputs { targets, mut png, aov } = outputs(&args)?;
     if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
@@ -197,7 +200,7 @@ fn render_one(args: &RenderArgs) -> Result<(), String> {
         return Ok(());
     }
     check_paths(&targets, args.stats_json.as_deref())?;
-    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None)?;
+    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None, Some(reuse))?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }
@@ -230,13 +233,21 @@ fn render_one(args: &RenderArgs) -> Result<(), String> {
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
     let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
-        Stats::new(&scene, &counts, &report.times, render_time, write_time, pool.current_num_threads())
+        Stats::new(
+            &scene,
+            &counts,
+            (&report.times, report.bvh_reused),
+            render_time,
+            write_time,
+            pool.current_num_threads(),
+        )
     });
     if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
         // The statistics are an output too: written with the images, or none of them is.
         staged.add_bytes(path, stats.to_json().as_bytes())?;
     }
     staged.commit()?;
+    reuse.keep(scene);
     if counts.nonfinite_pixels > 0 {
         eprintln!(
             "warning: {} pixel(s) came out NaN or infinite and were written black",

@@ -12,6 +12,9 @@ pub struct Stats {
     pub primitives: Primitives,
     pub lights: usize,
     pub bvh_nodes: usize,
+    /// The BVH was the one an earlier frame of the sequence (or the file before its `--set`s)
+    /// built from the same geometry: `build` did not build it again.
+    pub bvh_reused: bool,
     /// Bytes the render model holds (geometry, shading data, BVH, textures): `Scene::memory_bytes`.
     pub scene_bytes: usize,
     pub threads: usize,
@@ -77,7 +80,7 @@ impl Stats {
     pub fn new(
         scene: &Scene,
         counts: &RayCounts,
-        load: &LoadTimes,
+        (load, bvh_reused): (&LoadTimes, bool),
         render: Duration,
         write: Duration,
         threads: usize,
@@ -103,6 +106,7 @@ impl Stats {
             primitives: Primitives { spheres, triangles, cones },
             lights: scene.lights.len(),
             bvh_nodes: scene.accel.node_count(),
+            bvh_reused,
             scene_bytes: scene.memory_bytes(),
             threads,
             image: Image {

@@ -82,6 +82,8 @@ pub struct SceneBuilder {
     pub ambient: Rgb,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
+    /// Where a BVH of the same geometry may be kept from an earlier load.
+    pub reuse: Option<super::reuse::Reuse>,
     /// The scene's own primitives (a mesh used once is flattened in here).
     pub(crate) top: MeshGeom,
     pub warnings: Vec<String>,
@@ -119,6 +121,8 @@ pub struct BuildNotes {
     /// to the same rule as the file's own `samples`. Otherwise `--samples` picks the sampling
     /// (the pixel centre for 1, stratified for more), replacing a default such as NFF's corners.
     pub sampling_given: bool,
+    /// The BVH was one kept from an earlier load of the same geometry ([`super::Reuse`]).
+    pub bvh_reused: bool,
 }
 
 impl SceneBuilder {
@@ -129,6 +133,7 @@ impl SceneBuilder {
             ambient: Rgb::ZERO,
             materials: Vec::new(),
             lights: Vec::new(),
+            reuse: None,
             top: MeshGeom::default(),
             warnings: Vec::new(),
             summary: Vec::new(),
@@ -295,12 +300,17 @@ impl SceneBuilder {
         let mesh_shapes: Vec<&[Shape]> = self.meshes.iter().map(|m| &m.shapes[..]).collect();
         let placed: Vec<Instance> =
             self.instances.iter().map(|i| Instance { mesh: i.mesh, to_world: i.to_world }).collect();
-        let accel = Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
+        let build = || Accel::build_with_instances(&self.top.shapes, &mesh_shapes, &placed);
+        let (accel, bvh_reused) = match &self.reuse {
+            Some(r) => r.accel(super::reuse::geometry_key(&self.top.shapes, &mesh_shapes, &placed), build),
+            None => (build(), false),
+        };
         let notes = BuildNotes {
             warnings: self.warnings,
             summary: self.summary,
             meshes_read: self.meshes_read,
             sampling_given: self.sampling_given,
+            bvh_reused,
         };
         let scene = Scene {
             image: self.image,

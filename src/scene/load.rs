@@ -9,6 +9,7 @@ use super::gltf::{self, GltfOptions};
 use super::model::Scene;
 use super::nff;
 use super::obj::bare;
+use super::reuse::Reuse;
 use super::sources::Lines;
 use super::toml::{animation, build, overrides};
 use std::path::{Path, PathBuf};
@@ -111,6 +112,10 @@ pub struct LoadOptions {
     /// For an animated TOML scene: the frame (`None`: frame 0). Its keys' values are set before
     /// `sets`, as `--set` would set them.
     pub frame: Option<u32>,
+    /// A BVH kept from an earlier load (a frame sequence's), taken where the geometry is the
+    /// same; `None`: a `Reuse` of this load's own, which the file alone and the file with its
+    /// `--set`s share.
+    pub reuse: Option<Reuse>,
 }
 
 /// How long reading took, split as the statistics report it.
@@ -133,6 +138,8 @@ pub struct LoadReport {
     pub meshes_read: usize,
     /// The scene names its sampling (see [`BuildNotes::sampling_given`]).
     pub sampling_given: bool,
+    /// The BVH was kept from an earlier load of the same geometry (`LoadOptions::reuse`).
+    pub bvh_reused: bool,
     pub times: LoadTimes,
 }
 
@@ -144,6 +151,7 @@ impl LoadReport {
             frames: None,
             meshes_read: notes.meshes_read,
             sampling_given: notes.sampling_given,
+            bvh_reused: notes.bvh_reused,
             times: LoadTimes { parse, build },
         }
     }
@@ -219,10 +227,16 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                 }
             };
             sets.extend(opts.sets.iter().cloned());
+            let at = TomlContext { base, files: &files, reuse: &opts.reuse.clone().unwrap_or_default() };
             // The file alone first, so that its own errors point into it.
-            let (mut scene, mut report) = build_toml(def, &src, Lines::new(text), t0, base, &files)?;
+            let (mut scene, mut report) = build_toml(def, &src, Lines::new(text), t0, &at)?;
             if !sets.is_empty() {
-                (scene, report) = apply_overrides(text, &label, base, &sets, &files)?;
+                at.reuse.keep(scene);
+                let alone = report.times;
+                (scene, report) = apply_overrides(text, &label, &sets, &at)?;
+                // Both builds are the load's time (the BVH is usually the first's).
+                report.times.parse += alone.parse;
+                report.times.build += alone.build;
             }
             report.frames = animation.map(|a| a.frames);
             Ok((scene, report))
@@ -270,9 +284,17 @@ fn finish_timed(
     Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
 }
 
+/// Where a TOML scene's build finds what it needs: the folder relative paths start in, the
+/// gate of its files, and the BVH it may reuse.
+struct TomlContext<'a> {
+    base: &'a Path,
+    files: &'a Files,
+    reuse: &'a Reuse,
+}
+
 /// A TOML scene text: parsed into the file model, then built.
-fn load_toml(text: &str, label: &str, base: &Path, files: &Files) -> Result<(Scene, LoadReport), SceneError> {
-    load_toml_placed(text, Lines::new(text), label, base, files)
+fn load_toml(text: &str, label: &str, at: &TomlContext) -> Result<(Scene, LoadReport), SceneError> {
+    load_toml_placed(text, Lines::new(text), label, at)
 }
 
 /// [`load_toml`] of an edited copy of a file, places told by `lines` (of the file).
@@ -280,13 +302,12 @@ fn load_toml_placed(
     text: &str,
     lines: Lines,
     label: &str,
-    base: &Path,
-    files: &Files,
+    at: &TomlContext,
 ) -> Result<(Scene, LoadReport), SceneError> {
     let src = Source { file: label, text };
     let t0 = Instant::now();
     let def = build::parse(&src)?;
-    build_toml(def, &src, lines, t0, base, files)
+    build_toml(def, &src, lines, t0, at)
 }
 
 /// Builds a parsed TOML file model whose parse began at `t0`.
@@ -295,12 +316,11 @@ fn build_toml(
     src: &Source,
     lines: Lines,
     t0: Instant,
-    base: &Path,
-    files: &Files,
+    at: &TomlContext,
 ) -> Result<(Scene, LoadReport), SceneError> {
     let parse = t0.elapsed();
     let t1 = Instant::now();
-    let (scene, notes) = build::build(def, src, lines, base, files)?;
+    let (scene, notes) = build::build(def, src, lines, at.base, at.files, at.reuse)?;
     Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
 }
 
@@ -308,9 +328,8 @@ fn build_toml(
 fn apply_overrides(
     text: &str,
     label: &str,
-    base: &Path,
     sets: &[String],
-    files: &Files,
+    at: &TomlContext,
 ) -> Result<(Scene, LoadReport), SceneError> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
@@ -327,17 +346,15 @@ fn apply_overrides(
     // Written into the file's own text where they can be, so that places (`glint explain`'s
     // sources) stay the file's; else the document written anew.
     let first = match overrides::splice(text, &parsed) {
-        Some((edited, splices)) => {
-            load_toml_placed(&edited, Lines::before(text, splices), label, base, files)
-        }
-        None => load_toml(&text_of(&all)?, label, base, files),
+        Some((edited, splices)) => load_toml_placed(&edited, Lines::before(text, splices), label, at),
+        None => load_toml(&text_of(&all)?, label, at),
     };
     if first.is_ok() || parsed.is_empty() {
         return first;
     }
     for o in &parsed {
         overrides::apply(&mut doc, o)?;
-        load_toml(&text_of(&doc)?, label, base, files).map_err(|e| {
+        load_toml(&text_of(&doc)?, label, at).map_err(|e| {
             // An unknown key is the path's fault: the caret goes under its last part.
             let (col, len) = if e.message.starts_with("unknown key") {
                 (o.key_col, o.path.last().map_or(1, |k| k.chars().count()))

@@ -5,7 +5,7 @@ use super::check::Check;
 use super::context::{Build, Materials};
 use super::file::{self, SceneFile};
 use super::shapes::{cone, gltf, meshes, polygon, quad, sphere, triangle, ConeDef};
-use super::view::{camera, image, lights};
+use super::view::{area_lights, camera, image, lights};
 use crate::camera::Camera;
 use crate::material::{Checker, Material};
 use crate::names::quote;
@@ -13,6 +13,7 @@ use crate::scene::builder::{BuildNotes, SceneBuilder};
 use crate::scene::error::{SceneError, Source};
 use crate::scene::files::Files;
 use crate::scene::model::Scene;
+use crate::scene::reuse::Reuse;
 use crate::scene::sources::Lines;
 use glam::Vec3A;
 use std::collections::HashMap;
@@ -143,6 +144,7 @@ pub fn build<'a>(
     lines: Lines<'a>,
     base: &'a Path,
     files: &Files,
+    reuse: &Reuse,
 ) -> Result<(Scene, BuildNotes), SceneError> {
     let check = Check { src };
     let mut errors = Vec::new();
@@ -161,6 +163,7 @@ pub fn build<'a>(
     });
     let mut b = SceneBuilder::new(camera);
     b.files = files.clone();
+    b.reuse = Some(reuse.clone());
     let file = b.sources.file(src.file);
     let materials = Materials { ids: HashMap::new() };
     let mut t = Build { check, b, errors, materials, base, lines, file };
@@ -218,6 +221,7 @@ pub fn build<'a>(
     t.each(&def.quad, quad);
     let cache = meshes(&def.mesh, &mut t);
     t.each(&def.gltf, gltf);
+    area_lights(&def, &mut t);
     // The OBJ files as read are not needed any more: freed before the BVH build allocates (peak
     // memory for a 1M-triangle OBJ 7% lower).
     drop(cache);

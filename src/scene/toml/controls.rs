@@ -45,7 +45,7 @@ const MATERIAL: [Offered; 8] = [
 ];
 
 /// The lights' arrays, what the page calls each, and the keys it offers.
-const LIGHTS: [(&str, &str, &[Offered]); 3] = [
+const LIGHTS: [(&str, &str, &[Offered]); 4] = [
     (
         "point_light",
         "point light",
@@ -62,6 +62,7 @@ const LIGHTS: [(&str, &str, &[Offered]); 3] = [
             ("attenuation", "vec3", "[1.0, 0.0, 0.0]"),
         ],
     ),
+    ("area_light", "area light", &[("intensity", "rgb", ""), ("attenuation", "vec3", "[1.0, 0.0, 0.0]")]),
 ];
 
 /// The controls of a TOML scene's text with `sets` applied: its materials and its lights, in

@@ -27,6 +27,8 @@ pub struct SceneFile {
     #[serde(default)]
     pub spot_light: Vec<SpotLightDef>,
     #[serde(default)]
+    pub area_light: Vec<Spanned<AreaLightDef>>,
+    #[serde(default)]
     pub sphere: Vec<SphereDef>,
     #[serde(default)]
     pub triangle: Vec<TriangleDef>,
@@ -153,6 +155,21 @@ pub struct SpotLightDef {
     pub exponent: Option<Spanned<f32>>,
     pub intensity: Vec3Def,
     pub attenuation: Option<Vec3Def>,
+}
+
+/// `[[area_light]]`: a parallelogram (`corner`, `edge1`, `edge2`) or a sphere (`center`,
+/// `radius`); which one is checked in `build`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaLightDef {
+    pub corner: Option<Vec3Def>,
+    pub edge1: Option<Vec3Def>,
+    pub edge2: Option<Vec3Def>,
+    pub center: Option<Vec3Def>,
+    pub radius: Option<Spanned<f32>>,
+    pub intensity: Vec3Def,
+    pub attenuation: Option<Vec3Def>,
+    pub samples: Option<Spanned<u32>>,
 }
 
 #[derive(Debug, Deserialize)]

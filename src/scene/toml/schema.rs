@@ -72,6 +72,8 @@ pub(super) const POINT_LIGHT: &[&str] = &["position", "intensity", "attenuation"
 pub(super) const DIRECTIONAL_LIGHT: &[&str] = &["direction", "intensity"];
 pub(super) const SPOT_LIGHT: &[&str] =
     &["position", "direction", "cutoff", "exponent", "intensity", "attenuation"];
+pub(super) const AREA_LIGHT: &[&str] =
+    &["corner", "edge1", "edge2", "center", "radius", "intensity", "attenuation", "samples"];
 pub(super) const SPHERE: &[&str] = &["center", "radius", "inside_only", "material"];
 pub(super) const CYLINDER: &[&str] = &["base", "apex", "radius", "inside_only", "material"];
 pub(super) const CONE: &[&str] = &["base", "base_radius", "apex", "apex_radius", "inside_only", "material"];
@@ -89,6 +91,7 @@ pub(super) const TOP: &[&str] = &[
     "point_light",
     "directional_light",
     "spot_light",
+    "area_light",
     "sphere",
     "triangle",
     "quad",
@@ -116,6 +119,7 @@ static SCENE: Schema = Schema {
         ("point_light", Child::Array(&leaf(POINT_LIGHT))),
         ("directional_light", Child::Array(&leaf(DIRECTIONAL_LIGHT))),
         ("spot_light", Child::Array(&leaf(SPOT_LIGHT))),
+        ("area_light", Child::Array(&leaf(AREA_LIGHT))),
         ("sphere", Child::Array(&leaf(SPHERE))),
         ("triangle", Child::Array(&leaf(TRIANGLE))),
         ("quad", Child::Array(&leaf(QUAD))),
@@ -222,6 +226,7 @@ mod tests {
             ("[[point_light]]", POINT_LIGHT),
             ("[[directional_light]]", DIRECTIONAL_LIGHT),
             ("[[spot_light]]", SPOT_LIGHT),
+            ("[[area_light]]\nintensity = [1, 1, 1]", AREA_LIGHT),
             ("[[sphere]]", SPHERE),
             ("[[cylinder]]", CYLINDER),
             ("[[cone]]", CONE),

@@ -4,11 +4,13 @@ use super::check::Check;
 use super::context::Build;
 use super::file::{self, SceneFile, Vec3Def};
 use crate::camera::Camera;
-use crate::light::Light;
+use crate::light::{AreaLight, AreaShape, Light};
+use crate::limits;
 use crate::names::quote;
 use crate::scene::error::SceneError;
 use crate::scene::settings::{ImageField, Sampling};
 use glam::{Vec3, Vec3A};
+use std::ops::Range;
 
 /// The camera of the file, checked.
 pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneError> {
@@ -251,4 +253,70 @@ pub(super) fn lights(def: &SceneFile, t: &mut Build) {
         });
         Ok(())
     });
+}
+
+/// `[[area_light]]`s, in file order; they are numbered after every other light (glTF's too).
+pub(super) fn area_lights(def: &SceneFile, t: &mut Build) {
+    t.each(&def.area_light, |t, l| {
+        let check = &t.check;
+        let a = l.get_ref();
+        let shape = area_shape(check, l.span(), a)?;
+        let intensity = check.rgb_def(&a.intensity, "area_light intensity")?;
+        let (kc, kl, kq) = attenuation(check, &a.attenuation, "area_light")?;
+        let samples = match &a.samples {
+            None => 16,
+            Some(s) => {
+                let n = *s.get_ref();
+                if !(1..=limits::MAX_AREA_SAMPLES).contains(&n) {
+                    return Err(check.err(
+                        s.span(),
+                        format!("area_light samples must be 1 to {}, not {n}", limits::MAX_AREA_SAMPLES),
+                    ));
+                }
+                n
+            }
+        };
+        t.b.lights.push(Light::Area(AreaLight { shape, intensity, kc, kl, kq, samples }));
+        Ok(())
+    });
+}
+
+/// An area light's shape: `corner`, `edge1`, `edge2`, or `center`, `radius`, and not both.
+fn area_shape(check: &Check, span: Range<usize>, a: &file::AreaLightDef) -> Result<AreaShape, SceneError> {
+    match (&a.corner, &a.edge1, &a.edge2, &a.center, &a.radius) {
+        (Some(c), Some(e1), Some(e2), None, None) => {
+            let corner = check.vec3(c, "area_light corner")?;
+            let edge1 = check.vec3(e1, "area_light edge1")?;
+            let edge2 = check.vec3(e2, "area_light edge2")?;
+            let area = edge1.cross(edge2).length();
+            if !(area > 0.0 && area.is_finite()) {
+                return Err(check.err(
+                    e2.span(),
+                    "area_light edge1 and edge2 must span a parallelogram (they are parallel or zero)",
+                ));
+            }
+            Ok(AreaShape::Parallelogram { corner, edge1, edge2 })
+        }
+        (None, None, None, Some(c), Some(r)) => {
+            let center = check.vec3(c, "area_light center")?;
+            let radius = check.finite(r, "area_light radius")?;
+            if radius <= 0.0 {
+                return Err(check.err(r.span(), format!("area_light radius must be positive, not {radius}")));
+            }
+            Ok(AreaShape::Sphere { center, radius })
+        }
+        _ => {
+            // Point at the first key of the other shape, or at the table where keys are missing.
+            let mixed = a.corner.is_some() || a.edge1.is_some() || a.edge2.is_some();
+            let at = match (mixed, &a.center, &a.radius) {
+                (true, Some(c), _) => c.span(),
+                (true, None, Some(r)) => r.span(),
+                _ => span,
+            };
+            Err(check.err(
+                at,
+                "an area_light is either a parallelogram (corner, edge1 and edge2) or a sphere (center and radius)",
+            ))
+        }
+    }
 }
