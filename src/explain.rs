@@ -11,11 +11,10 @@ use crate::accel::{Hit, Visit, NO_SUB};
 use crate::color::{is_black, Rgb};
 use crate::geometry::{Ray, Shape};
 use crate::light::{AreaShape, Incident, Light};
-use crate::material::Material;
 use crate::render::{self, RenderOptions};
 use crate::scene::{Sampling, Scene, Window};
 use crate::shade;
-use crate::trace::{shadow_segment, spawned_ray};
+use crate::trace::{shadow_segment, spawned_ray, At};
 use glam::Vec3A;
 use serde::Serialize;
 use std::cell::RefCell;
@@ -219,16 +218,6 @@ fn pixel_color(scene: &Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
     Ok([p[0], p[1], p[2]])
 }
 
-/// A hit's point and the vectors its terms use: `N` and `Ng` facing the ray, `V`, and `μ`.
-#[derive(Clone, Copy)]
-struct At {
-    p: Vec3A,
-    n: Vec3A,
-    ng: Vec3A,
-    v: Vec3A,
-    mu: f32,
-}
-
 /// The tracer's recursion, recorded.
 struct Explainer<'a> {
     scene: &'a Scene,
@@ -322,11 +311,11 @@ impl Explainer<'_> {
         let ambient = m.ambient_term(ka, scene.ambient);
         node.ambient = ambient.to_array();
         let mut local_sum = ambient;
-        let at = At { p: s.p, n, ng, v, mu };
+        let at = At { p: s.p, n, ng, v, mu, m, kd, ks_tex };
         for (i, light) in scene.lights.iter().enumerate() {
             let mut points = Vec::new();
             light.for_each_incident(s.p, i, |inc, share| {
-                points.push((self.light_term(i, &inc, m, (kd, ks_tex), &at), share));
+                points.push((self.light_term(i, &inc, &at), share));
             });
             match light {
                 Light::Area(a) => {
@@ -386,15 +375,8 @@ impl Explainer<'_> {
     }
 
     /// One incident's terms at a hit (the body of `Tracer::shade_hit`'s light loop, recorded).
-    fn light_term(
-        &self,
-        i: usize,
-        inc: &Incident,
-        m: &Material,
-        (kd, ks_tex): (Rgb, Rgb),
-        at: &At,
-    ) -> LightTerm {
-        let At { p, n, ng, v, mu } = *at;
+    fn light_term(&self, i: usize, inc: &Incident, at: &At) -> LightTerm {
+        let At { p, n, ng, v, mu, m, kd, ks_tex } = *at;
         let n_dot_l = n.dot(inc.l);
         let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
         let r_dot_v = shade::highlight_cos(m.highlight, n, inc.l, v);

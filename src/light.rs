@@ -99,20 +99,25 @@ impl AreaLight {
         }
     }
 
+    /// Every point's incident at `p` (the scene's light `index`), each with its share `1/samples`
+    /// of the light.
+    #[inline(always)]
+    pub fn for_each_point(&self, p: Vec3A, index: usize, mut f: impl FnMut(Incident, f32)) {
+        let seed = Self::seed(p, index);
+        let share = 1.0 / self.samples.max(1) as f32;
+        for j in 0..self.samples {
+            if let Some(inc) = self.point_light(self.point(p, j, seed)).illuminate(p) {
+                f(inc, share);
+            }
+        }
+    }
+
     /// The point light standing for point `at` of this light: `Ip/samples` and the light's
     /// attenuation.
     #[inline]
     pub fn point_light(&self, at: Vec3A) -> Light {
         let AreaLight { intensity, kc, kl, kq, samples, .. } = *self;
         Light::Point { position: at, intensity: intensity / samples.max(1) as f32, kc, kl, kq }
-    }
-
-    /// The centre of its shape.
-    pub fn center(&self) -> Vec3A {
-        match self.shape {
-            AreaShape::Parallelogram { corner, edge1, edge2 } => corner + 0.5 * (edge1 + edge2),
-            AreaShape::Sphere { center, .. } => center,
-        }
     }
 }
 
@@ -146,15 +151,7 @@ impl Light {
     #[inline(always)]
     pub fn for_each_incident(&self, p: Vec3A, index: usize, mut f: impl FnMut(Incident, f32)) {
         match self {
-            Light::Area(a) => {
-                let seed = AreaLight::seed(p, index);
-                let share = 1.0 / a.samples.max(1) as f32;
-                for j in 0..a.samples {
-                    if let Some(inc) = a.point_light(a.point(p, j, seed)).illuminate(p) {
-                        f(inc, share);
-                    }
-                }
-            }
+            Light::Area(a) => a.for_each_point(p, index, f),
             _ => {
                 if let Some(inc) = self.illuminate(p) {
                     f(inc, 1.0);

@@ -128,17 +128,17 @@ pub(crate) fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Re
 }
 
 /// A hit as the local model sees it: the point, `N` and `Ng` facing the ray, `V`, `μ`, the
-/// material and its coefficients there.
+/// material and its coefficients there (the tracer's and `explain`'s).
 #[derive(Clone, Copy)]
-struct At<'m> {
-    p: Vec3A,
-    n: Vec3A,
-    ng: Vec3A,
-    v: Vec3A,
-    mu: f32,
-    m: &'m Material,
-    kd: Rgb,
-    ks_tex: Rgb,
+pub(crate) struct At<'m> {
+    pub p: Vec3A,
+    pub n: Vec3A,
+    pub ng: Vec3A,
+    pub v: Vec3A,
+    pub mu: f32,
+    pub m: &'m Material,
+    pub kd: Rgb,
+    pub ks_tex: Rgb,
 }
 
 /// Traces rays through a scene. Holds the pending-ray list so that it is allocated once per thread.
@@ -348,14 +348,10 @@ impl<'a> Tracer<'a> {
     /// The sum of an area light's points' [`Tracer::incident`]s at `at`.
     #[inline(never)]
     fn area_light(&mut self, i: usize, a: &AreaLight, at: &At, mut terms: Option<&mut Terms>) -> Rgb {
-        let seed = AreaLight::seed(at.p, i);
-        let share = 1.0 / a.samples.max(1) as f32;
         let mut sum = Rgb::ZERO;
-        for j in 0..a.samples {
-            if let Some(inc) = a.point_light(a.point(at.p, j, seed)).illuminate(at.p) {
-                sum += self.incident(i, &inc, share, at, terms.as_deref_mut());
-            }
-        }
+        a.for_each_point(at.p, i, |inc, share| {
+            sum += self.incident(i, &inc, share, at, terms.as_deref_mut())
+        });
         sum
     }
 

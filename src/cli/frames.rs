@@ -95,7 +95,7 @@ pub fn frame_path(path: &Path, frame: u32) -> Result<PathBuf, String> {
 pub fn render_frames(
     args: &RenderArgs,
     frames: &[u32],
-    one: fn(&RenderArgs, &Reuse) -> Result<(), String>,
+    one: fn(&RenderArgs, Option<&Reuse>) -> Result<(), String>,
 ) -> Result<(), String> {
     let reuse = Reuse::default();
     let mut outputs = args.outputs.clone();
@@ -129,7 +129,7 @@ pub fn render_frames(
         a.frame = Some(Frame(Some(f)));
         a.outputs = outputs.iter().map(|p| frame_path(p, f)).collect::<Result<_, _>>()?;
         a.stats_json = args.stats_json.as_deref().map(|p| frame_path(p, f)).transpose()?;
-        one(&a, &reuse)?;
+        one(&a, Some(&reuse))?;
     }
     Ok(())
 }

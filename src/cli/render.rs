@@ -183,14 +183,14 @@ pub(super) fn load_for(
 
 pub fn run(args: RenderArgs) -> Result<(), String> {
     match super::frames::plan(&args)? {
-        None => render_one(&args, &Reuse::default()),
+        None => render_one(&args, None),
         Some(frames) => super::frames::render_frames(&args, &frames, render_one),
     }
 }
 
 /// One render of the command line's scene (for an animated scene, of `args.frame`); its BVH is
-/// handed back to `reuse` for the next frame.
-fn render_one(args: &RenderArgs, reuse: &Reuse) -> Result<(), String> {
+/// handed back to `reuse`, where given, for the next frame.
+fn render_one(args: &RenderArgs, reuse: Option<&Reuse>) -> Result<(), String> {
     let args = args.clone();
     let Outputs { targets, mut png, aov } = outputs(&args)?;
     if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
@@ -200,7 +200,7 @@ fn render_one(args: &RenderArgs, reuse: &Reuse) -> Result<(), String> {
         return Ok(());
     }
     check_paths(&targets, args.stats_json.as_deref())?;
-    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None, Some(reuse))?;
+    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None, reuse)?;
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }
@@ -232,22 +232,16 @@ fn render_one(args: &RenderArgs, reuse: &Reuse) -> Result<(), String> {
     let write_time = t_write.elapsed();
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
-    let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
-        Stats::new(
-            &scene,
-            &counts,
-            (&report.times, report.bvh_reused),
-            render_time,
-            write_time,
-            pool.current_num_threads(),
-        )
-    });
+    let stats = (args.stats_json.is_some() || !args.quiet)
+        .then(|| Stats::new(&scene, &counts, &report, render_time, write_time, pool.current_num_threads()));
     if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
         // The statistics are an output too: written with the images, or none of them is.
         staged.add_bytes(path, stats.to_json().as_bytes())?;
     }
     staged.commit()?;
-    reuse.keep(scene);
+    if let Some(r) = reuse {
+        r.keep(scene);
+    }
     if counts.nonfinite_pixels > 0 {
         eprintln!(
             "warning: {} pixel(s) came out NaN or infinite and were written black",

@@ -1,6 +1,6 @@
 //! What a render did, as `--stats-json` writes it and the end-of-render summary prints it.
 
-use glint::scene::{LoadTimes, Scene};
+use glint::scene::{LoadReport, Scene};
 use glint::trace::RayCounts;
 use serde::Serialize;
 use std::time::Duration;
@@ -80,7 +80,7 @@ impl Stats {
     pub fn new(
         scene: &Scene,
         counts: &RayCounts,
-        (load, bvh_reused): (&LoadTimes, bool),
+        report: &LoadReport,
         render: Duration,
         write: Duration,
         threads: usize,
@@ -98,15 +98,15 @@ impl Stats {
                 total: counts.total(),
             },
             seconds: Seconds {
-                parse: load.parse.as_secs_f64(),
-                build: load.build.as_secs_f64(),
+                parse: report.times.parse.as_secs_f64(),
+                build: report.times.build.as_secs_f64(),
                 render: render.as_secs_f64(),
                 write: write.as_secs_f64(),
             },
             primitives: Primitives { spheres, triangles, cones },
             lights: scene.lights.len(),
             bvh_nodes: scene.accel.node_count(),
-            bvh_reused,
+            bvh_reused: report.bvh_reused,
             scene_bytes: scene.memory_bytes(),
             threads,
             image: Image {

@@ -113,8 +113,7 @@ pub struct LoadOptions {
     /// `sets`, as `--set` would set them.
     pub frame: Option<u32>,
     /// A BVH kept from an earlier load (a frame sequence's), taken where the geometry is the
-    /// same; `None`: a `Reuse` of this load's own, which the file alone and the file with its
-    /// `--set`s share.
+    /// same; `None`: none, but the file alone and the file with its `--set`s still share one.
     pub reuse: Option<Reuse>,
 }
 
@@ -227,11 +226,16 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                 }
             };
             sets.extend(opts.sets.iter().cloned());
-            let at = TomlContext { base, files: &files, reuse: &opts.reuse.clone().unwrap_or_default() };
+            // With `--set`s the file is built twice, alone and with them: one BVH serves both
+            // where the geometry is the same. A still without them hashes no geometry.
+            let own = opts.reuse.clone().or_else(|| (!sets.is_empty()).then(Reuse::default));
+            let at = TomlContext { base, files: &files, reuse: own.as_ref() };
             // The file alone first, so that its own errors point into it.
             let (mut scene, mut report) = build_toml(def, &src, Lines::new(text), t0, &at)?;
             if !sets.is_empty() {
-                at.reuse.keep(scene);
+                if let Some(r) = at.reuse {
+                    r.keep(scene);
+                }
                 let alone = report.times;
                 (scene, report) = apply_overrides(text, &label, &sets, &at)?;
                 // Both builds are the load's time (the BVH is usually the first's).
@@ -285,11 +289,11 @@ fn finish_timed(
 }
 
 /// Where a TOML scene's build finds what it needs: the folder relative paths start in, the
-/// gate of its files, and the BVH it may reuse.
+/// gate of its files, and where a BVH may be kept for it.
 struct TomlContext<'a> {
     base: &'a Path,
     files: &'a Files,
-    reuse: &'a Reuse,
+    reuse: Option<&'a Reuse>,
 }
 
 /// A TOML scene text: parsed into the file model, then built.

@@ -144,7 +144,7 @@ pub fn build<'a>(
     lines: Lines<'a>,
     base: &'a Path,
     files: &Files,
-    reuse: &Reuse,
+    reuse: Option<&Reuse>,
 ) -> Result<(Scene, BuildNotes), SceneError> {
     let check = Check { src };
     let mut errors = Vec::new();
@@ -163,7 +163,7 @@ pub fn build<'a>(
     });
     let mut b = SceneBuilder::new(camera);
     b.files = files.clone();
-    b.reuse = Some(reuse.clone());
+    b.reuse = reuse.cloned();
     let file = b.sources.file(src.file);
     let materials = Materials { ids: HashMap::new() };
     let mut t = Build { check, b, errors, materials, base, lines, file };
