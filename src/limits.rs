@@ -31,9 +31,13 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 /// The most vertices a polygon may have: ear clipping is quadratic in them.
 pub const MAX_POLYGON_VERTICES: usize = 16384;
 
-/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built, with room to spare
-/// over the 8.3 measured on a 1M-triangle OBJ.
-pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 13;
+/// Peak bytes per byte of OBJ text while a mesh is read and its BVH built: 3.9 was measured on a
+/// 4M-triangle OBJ of 42 bytes a triangle, and a terse file has about half the bytes.
+pub const OBJ_BYTES_PER_TEXT_BYTE: u64 = 8;
+
+/// The same for binary PLY, 19 bytes a triangle in its most compact common layout (float
+/// positions, a byte count and three 4-byte indices a face): 9.7 measured at 4M triangles.
+pub const PLY_BYTES_PER_FILE_BYTE: u64 = 12;
 
 /// Bytes the film needs per pixel per float of its layers, over the whole job: the corners as
 /// traced (corner sampling), the film, and the copy an output writer makes.

@@ -46,21 +46,23 @@ pub(super) fn lane_mask(p: u32, first: u32, count: u32) -> u32 {
     }
 }
 
-/// Packs of four made from `items` (caller id, shape) in order, the last one partly used: each
-/// pack onto `packs` and its four lanes' ids onto `ids` (`u32::MAX` for an unused lane).
-pub(super) fn push_packs<T: Copy, P>(
+/// Packs of four made from `items` (caller id, shape) in order, the last one partly used:
+/// written to the start of `packs`, their four lanes' ids to the start of `ids` (`u32::MAX` for
+/// an unused lane). Returns the packs written.
+pub(super) fn write_packs<T: Copy, P>(
     items: &[(u32, T)],
-    packs: &mut Vec<P>,
-    ids: &mut Vec<u32>,
+    packs: &mut [P],
+    ids: &mut [u32],
     pack: fn(&[T]) -> P,
-) {
-    for chunk in items.chunks(4) {
+) -> usize {
+    for (k, chunk) in items.chunks(4).enumerate() {
         let mut shapes = [chunk[0].1; 4];
         let mut lane_ids = [u32::MAX; 4];
         for (lane, &(id, shape)) in chunk.iter().enumerate() {
             (shapes[lane], lane_ids[lane]) = (shape, id);
         }
-        packs.push(pack(&shapes[..chunk.len()]));
-        ids.extend_from_slice(&lane_ids);
+        packs[k] = pack(&shapes[..chunk.len()]);
+        ids[4 * k..4 * k + 4].copy_from_slice(&lane_ids);
     }
+    items.len().div_ceil(4)
 }

@@ -10,6 +10,7 @@
 //! kept four to a pack and tested four at once, then its spheres likewise; then its cones and
 //! cylinders, their bounds four at once, each that passes solved alone ([`packs`]).
 
+mod build;
 mod bvh;
 mod hit;
 mod instanced;
@@ -20,15 +21,15 @@ mod shapes;
 pub use bvh::{Width, PACKET};
 pub use hit::{Hit, Occluder, Visit, NO_SUB};
 
-use bvh::{BinaryNode, Tree};
+use build::binary_bvh;
+use bvh::Tree;
 use instanced::{InstancedBvh, Item, Placed};
 use leaf::Span;
-use shapes::{map_indices, ShapeBvh, PACKED_MAX};
+use rayon::prelude::*;
+use shapes::{map_indices, ShapeBvh, PACKED_MAX, PAR_MIN};
 
 use crate::geometry::{box_corners, Ray, Shape, WatertightRay};
 use glam::{Affine3A, Vec3A};
-use obvhs::{aabb::Aabb, Boundable, BvhBuildParams};
-use std::time::Duration;
 
 /// A placed copy of a mesh: the mesh's own BVH, built once and shared by every copy, seen through
 /// the copy's transform.
@@ -57,35 +58,6 @@ enum Layout {
     Instanced(InstancedBvh),
 }
 
-/// A shape's box as the BVH sees it: padded by a few units in the last place.
-///
-/// The slab test in obvhs computes `(bound - origin) · inv_dir` in plain f32 without the error
-/// bound of a robust traversal (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013), so a ray through
-/// a box's face, edge or corner, where a shared mesh vertex lies, could be rejected by a rounding
-/// of the entry and exit distances (rays through the vertices of a closed sphere escaped it).
-/// Padding each box by 2^-20 of its own magnitude plus 2^-24 of the scene's makes the boxes
-/// conservative for rays starting anywhere near the scene.
-struct BoundedShape {
-    min: Vec3A,
-    max: Vec3A,
-}
-
-impl BoundedShape {
-    fn new(bounds: (Vec3A, Vec3A), scene_magnitude: f32) -> Self {
-        let (min, max) = bounds;
-        let own = min.abs().max(max.abs()).max_element();
-        let pad =
-            Vec3A::splat(own * (1.0 / 1048576.0) + scene_magnitude * (1.0 / 16777216.0) + f32::MIN_POSITIVE);
-        BoundedShape { min: min - pad, max: max + pad }
-    }
-}
-
-impl Boundable for BoundedShape {
-    fn aabb(&self) -> Aabb {
-        Aabb::new(self.min, self.max)
-    }
-}
-
 /// Which piece of its cone a BVH item is: `piece` of `pieces` (0 of 1 for a whole cone).
 #[derive(Clone, Copy, Debug)]
 struct Cut {
@@ -96,9 +68,13 @@ struct Cut {
 const WHOLE: Cut = Cut { piece: 0, pieces: 1 };
 
 /// The items a BVH is built over, in the caller's order: each one's caller index and bounds, and
-/// which piece of a cut cone it is (`cuts` empty while no cone is cut).
+/// which piece of a cut cone it is (`cuts` empty while no cone is cut). `direct` when item `i` is
+/// shape `i` (every shape has finite bounds, no cone is cut, no instance is placed): then
+/// `callers` and `bounds` stay empty and the build reads each shape's bounds itself, which spares
+/// a large mesh's build 36 bytes a triangle and a pass.
 #[derive(Default)]
 struct Items {
+    direct: bool,
     callers: Vec<u32>,
     bounds: Vec<(Vec3A, Vec3A)>,
     cuts: Vec<Cut>,
@@ -111,8 +87,19 @@ impl Items {
     /// other primitive. A long thin cone is cut along its axis into pieces, each its own item with
     /// its own tighter box (`Cone::piece_count`).
     fn gather(shapes: &[Shape], instances: &[(u32, (Vec3A, Vec3A))]) -> Items {
+        let plain = |s: &Shape| {
+            let (lo, hi) = s.bounds();
+            lo.is_finite() && hi.is_finite() && !matches!(s, Shape::Cone(c) if c.piece_count() > 1)
+        };
+        let direct = instances.is_empty()
+            && !shapes.is_empty()
+            && if shapes.len() < PAR_MIN { shapes.iter().all(plain) } else { shapes.par_iter().all(plain) };
+        if direct {
+            return Items { direct, ..Items::default() };
+        }
         let finite = |b: &(Vec3A, Vec3A)| b.0.is_finite() && b.1.is_finite();
         let mut items = Items {
+            direct: false,
             callers: Vec::with_capacity(shapes.len() + instances.len()),
             bounds: Vec::with_capacity(shapes.len() + instances.len()),
             cuts: Vec::new(),
@@ -151,28 +138,32 @@ impl Items {
         }
         items
     }
+
+    fn is_empty(&self) -> bool {
+        !self.direct && self.bounds.is_empty()
+    }
 }
 
-/// obvhs's BVH2 over the padded `bounds` (not empty): its nodes, and each BVH position's index
-/// into `bounds`.
-///
-/// obvhs's BVH2 builder rather than its CWBVH: the CWBVH's traversal measured slower here, clamps
-/// node entry at 1e-4 and its stack at 32 levels. `fast_build` rather than `medium_build`: the SPD
-/// renders took the same time with either, while a 1M-triangle build took a fifth less. It has no
-/// pre-splits, so each primitive sits in exactly one leaf and the any-hit visitor of
-/// `occluded_by` sees each blocker once.
-fn binary_bvh(bounds: &[(Vec3A, Vec3A)]) -> (Vec<BinaryNode>, Vec<u32>) {
-    let magnitude = bounds.iter().map(|(lo, hi)| lo.abs().max(hi.abs()).max_element()).fold(0.0f32, f32::max);
-    let bounded: Vec<BoundedShape> = map_indices(bounds.len(), |i| BoundedShape::new(bounds[i], magnitude));
-    let bvh =
-        obvhs::bvh2::builder::build_bvh2(&bounded, BvhBuildParams::fast_build(), &mut Duration::default());
-    drop(bounded);
-    let nodes = bvh
-        .nodes
-        .iter()
-        .map(|n| BinaryNode { min: n.aabb.min, max: n.aabb.max, first: n.first_index, count: n.prim_count })
-        .collect();
-    (nodes, bvh.primitive_indices)
+/// How a build lays out its tree: the defaults, or what a test needs on a small scene.
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    /// Leaves are packed below this many primitives ([`PACKED_MAX`]).
+    packed_max: usize,
+    width: Width,
+    /// Neighbours are clustered for PLOC from this many items ([`build::CLUSTER_MIN`]).
+    cluster_min: usize,
+}
+
+impl Plan {
+    const DEFAULT: Plan =
+        Plan { packed_max: PACKED_MAX, width: Width::Widest, cluster_min: build::CLUSTER_MIN };
+}
+
+/// A pool of one thread for small builds: there obvhs's parallel passes run inline, where on a
+/// pool of several each would wake another thread for a few microseconds of work.
+fn small_build_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok()).as_ref()
 }
 
 /// The world bounds of a box seen through a transform: the box of its eight corners.
@@ -190,38 +181,42 @@ fn transformed_bounds(b: (Vec3A, Vec3A), m: &Affine3A) -> (Vec3A, Vec3A) {
 impl Accel {
     /// Builds the BVH over `shapes` (the caller's indices are their positions in the slice).
     pub fn build(shapes: &[Shape]) -> Accel {
-        Self::build_packing(shapes, &[], &[], PACKED_MAX, Width::Widest)
+        Self::build_packing(shapes, &[], &[], Plan::DEFAULT)
     }
 
     /// Builds the BVH over `shapes` and `instances` of `meshes` (the triangles of each mesh, in
     /// its own space; each mesh's BVH is built once). Instance `k` has the index
     /// `shapes.len() + k`.
     pub fn build_with_instances(shapes: &[Shape], meshes: &[&[Shape]], instances: &[Instance]) -> Accel {
-        Self::build_packing(shapes, meshes, instances, PACKED_MAX, Width::Widest)
+        Self::build_packing(shapes, meshes, instances, Plan::DEFAULT)
     }
 
     /// [`Accel::build`] with nodes of the given width (tests and benches compare the two).
     pub fn build_width(shapes: &[Shape], width: Width) -> Accel {
-        Self::build_packing(shapes, &[], &[], PACKED_MAX, width)
+        Self::build_packing(shapes, &[], &[], Plan { width, ..Plan::DEFAULT })
     }
 
-    /// [`Accel::build_with_instances`], the leaves packed only below `packed_max` primitives (a
-    /// parameter so that a test can take the unpacked layout on a small scene).
-    fn build_packing(
-        shapes: &[Shape],
-        meshes: &[&[Shape]],
-        instances: &[Instance],
-        packed_max: usize,
-        width: Width,
-    ) -> Accel {
-        let meshes: Vec<Option<ShapeBvh>> =
-            meshes.iter().map(|m| Self::shape_bvh(m, packed_max, width)).collect();
+    /// [`Accel::build_with_instances`] as `plan` says (tests take the unpacked layout or the
+    /// clustered build on a small scene).
+    ///
+    /// The build runs on a thread of rayon's pool: obvhs's parallel passes, called from outside
+    /// it, would each hand their work over and wait (some tens of microseconds each, dozens of
+    /// them a build: tetra's build took 1.7 ms more), where inside it a small pass runs inline.
+    fn build_packing(shapes: &[Shape], meshes: &[&[Shape]], instances: &[Instance], plan: Plan) -> Accel {
+        let build = || Self::build_in_pool(shapes, meshes, instances, plan);
+        let items = shapes.len() + meshes.iter().map(|m| m.len()).sum::<usize>();
+        match small_build_pool() {
+            Some(pool) if items < PAR_MIN => pool.install(build),
+            _ => rayon::scope(|_| build()),
+        }
+    }
+
+    fn build_in_pool(shapes: &[Shape], meshes: &[&[Shape]], instances: &[Instance], plan: Plan) -> Accel {
+        let meshes: Vec<Option<ShapeBvh>> = meshes.iter().map(|m| Self::shape_bvh(m, plan)).collect();
         let placed: Vec<Placed> =
             instances.iter().map(|i| Placed { mesh: i.mesh, to_object: i.to_world.inverse() }).collect();
         if instances.is_empty() {
-            return Accel {
-                layout: Self::shape_bvh(shapes, packed_max, width).map_or(Layout::Empty, Layout::Shapes),
-            };
+            return Accel { layout: Self::shape_bvh(shapes, plan).map_or(Layout::Empty, Layout::Shapes) };
         }
         // An instance of an empty or unknown mesh keeps its index and is never hit.
         let inst_bounds: Vec<(u32, (Vec3A, Vec3A))> = instances
@@ -233,10 +228,10 @@ impl Accel {
             })
             .collect();
         let items = Items::gather(shapes, &inst_bounds);
-        if items.bounds.is_empty() {
+        if items.is_empty() {
             return Accel::default();
         }
-        let order = Ordered::new(items, width);
+        let order = Ordered::new(items, shapes, plan);
         let n = shapes.len() as u32;
         let item = |j: usize| {
             let id = order.ids[j];
@@ -253,14 +248,14 @@ impl Accel {
     }
 
     /// The BVH over shapes alone; `None` when none has finite bounds.
-    fn shape_bvh(shapes: &[Shape], packed_max: usize, width: Width) -> Option<ShapeBvh> {
+    fn shape_bvh(shapes: &[Shape], plan: Plan) -> Option<ShapeBvh> {
         let items = Items::gather(shapes, &[]);
-        if items.bounds.is_empty() {
+        if items.is_empty() {
             return None;
         }
-        let Ordered { tree, ranges, ids, cuts } = Ordered::new(items, width);
+        let Ordered { tree, ranges, ids, cuts } = Ordered::new(items, shapes, plan);
         let shape_of = |j: usize, id: u32| shape_of(shapes, &cuts, j, id);
-        Some(ShapeBvh::new(tree, &ranges, ids, &shape_of, packed_max))
+        Some(ShapeBvh::new(tree, &ranges, ids, &shape_of, plan.packed_max))
     }
 
     /// Children a node holds: 8 or 4 (0 for an empty scene).
@@ -424,13 +419,17 @@ struct Ordered {
 }
 
 impl Ordered {
-    fn new(items: Items, width: Width) -> Ordered {
-        let Items { callers, bounds, cuts } = items;
-        let (binary, order) = binary_bvh(&bounds);
+    fn new(items: Items, shapes: &[Shape], plan: Plan) -> Ordered {
+        let Items { direct, callers, bounds, cuts } = items;
+        let (binary, order) = if direct {
+            binary_bvh(shapes.len(), &|i| shapes[i].bounds(), plan.cluster_min)
+        } else {
+            binary_bvh(bounds.len(), &|i| bounds[i], plan.cluster_min)
+        };
         drop(bounds);
-        let ids: Vec<u32> = map_indices(order.len(), |j| callers[order[j] as usize]);
         let cuts = if cuts.is_empty() { cuts } else { map_indices(order.len(), |j| cuts[order[j] as usize]) };
-        let (tree, ranges) = Tree::from_binary(&binary, width);
+        let ids = if direct { order } else { map_indices(order.len(), |j| callers[order[j] as usize]) };
+        let (tree, ranges) = Tree::from_binary(&binary, plan.width);
         Ordered { tree, ranges, ids, cuts }
     }
 
@@ -533,7 +532,7 @@ mod tests {
             })
             .collect();
         let packed = Accel::build(&shapes);
-        let unpacked = Accel::build_packing(&shapes, &[], &[], 0, Width::Widest);
+        let unpacked = Accel::build_packing(&shapes, &[], &[], Plan { packed_max: 0, ..Plan::DEFAULT });
         assert!(matches!(&packed.layout, Layout::Shapes(s) if s.is_packed()));
         assert!(matches!(&unpacked.layout, Layout::Shapes(s) if !s.is_packed()));
         assert_eq!(packed.shapes(), unpacked.shapes());
@@ -565,6 +564,93 @@ mod tests {
             assert_eq!(blockers(&packed), blockers(&unpacked), "ray {i}");
         }
         assert!(hits > 2000, "hits {hits}");
+    }
+
+    /// Strips of triangles, two to a quad as a height field lists them (so that neighbours
+    /// cluster), among scattered triangles, spheres and cones (which mostly do not).
+    fn strips_and_scatter(rng: &mut crate::test_rng::Rng, quads: usize) -> Vec<Shape> {
+        let mut shapes = Vec::new();
+        let h = |x: f32, z: f32| 0.4 * (0.7 * x).sin() * (0.9 * z).cos();
+        let row = 64;
+        for q in 0..quads {
+            let (x, z) = ((q % row) as f32 * 0.5 - 16.0, (q / row) as f32 * 0.5 - 16.0);
+            let p = |dx: f32, dz: f32| Vec3A::new(x + dx, h(x + dx, z + dz), z + dz);
+            shapes.push(Shape::Triangle(Triangle::new(p(0.0, 0.0), p(0.0, 0.5), p(0.5, 0.0))));
+            shapes.push(Shape::Triangle(Triangle::new(p(0.5, 0.0), p(0.0, 0.5), p(0.5, 0.5))));
+            if q % 7 == 0 {
+                let c = rng.v(20.0);
+                shapes.push(match q % 3 {
+                    0 => Shape::Sphere(Sphere::new(c, 0.1 + rng.f())),
+                    1 => Shape::Triangle(Triangle::new(c, c + rng.v(2.0), c + rng.v(2.0))),
+                    _ => Cone::new(c, 0.3, c + rng.v(3.0), 0.1, false)
+                        .map_or(Shape::Sphere(Sphere::new(c, 0.2)), Shape::Cone),
+                });
+            }
+        }
+        shapes
+    }
+
+    /// The nearest crossing of every shape, and whether any lies within the ray's interval: the
+    /// answers no tree may change.
+    fn brute_force(shapes: &[Shape], ray: &Ray) -> (Option<f32>, bool) {
+        let w = WatertightRay::new(ray.dir);
+        let t = shapes.iter().filter_map(|s| s.intersect(ray, &w)).map(|h| h.t).reduce(f32::min);
+        (t, t.is_some())
+    }
+
+    /// A build whose neighbours are clustered before PLOC holds every shape exactly once and
+    /// answers nearest-hit and occlusion queries as testing every shape does.
+    #[test]
+    fn clustered_builds_answer_as_every_shape_tested() {
+        let mut rng = crate::test_rng::Rng(0x243f_6a88_85a3_08d3);
+        let shapes = strips_and_scatter(&mut rng, 4096);
+        let clustered = Accel::build_packing(&shapes, &[], &[], Plan { cluster_min: 0, ..Plan::DEFAULT });
+        let plain =
+            Accel::build_packing(&shapes, &[], &[], Plan { cluster_min: usize::MAX, ..Plan::DEFAULT });
+        let ids: Vec<u32> = clustered.shapes().iter().map(|&(id, _)| id).collect();
+        assert_eq!(ids, (0..shapes.len() as u32).collect::<Vec<_>>(), "every shape once");
+        assert_eq!(clustered.shapes(), plain.shapes());
+        let mut hits = 0;
+        for i in 0..3000 {
+            let o = rng.v(30.0) + Vec3A::new(0.0, 12.0, 0.0);
+            let Some(d) = (rng.v(16.0) - o).try_normalize() else { continue };
+            let mut ray = Ray::new(o, d);
+            if i % 3 == 0 {
+                ray.tmax = 5.0 + 30.0 * rng.f();
+            }
+            let (t, any) = brute_force(&shapes, &ray);
+            let got = clustered.closest_hit(&ray);
+            assert_eq!(got.map(|h| h.t.to_bits()), t.map(f32::to_bits), "ray {i}");
+            assert_eq!(got.map(|h| h.t.to_bits()), plain.closest_hit(&ray).map(|h| h.t.to_bits()), "ray {i}");
+            assert_eq!(clustered.occluded(&ray), any, "ray {i}");
+            hits += got.is_some() as usize;
+        }
+        assert!(hits > 1000, "only {hits} hits");
+    }
+
+    /// obvhs builds in parallel (a large scene's PLOC, reinsertion and collapse): the tree, the
+    /// shapes' order in it and the answers are the same on pools of one, two and three threads,
+    /// clustered or not.
+    #[test]
+    fn builds_are_the_same_at_any_thread_count() {
+        let mut rng = crate::test_rng::Rng(0x1319_8a2e_0370_7344);
+        let shapes = strips_and_scatter(&mut rng, PAR_MIN / 2 + 500);
+        assert!(shapes.len() >= PAR_MIN, "the parallel passes need {PAR_MIN} items");
+        for cluster_min in [0, usize::MAX] {
+            let plan = Plan { cluster_min, ..Plan::DEFAULT };
+            let build = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| Accel::build_packing(&shapes, &[], &[], plan))
+            };
+            let one = build(1);
+            let order: Vec<(u32, Shape)> = one.shapes_with_ids().collect();
+            for threads in [2, 3] {
+                let other = build(threads);
+                assert_eq!(other.node_count(), one.node_count(), "{threads} threads");
+                assert_eq!(other.memory_bytes(), one.memory_bytes(), "{threads} threads");
+                assert!(other.shapes_with_ids().eq(order.iter().copied()), "{threads} threads: BVH order");
+            }
+        }
     }
 
     /// Coherent packets of eye rays go through the 8-wide tree together, where the CPU has one;

@@ -6,10 +6,10 @@
 
 use super::bvh::{traversal_ray, TraversalRay, Tree, PACKET};
 use super::hit::{shape_hit, take_nearest, Hit, Occluder, Visit, NO_SUB, OTHER, SPHERE};
-use super::leaf::{lane_mask, push_packs, Leaf, Span};
+use super::leaf::{lane_mask, write_packs, Leaf, Span};
 use super::packs::{Cone4, Sphere4, Tri4};
-use crate::geometry::{by_axis_order, Cone, Ray, Shape, WatertightRay};
-use glam::Vec3A;
+use crate::geometry::{by_axis_order, Cone, Ray, Shape, Sphere, Triangle, WatertightRay};
+use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 /// The tree and the shapes its leaves hold.
@@ -219,80 +219,49 @@ impl ShapeBvh {
 impl Packed {
     /// Lays out the leaves' shapes (`ids` in BVH order, `ranges` each leaf's part of it): a
     /// leaf's triangles four to a pack, in their BVH order, then its spheres, then its cones.
-    /// Runs of leaves are laid out in parallel for a large mesh and joined in order.
+    ///
+    /// Two passes over runs of leaves, in parallel for a large mesh: the first counts what each
+    /// run fills, the second writes each run straight into its own part of the arrays. Runs laid
+    /// out on their own and joined after held the packs twice, and the allocator kept the runs'
+    /// freed memory: a 4M-triangle mesh peaked 190 MB higher.
     fn new(shape_of: &(impl Fn(usize, u32) -> Shape + Sync), ids: &[u32], ranges: &[(u32, u32)]) -> Packed {
-        let lay_out = |run: &[(u32, u32)]| {
-            let mut part = Packed::default();
-            // This leaf's shapes with their caller ids, reused from leaf to leaf.
-            let (mut tris, mut spheres, mut cones) = (Vec::new(), Vec::new(), Vec::new());
-            for &(first, count) in run {
-                tris.clear();
-                spheres.clear();
-                cones.clear();
-                let span = first as usize..(first + count) as usize;
-                for (j, &c) in span.clone().zip(&ids[span]) {
-                    match shape_of(j, c) {
-                        Shape::Triangle(t) => tris.push((c, t)),
-                        Shape::Sphere(sp) => spheres.push((c, sp)),
-                        Shape::Cone(cone) => cones.push((c, cone)),
-                    }
-                }
-                part.leaves.push(Leaf {
-                    tri_packs_start: part.tris.len() as u32,
-                    tri_count: tris.len() as u32,
-                    sphere_packs_start: part.spheres.len() as u32,
-                    sphere_count: spheres.len() as u32,
-                    cones_start: part.cones.len() as u32,
-                    cone_count: cones.len() as u32,
-                });
-                push_packs(&tris, &mut part.tris, &mut part.tri_ids, Tri4::new);
-                push_packs(&spheres, &mut part.spheres, &mut part.sphere_ids, Sphere4::new);
-                push_packs(&cones, &mut part.cone_packs, &mut part.cone_ids, Cone4::new);
-                for chunk in cones.chunks(4) {
-                    part.cones.extend((0..4).map(|k| chunk.get(k).unwrap_or(&chunk[0]).1));
-                }
-            }
-            part
-        };
-        // Runs of 4,096 leaves (about 19,000 primitives); in parallel from PAR_MIN primitives.
+        // Runs of 4,096 leaves (about 19,000 primitives).
         let runs: Vec<&[(u32, u32)]> = ranges.chunks(4096).collect();
-        let parts: Vec<Packed> = if ids.len() < PAR_MIN {
-            runs.iter().map(|r| lay_out(r)).collect()
+        let par = ids.len() >= PAR_MIN;
+        let sizes: Vec<Sizes> = if par {
+            runs.par_iter().map(|r| Sizes::of(r, ids, shape_of)).collect()
         } else {
-            runs.par_iter().map(|r| lay_out(r)).collect()
+            runs.iter().map(|r| Sizes::of(r, ids, shape_of)).collect()
         };
-        Packed::join(parts, ranges.len())
-    }
-
-    /// The parts laid out run by run, one after the other, their leaves' starts moved along.
-    fn join(parts: Vec<Packed>, leaf_count: usize) -> Packed {
-        let total = |f: fn(&Packed) -> usize| parts.iter().map(f).sum::<usize>();
+        let total = sizes.iter().fold(Sizes::default(), |a, s| a.plus(s));
+        let placeholder = Triangle { p: [Vec3::ZERO; 3] };
+        let no_sphere = Sphere { center: Vec3A::ZERO, radius: 0.0, inside_only: false };
+        let no_cone = Cone {
+            base: Vec3::ZERO,
+            axis: Vec3::Z,
+            height: 0.0,
+            base_radius: 0.0,
+            apex_radius: 0.0,
+            inside_only: false,
+            piece: 0,
+            pieces: 1,
+        };
         let mut out = Packed {
-            leaves: Vec::with_capacity(leaf_count),
-            tris: Vec::with_capacity(total(|p| p.tris.len())),
-            tri_ids: Vec::with_capacity(total(|p| p.tri_ids.len())),
-            spheres: Vec::with_capacity(total(|p| p.spheres.len())),
-            sphere_ids: Vec::with_capacity(total(|p| p.sphere_ids.len())),
-            cones: Vec::with_capacity(total(|p| p.cones.len())),
-            cone_packs: Vec::with_capacity(total(|p| p.cone_packs.len())),
-            cone_ids: Vec::with_capacity(total(|p| p.cone_ids.len())),
+            leaves: vec![Leaf::default(); ranges.len()],
+            tris: vec![Tri4::new(&[placeholder]); total.tri_packs],
+            tri_ids: vec![u32::MAX; 4 * total.tri_packs],
+            spheres: vec![Sphere4::new(&[no_sphere]); total.sphere_packs],
+            sphere_ids: vec![u32::MAX; 4 * total.sphere_packs],
+            cones: vec![no_cone; total.cones],
+            cone_packs: vec![Cone4::new(&[no_cone]); total.cones / 4],
+            cone_ids: vec![u32::MAX; total.cones],
         };
-        for part in parts {
-            let (tris, spheres, cones) =
-                (out.tris.len() as u32, out.spheres.len() as u32, out.cones.len() as u32);
-            out.leaves.extend(part.leaves.iter().map(|l| Leaf {
-                tri_packs_start: l.tri_packs_start + tris,
-                sphere_packs_start: l.sphere_packs_start + spheres,
-                cones_start: l.cones_start + cones,
-                ..*l
-            }));
-            out.tris.extend_from_slice(&part.tris);
-            out.tri_ids.extend_from_slice(&part.tri_ids);
-            out.spheres.extend_from_slice(&part.spheres);
-            out.sphere_ids.extend_from_slice(&part.sphere_ids);
-            out.cones.extend_from_slice(&part.cones);
-            out.cone_packs.extend_from_slice(&part.cone_packs);
-            out.cone_ids.extend_from_slice(&part.cone_ids);
+        let parts = Part::split(&mut out, &runs, &sizes);
+        let lay_out = |(run, part): (&&[(u32, u32)], Part)| part.fill(run, ids, shape_of);
+        if par {
+            runs.par_iter().zip(parts).for_each(lay_out);
+        } else {
+            runs.iter().zip(parts).for_each(lay_out);
         }
         out
     }
@@ -490,4 +459,148 @@ fn occluded_packed<const KX: usize, const KY: usize, const KZ: usize>(
                     .any(|_| visit(p.cone_ids[k as usize], NO_SUB, Occluder(OTHER | k)) == Visit::Stop)
             })
     })
+}
+
+/// What a run of leaves fills of each packed array: triangle packs, sphere packs and cone slots
+/// (whole packs of four).
+#[derive(Clone, Copy, Debug, Default)]
+struct Sizes {
+    tri_packs: usize,
+    sphere_packs: usize,
+    cones: usize,
+}
+
+impl Sizes {
+    fn of(run: &[(u32, u32)], ids: &[u32], shape_of: &impl Fn(usize, u32) -> Shape) -> Sizes {
+        let mut s = Sizes::default();
+        for &(first, count) in run {
+            let (mut t, mut sp, mut c) = (0usize, 0usize, 0usize);
+            let span = first as usize..(first + count) as usize;
+            for (j, &id) in span.clone().zip(&ids[span]) {
+                match shape_of(j, id) {
+                    Shape::Triangle(_) => t += 1,
+                    Shape::Sphere(_) => sp += 1,
+                    Shape::Cone(_) => c += 1,
+                }
+            }
+            s.tri_packs += t.div_ceil(4);
+            s.sphere_packs += sp.div_ceil(4);
+            s.cones += 4 * c.div_ceil(4);
+        }
+        s
+    }
+
+    fn plus(self, o: &Sizes) -> Sizes {
+        Sizes {
+            tri_packs: self.tri_packs + o.tri_packs,
+            sphere_packs: self.sphere_packs + o.sphere_packs,
+            cones: self.cones + o.cones,
+        }
+    }
+}
+
+/// One run's part of the packed arrays, and where in them it starts.
+struct Part<'a> {
+    start: Sizes,
+    leaves: &'a mut [Leaf],
+    tris: &'a mut [Tri4],
+    tri_ids: &'a mut [u32],
+    spheres: &'a mut [Sphere4],
+    sphere_ids: &'a mut [u32],
+    cones: &'a mut [Cone],
+    cone_packs: &'a mut [Cone4],
+    cone_ids: &'a mut [u32],
+}
+
+/// `v` cut into consecutive parts of the given lengths.
+fn cut<'a, T>(mut v: &'a mut [T], lens: impl Iterator<Item = usize>) -> std::vec::IntoIter<&'a mut [T]> {
+    let parts: Vec<&'a mut [T]> = lens
+        .map(|n| {
+            let (a, b) = std::mem::take(&mut v).split_at_mut(n);
+            v = b;
+            a
+        })
+        .collect();
+    parts.into_iter()
+}
+
+impl<'a> Part<'a> {
+    /// Each run's part of `out`, runs of `sizes` in order.
+    fn split(out: &'a mut Packed, runs: &[&[(u32, u32)]], sizes: &[Sizes]) -> Vec<Part<'a>> {
+        let mut leaves = cut(&mut out.leaves, runs.iter().map(|r| r.len()));
+        let mut tris = cut(&mut out.tris, sizes.iter().map(|s| s.tri_packs));
+        let mut tri_ids = cut(&mut out.tri_ids, sizes.iter().map(|s| 4 * s.tri_packs));
+        let mut spheres = cut(&mut out.spheres, sizes.iter().map(|s| s.sphere_packs));
+        let mut sphere_ids = cut(&mut out.sphere_ids, sizes.iter().map(|s| 4 * s.sphere_packs));
+        let mut cones = cut(&mut out.cones, sizes.iter().map(|s| s.cones));
+        let mut cone_packs = cut(&mut out.cone_packs, sizes.iter().map(|s| s.cones / 4));
+        let mut cone_ids = cut(&mut out.cone_ids, sizes.iter().map(|s| s.cones));
+        let mut start = Sizes::default();
+        let mut parts = Vec::with_capacity(runs.len());
+        for s in sizes {
+            // Every iterator has one part per run.
+            let (Some(leaves), Some(tris), Some(tri_ids), Some(spheres), Some(sphere_ids)) =
+                (leaves.next(), tris.next(), tri_ids.next(), spheres.next(), sphere_ids.next())
+            else {
+                break;
+            };
+            let (Some(cones), Some(cone_packs), Some(cone_ids)) =
+                (cones.next(), cone_packs.next(), cone_ids.next())
+            else {
+                break;
+            };
+            parts.push(Part {
+                start,
+                leaves,
+                tris,
+                tri_ids,
+                spheres,
+                sphere_ids,
+                cones,
+                cone_packs,
+                cone_ids,
+            });
+            start = start.plus(s);
+        }
+        parts
+    }
+
+    /// Writes the run's leaves and their packs.
+    fn fill(self, run: &[(u32, u32)], ids: &[u32], shape_of: &impl Fn(usize, u32) -> Shape) {
+        // This leaf's shapes with their caller ids, reused from leaf to leaf.
+        let (mut tris, mut spheres, mut cones) = (Vec::new(), Vec::new(), Vec::new());
+        let mut at = Sizes::default();
+        for (leaf, &(first, count)) in self.leaves.iter_mut().zip(run) {
+            tris.clear();
+            spheres.clear();
+            cones.clear();
+            let span = first as usize..(first + count) as usize;
+            for (j, &id) in span.clone().zip(&ids[span]) {
+                match shape_of(j, id) {
+                    Shape::Triangle(t) => tris.push((id, t)),
+                    Shape::Sphere(sp) => spheres.push((id, sp)),
+                    Shape::Cone(cone) => cones.push((id, cone)),
+                }
+            }
+            *leaf = Leaf {
+                tri_packs_start: (self.start.tri_packs + at.tri_packs) as u32,
+                tri_count: tris.len() as u32,
+                sphere_packs_start: (self.start.sphere_packs + at.sphere_packs) as u32,
+                sphere_count: spheres.len() as u32,
+                cones_start: (self.start.cones + at.cones) as u32,
+                cone_count: cones.len() as u32,
+            };
+            let (tp, sp, cp) = (at.tri_packs, at.sphere_packs, at.cones / 4);
+            let t = write_packs(&tris, &mut self.tris[tp..], &mut self.tri_ids[4 * tp..], Tri4::new);
+            let s =
+                write_packs(&spheres, &mut self.spheres[sp..], &mut self.sphere_ids[4 * sp..], Sphere4::new);
+            let c = write_packs(&cones, &mut self.cone_packs[cp..], &mut self.cone_ids[4 * cp..], Cone4::new);
+            for (k, chunk) in cones.chunks(4).enumerate() {
+                for lane in 0..4 {
+                    self.cones[4 * (cp + k) + lane] = chunk.get(lane).unwrap_or(&chunk[0]).1;
+                }
+            }
+            at = at.plus(&Sizes { tri_packs: t, sphere_packs: s, cones: 4 * c });
+        }
+    }
 }

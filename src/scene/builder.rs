@@ -26,6 +26,10 @@ pub trait TriangleSink {
         uvs: Option<[[f32; 2]; 3]>,
         material: u32,
     ) -> bool;
+
+    /// Room for `n` more triangles, so that a large mesh's arrays grow once instead of doubling
+    /// (each doubling copies them and touches fresh pages).
+    fn reserve(&mut self, n: usize);
 }
 
 impl TriangleSink for MeshGeom {
@@ -51,6 +55,11 @@ impl TriangleSink for MeshGeom {
         self.prims.push(PrimInfo { material, normals, uvs });
         true
     }
+
+    fn reserve(&mut self, n: usize) {
+        self.shapes.reserve(n);
+        self.prims.reserve(n);
+    }
 }
 
 impl TriangleSink for SceneBuilder {
@@ -62,6 +71,10 @@ impl TriangleSink for SceneBuilder {
         material: u32,
     ) -> bool {
         SceneBuilder::add_triangle(self, tri, normals, uvs, material)
+    }
+
+    fn reserve(&mut self, n: usize) {
+        self.top.reserve(n);
     }
 }
 
@@ -94,6 +107,8 @@ pub struct SceneBuilder {
     texture_ids: HashMap<PathBuf, u32>,
     /// How many OBJ files were read (each once, however many entries use it).
     pub meshes_read: usize,
+    /// The time spent reading mesh files, which the statistics count as parsing.
+    pub read_time: std::time::Duration,
     pub meshes: Vec<MeshGeom>,
     pub instances: Vec<InstanceInfo>,
     /// Whether the scene named its sampling (see [`BuildNotes::sampling_given`]).
@@ -117,6 +132,8 @@ pub struct BuildNotes {
     pub summary: Vec<String>,
     /// How many mesh files were read (each once, however many entries use it).
     pub meshes_read: usize,
+    /// The time spent reading them.
+    pub read_time: std::time::Duration,
     /// The scene names its sampling (the `sampling` key): `--samples` then keeps it, and is held
     /// to the same rule as the file's own `samples`. Otherwise `--samples` picks the sampling
     /// (the pixel centre for 1, stratified for more), replacing a default such as NFF's corners.
@@ -141,6 +158,7 @@ impl SceneBuilder {
             textures: Vec::new(),
             texture_ids: HashMap::new(),
             meshes_read: 0,
+            read_time: std::time::Duration::ZERO,
             meshes: Vec::new(),
             instances: Vec::new(),
             sampling_given: false,
@@ -309,6 +327,7 @@ impl SceneBuilder {
             warnings: self.warnings,
             summary: self.summary,
             meshes_read: self.meshes_read,
+            read_time: self.read_time,
             sampling_given: self.sampling_given,
             bvh_reused,
         };

@@ -151,7 +151,8 @@ impl LoadReport {
             meshes_read: notes.meshes_read,
             sampling_given: notes.sampling_given,
             bvh_reused: notes.bvh_reused,
-            times: LoadTimes { parse, build },
+            // A scene file's mesh files are read while it is built; reading them is parsing.
+            times: LoadTimes { parse: parse + notes.read_time, build: build.saturating_sub(notes.read_time) },
         }
     }
 }
@@ -281,7 +282,9 @@ fn finish_timed(
     t0: Instant,
     read: impl FnOnce() -> Result<SceneBuilder, SceneError>,
 ) -> Result<(Scene, LoadReport), SceneError> {
-    let builder = read()?;
+    let mut builder = read()?;
+    // Its mesh files were read inside `read`, which is all parsing here.
+    builder.read_time = Duration::ZERO;
     let parse = t0.elapsed();
     let t1 = Instant::now();
     let (scene, notes) = builder.finish();

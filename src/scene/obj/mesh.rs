@@ -61,9 +61,14 @@ pub fn read_obj(
     // Reading and building a mesh takes a measured multiple of its text: refuse what cannot fit
     // before reading a byte.
     let len = b.files.len(path)?;
+    let factor = if is_ply(path) {
+        crate::limits::PLY_BYTES_PER_FILE_BYTE
+    } else {
+        crate::limits::OBJ_BYTES_PER_TEXT_BYTE
+    };
     crate::limits::check_memory(
         &format!("a mesh of {}", crate::limits::human(len)),
-        len.saturating_mul(crate::limits::OBJ_BYTES_PER_TEXT_BYTE),
+        len.saturating_mul(factor),
     )?;
     if is_ply(path) {
         let label = path.display().to_string();
@@ -340,7 +345,9 @@ pub fn cached_obj(
     if let Some(o) = cache.0.get(&key) {
         return Ok(o.clone());
     }
+    let t = std::time::Instant::now();
     let o = Rc::new(read_obj(path, with_mtl, mtl, b)?);
+    b.read_time += t.elapsed();
     b.meshes_read += 1;
     cache.0.insert(key, o.clone());
     Ok(o)
@@ -401,6 +408,7 @@ pub(crate) fn add_triangles(
     let mesh = &obj.mesh;
     let vertex =
         |i: u32| mesh.positions.get(i as usize).map(|&p| transform.transform_point3a(Vec3A::from(p)));
+    sink.reserve(mesh.groups.iter().map(|g| g.tris.len()).sum());
     for g in &mesh.groups {
         let mat = material
             .or_else(|| g.material.and_then(|i| obj.materials.get(i).copied()))
