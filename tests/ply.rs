@@ -114,6 +114,37 @@ fn ply_binary(m: &Mesh, little: bool) -> Vec<u8> {
     out
 }
 
+/// Little-endian floats with scalars around each face's index list (`uchar flags` before, `float
+/// quality` after), and with `texcoords` a second list after it, which takes the crate's
+/// element-by-element reader instead of the direct one.
+fn ply_face_extras(m: &Mesh, texcoords: bool) -> Vec<u8> {
+    let lists = if texcoords { "property list uchar float texcoord\n" } else { "" };
+    let mut out = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face {}\nproperty uchar flags\nproperty list uchar int vertex_indices\nproperty float quality\n{lists}end_header\n",
+        m.p.len(),
+        m.faces.len()
+    )
+    .into_bytes();
+    for (p, n) in m.p.iter().zip(&m.n) {
+        for &c in p.iter().chain(n) {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for f in &m.faces {
+        out.push(9);
+        out.push(f.len() as u8);
+        for &i in f {
+            out.extend_from_slice(&(i as i32).to_le_bytes());
+        }
+        out.extend_from_slice(&0.5f32.to_le_bytes());
+        if texcoords {
+            out.push(2);
+            out.extend_from_slice(&[0u8; 8]);
+        }
+    }
+    out
+}
+
 fn glint(dir: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(dir).output().unwrap()
 }
@@ -134,8 +165,10 @@ fn every_encoding_renders_as_the_obj_twin() {
     std::fs::write(d.join("ascii.ply"), ply_ascii(&m)).unwrap();
     std::fs::write(d.join("le.ply"), ply_binary(&m, true)).unwrap();
     std::fs::write(d.join("be.ply"), ply_binary(&m, false)).unwrap();
+    std::fs::write(d.join("flags.ply"), ply_face_extras(&m, false)).unwrap();
+    std::fs::write(d.join("lists.ply"), ply_face_extras(&m, true)).unwrap();
     let twin = render(d, "grid.obj");
-    for ply in ["ascii.ply", "le.ply", "be.ply"] {
+    for ply in ["ascii.ply", "le.ply", "be.ply", "flags.ply", "lists.ply"] {
         assert!(render(d, ply) == twin, "{ply}: the bare render differs from the OBJ's");
     }
     // As a [[mesh]] of a TOML scene, placed twice (instances of one mesh).
@@ -165,6 +198,14 @@ fn broken_files_are_located_errors() {
     let full = ply_binary(&m, true);
     let e = fail("cut.ply", &full[..full.len() - 40]);
     assert!(e.contains("cut.ply") && e.contains("element \"face\""), "{e}");
+    // A binary face naming a vertex that is not there: the face by its number.
+    let mut far = ply_face_extras(&m, false);
+    let body = far.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
+    // Six floats a vertex; the first face's flags and count, then its first index.
+    let first_face = body + m.p.len() * 24;
+    far[first_face + 2..first_face + 6].copy_from_slice(&77i32.to_le_bytes());
+    let e = fail("far.ply", &far);
+    assert!(e.contains("far.ply") && e.contains("face 0:") && e.contains("77"), "{e}");
     // A header that promises more vertices than the body holds.
     let lying = String::from_utf8(ply_ascii(&m)).unwrap().replace("element vertex 20", "element vertex 90");
     let e = fail("lying.ply", lying.as_bytes());

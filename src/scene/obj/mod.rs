@@ -6,4 +6,5 @@ pub(crate) mod guard;
 pub mod mesh;
 pub mod mtl;
 mod ply;
+mod ply_binary;
 pub mod reader;

@@ -11,12 +11,53 @@ use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult};
 
 /// One vertex as read: position, and the normal and texture coordinates where given.
 #[derive(Clone, Copy, Debug, Default)]
-struct Vertex {
+pub(super) struct Vertex {
     p: [f32; 3],
     n: [f32; 3],
     t: [f32; 2],
     /// Which of the position's, normal's and texture coordinates' parts were given.
     has: u16,
+}
+
+impl Vertex {
+    /// The part a property gives: 0-2 the position, 3-5 the normal, 6-7 the texture coordinates.
+    pub(super) fn slot(name: &str) -> Option<usize> {
+        Some(match name {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            "nx" => 3,
+            "ny" => 4,
+            "nz" => 5,
+            "u" | "s" | "texture_u" => 6,
+            "v" | "t" | "texture_v" => 7,
+            _ => return None,
+        })
+    }
+
+    pub(super) fn set(&mut self, slot: usize, v: f32) {
+        match slot {
+            0..=2 => self.p[slot] = v,
+            3..=5 => self.n[slot - 3] = v,
+            _ => self.t[slot - 6] = v,
+        }
+        self.has |= 1 << slot;
+    }
+}
+
+/// The faces as read: face `k`'s corners are `corners[starts[k]..starts[k + 1]]` (the last's to
+/// the end), negative indices kept, to be refused.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Faces {
+    pub starts: Vec<usize>,
+    pub corners: Vec<i64>,
+}
+
+impl Faces {
+    fn face(&self, k: usize) -> &[i64] {
+        let end = self.starts.get(k + 1).copied().unwrap_or(self.corners.len());
+        &self.corners[self.starts[k]..end]
+    }
 }
 
 fn scalar(p: &Property) -> Option<f64> {
@@ -39,25 +80,10 @@ impl PropertyAccess for Vertex {
     }
 
     fn set_property(&mut self, name: &str, p: Property) -> PropertyAccessResult {
-        let slot = match name {
-            "x" => 0,
-            "y" => 1,
-            "z" => 2,
-            "nx" => 3,
-            "ny" => 4,
-            "nz" => 5,
-            "u" | "s" | "texture_u" => 6,
-            "v" | "t" | "texture_v" => 7,
-            _ => return PropertyAccessResult::Ignored,
+        let (Some(slot), Some(v)) = (Vertex::slot(name), scalar(&p)) else {
+            return PropertyAccessResult::Ignored;
         };
-        let Some(v) = scalar(&p) else { return PropertyAccessResult::Ignored };
-        let v = v as f32;
-        match slot {
-            0..=2 => self.p[slot] = v,
-            3..=5 => self.n[slot - 3] = v,
-            _ => self.t[slot - 6] = v,
-        }
-        self.has |= 1 << slot;
+        self.set(slot, v as f32);
         PropertyAccessResult::Set
     }
 }
@@ -111,35 +137,11 @@ pub fn read(bytes: &[u8]) -> Result<PlyMesh, String> {
     let mut reader = Reader::new(std::io::BufReader::new(bytes));
     let header = Parser::<Vertex>::new().read_header(&mut reader).map_err(|e| format!("header: {e}"))?;
     let ascii = header.encoding == Encoding::Ascii;
-    let (mut vertices, mut faces) = (Vec::new(), Vec::new());
-    let mut seen_vertex = false;
-    for element in header.elements.values() {
-        let what = |e: ply_rs_bw::parser::ParseError| {
-            let how = if ascii { "" } else { " (the binary body ends early or lies about its sizes)" };
-            // The crate's message runs over several lines, some tab-indented: one line.
-            let e: Vec<String> =
-                e.to_string().lines().map(|l| l.trim().to_string()).filter(|l| !l.is_empty()).collect();
-            format!("element \"{}\" ({} given): {}{how}", element.name, element.count, e.join("; "))
-        };
-        match element.name.as_str() {
-            "vertex" => {
-                vertices = Parser::<Vertex>::new()
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(what)?;
-                seen_vertex = true;
-            }
-            "face" => {
-                faces = Parser::<Face>::new()
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(what)?;
-            }
-            _ => {
-                Parser::<Skip>::new()
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(what)?;
-            }
-        }
-    }
+    let fast = body_start(bytes).and_then(|body| super::ply_binary::read(bytes, body, &header));
+    let (vertices, faces, seen_vertex) = match fast {
+        Some((v, f)) => (v, f, true),
+        None => read_elements(&mut reader, &header)?,
+    };
     if !seen_vertex {
         return Err("no \"vertex\" element".into());
     }
@@ -166,23 +168,69 @@ pub fn read(bytes: &[u8]) -> Result<PlyMesh, String> {
     });
     let n = mesh.positions.len() as i64;
     let none = |has: bool, i: u32| if has { i } else { NONE };
-    let mut tris = Vec::with_capacity(faces.len());
+    let mut tris = Vec::with_capacity(faces.starts.len());
     let mut dropped = 0;
-    for (k, f) in faces.iter().enumerate() {
-        if let Some(&bad) = f.corners.iter().find(|&&i| i < 0 || i >= n) {
+    for k in 0..faces.starts.len() {
+        let f = faces.face(k);
+        if let Some(&bad) = f.iter().find(|&&i| i < 0 || i >= n) {
             let at = face_line.map_or(format!("face {k}"), |l| format!("face {k} (line {})", l + k + 1));
             return Err(format!("element \"face\": {at}: vertex index {bad} is out of range ({n} vertices)"));
         }
-        if f.corners.len() < 3 {
+        if f.len() < 3 {
             dropped += 1;
             continue;
         }
-        let c: Vec<u32> = f.corners.iter().map(|&i| i as u32).collect();
-        for j in 1..c.len() - 1 {
-            let p = [c[0], c[j], c[j + 1]];
+        for j in 1..f.len() - 1 {
+            let p = [f[0] as u32, f[j] as u32, f[j + 1] as u32];
             tris.push(Tri { p, t: p.map(|i| none(texcoords, i)), n: p.map(|i| none(normals, i)) });
         }
     }
     mesh.groups.push(Group { usemtl: None, material: None, tris });
     Ok(PlyMesh { mesh, dropped })
+}
+
+/// Where the body starts: after the line `end_header`.
+fn body_start(bytes: &[u8]) -> Option<usize> {
+    let at = bytes.windows(10).position(|w| w == b"end_header")?;
+    Some(at + bytes[at..].iter().position(|&b| b == b'\n')? + 1)
+}
+
+/// The vertices and faces read element by element by the crate (any encoding and layout), and
+/// whether there was a vertex element.
+fn read_elements(
+    reader: &mut Reader<std::io::BufReader<&[u8]>>,
+    header: &ply_rs_bw::ply::Header,
+) -> Result<(Vec<Vertex>, Faces, bool), String> {
+    let ascii = header.encoding == Encoding::Ascii;
+    let (mut vertices, mut faces) = (Vec::new(), Faces::default());
+    let mut seen_vertex = false;
+    for element in header.elements.values() {
+        let what = |e: ply_rs_bw::parser::ParseError| {
+            let how = if ascii { "" } else { " (the binary body ends early or lies about its sizes)" };
+            // The crate's message runs over several lines, some tab-indented: one line.
+            let e: Vec<String> =
+                e.to_string().lines().map(|l| l.trim().to_string()).filter(|l| !l.is_empty()).collect();
+            format!("element \"{}\" ({} given): {}{how}", element.name, element.count, e.join("; "))
+        };
+        match element.name.as_str() {
+            "vertex" => {
+                vertices = Parser::<Vertex>::new()
+                    .read_payload_for_element(reader, element, header)
+                    .map_err(what)?;
+                seen_vertex = true;
+            }
+            "face" => {
+                for f in
+                    Parser::<Face>::new().read_payload_for_element(reader, element, header).map_err(what)?
+                {
+                    faces.starts.push(faces.corners.len());
+                    faces.corners.extend(f.corners);
+                }
+            }
+            _ => {
+                Parser::<Skip>::new().read_payload_for_element(reader, element, header).map_err(what)?;
+            }
+        }
+    }
+    Ok((vertices, faces, seen_vertex))
 }
