@@ -3,8 +3,7 @@
 //! channel of every pixel), the rays traced and the render time, as the ratios adaptive / 16.
 //!
 //! Scenes: `scenes/whitted.toml` at 640 × 480 and `scenes/adaptive.toml` at 480 × 360 (in the
-//! repository); the SPD's balls, gears and rings at 512 × 512 where `../shared` is present
-//! (skipped without it). Times are medians of interleaved runs, with their spread.
+//! repository); the SPD's balls, gears and rings (`scenes/spd`) at 512 × 512. Times are medians of interleaved runs, with their spread.
 //!
 //! `cargo bench --bench adaptive` (`-- --rounds N` for N runs of each, default 3;
 //! `-- --scenes whitted,adaptive` for some of them).
@@ -29,9 +28,9 @@ struct Case {
 const CASES: [Case; 5] = [
     Case { name: "whitted", path: "scenes/whitted.toml", width: 640, height: 480 },
     Case { name: "adaptive", path: "scenes/adaptive.toml", width: 480, height: 360 },
-    Case { name: "balls", path: "../shared/scenes/spd/balls_std.nff", width: 512, height: 512 },
-    Case { name: "gears", path: "../shared/scenes/spd/gears_std.nff", width: 512, height: 512 },
-    Case { name: "rings", path: "../shared/scenes/spd/rings_std.nff", width: 512, height: 512 },
+    Case { name: "balls", path: "scenes/spd/balls_std.nff", width: 512, height: 512 },
+    Case { name: "gears", path: "scenes/spd/gears_std.nff", width: 512, height: 512 },
+    Case { name: "rings", path: "scenes/spd/rings_std.nff", width: 512, height: 512 },
 ];
 
 /// One render: its PNG's bytes, its ray counts, its render time in seconds.

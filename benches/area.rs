@@ -4,8 +4,7 @@
 //! medians and spreads of the render phase, the shadow rays traced, the render's nanoseconds per
 //! shadow ray, and the time each added sample costs (the slope from 1 to 16 samples).
 //!
-//! Scenes: the SPD's balls, rings, teapot and tetra at their own 512 × 512 where `../shared` is
-//! present (skipped without it).
+//! Scenes: the SPD's balls, rings, teapot and tetra (`scenes/spd`) at their own 512 × 512.
 //!
 //! `cargo bench --bench area` (`-- --rounds N`, default 3; `-- --scenes balls,rings`).
 
@@ -19,10 +18,10 @@ mod common;
 use common::repo;
 
 const SCENES: [(&str, &str); 4] = [
-    ("balls", "../shared/scenes/spd/balls_std.nff"),
-    ("rings", "../shared/scenes/spd/rings_std.nff"),
-    ("teapot", "../shared/scenes/spd/teapot_12.nff"),
-    ("tetra", "../shared/scenes/spd/tetra_std.nff"),
+    ("balls", "scenes/spd/balls_std.nff"),
+    ("rings", "scenes/spd/rings_std.nff"),
+    ("teapot", "scenes/spd/teapot_12.nff"),
+    ("tetra", "scenes/spd/tetra_std.nff"),
 ];
 const SAMPLES: [u32; 3] = [1, 4, 16];
 

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 old=$(realpath "${1:?usage: compare_time.sh OLD NEW [ROUNDS] [SPD_DIR]}")
 new=$(realpath "${2:?usage: compare_time.sh OLD NEW [ROUNDS] [SPD_DIR]}")
 rounds=${3:-11}
-spd=$(realpath "${4:-../shared/scenes/spd}")
+spd=$(realpath "${4:-scenes/spd}")
 [ -d "$spd" ] || { echo "no SPD scenes at $spd: skipped" >&2; exit 0; }
 export LC_ALL=C
 tmp=$(mktemp -d)

@@ -80,7 +80,7 @@ fn main() {
     let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     let mut scenes: Vec<(String, Scene)> = Vec::new();
     for s in ["tetra_std", "teapot_12", "gears_std", "balls_std"].into_iter().filter(|s| wanted(s)) {
-        match load_file(&common::repo(&format!("../shared/scenes/spd/{s}.nff"))) {
+        match load_file(&common::repo(&format!("scenes/spd/{s}.nff"))) {
             Ok((scene, _)) => scenes.push((s.to_string(), scene)),
             Err(e) => eprintln!("skipped {s}: {e}"),
         }

@@ -18,7 +18,7 @@
 //!   packets).
 //!
 //! `cargo bench --bench framework [-- scene...]`; scenes: the bunny, and tetra_std and mount_std
-//! where `../shared` is present. Prints the median and the minimum of 25 rounds, and each over
+//! (`scenes/spd`). Prints the median and the minimum of 25 rounds, and each over
 //! the traversal's (the median also over `packets`').
 
 use common::load as load_file;
@@ -122,7 +122,7 @@ fn main() {
     let wanted = |n: &str| asked.is_empty() || asked.iter().any(|a| a == n);
     let mut scenes = vec![("bunny".to_string(), repo("scenes/bunny.toml"))];
     for n in ["tetra_std", "mount_std"] {
-        scenes.push((n.to_string(), repo(&format!("../shared/scenes/spd/{n}.nff"))));
+        scenes.push((n.to_string(), repo(&format!("scenes/spd/{n}.nff"))));
     }
     for (name, path) in scenes.iter().filter(|(n, _)| wanted(n)) {
         match load_file(path) {

@@ -17,7 +17,7 @@ use std::time::Duration;
 mod common;
 use common::{hits_in_packets, largest_shared_mesh, million, primary_rays, repo, shadow_rays};
 
-/// The SPD standard scenes, where `../shared` is present.
+/// The SPD standard scenes (`scenes/spd`).
 const SPD: [&str; 7] = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"];
 
 struct Case {
@@ -37,7 +37,7 @@ fn cases() -> Vec<Case> {
     let (scene, times) = load_file(&repo("scenes/bunny.toml")).unwrap();
     out.push(Case { name: "bunny".into(), scene, times, spd: false });
     for s in SPD.iter().map(|s| format!("{s}_std")).chain(["teapot_12".to_string()]) {
-        let p = repo(&format!("../shared/scenes/spd/{s}.nff"));
+        let p = repo(&format!("scenes/spd/{s}.nff"));
         match load_file(&p) {
             Ok((scene, times)) => out.push(Case { name: s, scene, times, spd: true }),
             Err(_) => eprintln!("skipped {s}: {} not found", p.display()),

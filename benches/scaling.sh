@@ -4,7 +4,7 @@
 # of each and their ratio. Usage: benches/scaling.sh [SPD_DIR] [PAIRS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-spd=$(realpath "${1:-../shared/scenes/spd}")
+spd=$(realpath "${1:-scenes/spd}")
 pairs=${2:-9}
 [ -d "$spd" ] || { echo "no SPD scenes at $spd: skipped" >&2; exit 0; }
 cargo build --release --quiet

@@ -440,10 +440,7 @@ fn the_scene_reference_and_the_example_hold_the_same_keys() {
 
 #[test]
 fn the_spd_figures_the_readme_gives_are_what_glint_counts() {
-    let spd = root().join("../shared/scenes/spd");
-    if !spd.exists() {
-        return;
-    }
+    let spd = root().join("scenes/spd");
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     for s in ["rings_std", "gears_std"] {

@@ -57,7 +57,7 @@ fn every_picture_has_its_recipe() {
 
 #[test]
 fn every_picture_is_what_the_code_renders_now() {
-    let spd = root().join("../shared/scenes/spd");
+    let spd = root().join("scenes/spd");
     let dir = tempfile::tempdir().unwrap();
     let (mut compared, mut skipped) = (0, 0);
     for (i, p) in pictures().iter().enumerate() {

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Renders every picture listed in scenes/images/pictures.txt into place with the current code.
-# Usage: scenes/images/render.sh   (SPD=DIR for the SPD files, default ../shared/scenes/spd)
+# Usage: scenes/images/render.sh   (SPD=DIR for the SPD files, default scenes/spd)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-spd=${SPD:-../shared/scenes/spd}
+spd=${SPD:-scenes/spd}
 cargo build --release --quiet
 while read -r picture scene options; do
   case "$picture" in ''|'#'*) continue ;; esac
