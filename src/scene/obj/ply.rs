@@ -5,60 +5,10 @@
 //! count and index types, fanned from their first corner as OBJ polygons are; other elements
 //! and properties, comments and `obj_info` skipped.
 
+use super::ply_binary::{Faces, Vertex};
 use super::reader::{Group, ObjMesh, Tri, NONE};
 use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult};
-
-/// One vertex as read: position, and the normal and texture coordinates where given.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Vertex {
-    p: [f32; 3],
-    n: [f32; 3],
-    t: [f32; 2],
-    /// Which of the position's, normal's and texture coordinates' parts were given.
-    has: u16,
-}
-
-impl Vertex {
-    /// The part a property gives: 0-2 the position, 3-5 the normal, 6-7 the texture coordinates.
-    pub(super) fn slot(name: &str) -> Option<usize> {
-        Some(match name {
-            "x" => 0,
-            "y" => 1,
-            "z" => 2,
-            "nx" => 3,
-            "ny" => 4,
-            "nz" => 5,
-            "u" | "s" | "texture_u" => 6,
-            "v" | "t" | "texture_v" => 7,
-            _ => return None,
-        })
-    }
-
-    pub(super) fn set(&mut self, slot: usize, v: f32) {
-        match slot {
-            0..=2 => self.p[slot] = v,
-            3..=5 => self.n[slot - 3] = v,
-            _ => self.t[slot - 6] = v,
-        }
-        self.has |= 1 << slot;
-    }
-}
-
-/// The faces as read: face `k`'s corners are `corners[starts[k]..starts[k + 1]]` (the last's to
-/// the end), negative indices kept, to be refused.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Faces {
-    pub starts: Vec<usize>,
-    pub corners: Vec<i64>,
-}
-
-impl Faces {
-    fn face(&self, k: usize) -> &[i64] {
-        let end = self.starts.get(k + 1).copied().unwrap_or(self.corners.len());
-        &self.corners[self.starts[k]..end]
-    }
-}
 
 fn scalar(p: &Property) -> Option<f64> {
     Some(match *p {

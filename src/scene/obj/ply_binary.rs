@@ -1,11 +1,62 @@
-//! Binary PLY bodies read straight from the bytes, for the layout scans come in: scalar vertex
+//! What a PLY body holds as read (its vertices, its faces), and binary bodies read straight from
+//! the bytes into it, for the layout scans come in: scalar vertex
 //! properties, faces of one index list (plus any scalars). The crate's element-by-element reader
 //! builds a property map per vertex and a `Vec` per face, 70 MB/s on a 4M-triangle scan; this
 //! reads each record at its offsets. Anything else (lists elsewhere, a body that ends early,
 //! ASCII) is left to the crate's reader, whose errors name what is wrong.
 
-use super::ply::{Faces, Vertex};
 use ply_rs_bw::ply::{ElementDef, Encoding, Header, PropertyType, ScalarType};
+
+/// One vertex as read: position, and the normal and texture coordinates where given.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Vertex {
+    pub p: [f32; 3],
+    pub n: [f32; 3],
+    pub t: [f32; 2],
+    /// Which of the position's, normal's and texture coordinates' parts were given.
+    pub has: u16,
+}
+
+impl Vertex {
+    /// The part a property gives: 0-2 the position, 3-5 the normal, 6-7 the texture coordinates.
+    pub(super) fn slot(name: &str) -> Option<usize> {
+        Some(match name {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            "nx" => 3,
+            "ny" => 4,
+            "nz" => 5,
+            "u" | "s" | "texture_u" => 6,
+            "v" | "t" | "texture_v" => 7,
+            _ => return None,
+        })
+    }
+
+    pub(super) fn set(&mut self, slot: usize, v: f32) {
+        match slot {
+            0..=2 => self.p[slot] = v,
+            3..=5 => self.n[slot - 3] = v,
+            _ => self.t[slot - 6] = v,
+        }
+        self.has |= 1 << slot;
+    }
+}
+
+/// The faces as read: face `k`'s corners are `corners[starts[k]..starts[k + 1]]` (the last's to
+/// the end), negative indices kept, to be refused.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Faces {
+    pub starts: Vec<usize>,
+    pub corners: Vec<i64>,
+}
+
+impl Faces {
+    pub(super) fn face(&self, k: usize) -> &[i64] {
+        let end = self.starts.get(k + 1).copied().unwrap_or(self.corners.len());
+        &self.corners[self.starts[k]..end]
+    }
+}
 
 fn size(t: &ScalarType) -> usize {
     match t {
