@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => cli::merge::run(args),
         Command::Explain(args) => cli::explain::run(*args),
         Command::Serve(args) => cli::serve::run(*args),
+        Command::Bench(args) => cli::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -27,6 +27,39 @@ pub enum Command {
     /// Serve a local web page that renders the scene, re-renders as its files or the page's
     /// overrides change, shows any layer and explains a clicked pixel.
     Serve(Box<ServeArgs>),
+    /// Benchmark Whitted ray tracing on the SPD's seven standard scenes (built in) under the SPD
+    /// procedure: rays, phases and rays per second, against the SPD's published ray counts.
+    Bench(BenchArgs),
+}
+
+/// The scenes `glint bench` knows, in its order.
+pub const BENCH_SCENES: [&str; 7] =
+    ["balls_std", "gears_std", "mount_std", "rings_std", "teapot_12", "tetra_std", "tree_std"];
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// The scenes to run, comma-separated [default: all seven].
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(BENCH_SCENES))]
+    pub scenes: Vec<String>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub threads: Option<u32>,
+    /// Runs of each scene; the figures are their medians.
+    #[arg(long, value_name = "R", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub runs: u32,
+    /// Also write the figures as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Also draw them as an SVG chart.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Also time POV-Ray and Tachyon, where they are on the PATH, as whole processes in turn with
+    /// glint's.
+    #[arg(long)]
+    pub peers: bool,
+    /// Print nothing but errors and warnings.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args)]

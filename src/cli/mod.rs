@@ -2,6 +2,7 @@
 //! (the only indicatif importer) and the statistics a render prints and writes.
 
 pub mod args;
+pub mod bench;
 pub mod check;
 pub mod explain;
 pub mod frames;

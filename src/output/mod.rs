@@ -1,9 +1,10 @@
-//! Writing images: the only module that writes with exr and image (texture.rs only decodes), and
-//! the only place where linear HDR values become display values (PNG). Files are written to
-//! temporary files beside them and renamed into place, so that a failed write never leaves a
-//! half-written or damaged file.
+//! Writing images (and `glint bench`'s chart): the only module that writes with exr, image and
+//! plotters (texture.rs only decodes), and the only place where linear HDR values become display
+//! values (PNG). Files are written to temporary files beside them and renamed into place, so that
+//! a failed write never leaves a half-written or damaged file.
 
 mod atomic;
+pub mod chart;
 mod exr;
 mod png;
 
@@ -52,6 +53,13 @@ pub fn write_all(film: &Film, outputs: &[(PathBuf, Format)], png: &PngOptions) -
 pub struct Staged {
     /// (temporary file, final path).
     written: Vec<(PathBuf, PathBuf)>,
+}
+
+/// Nothing staged yet (`Staged::default()`): files added by [`Staged::add_bytes`].
+impl Default for Staged {
+    fn default() -> Staged {
+        Staged { written: Vec::new() }
+    }
 }
 
 /// Writes the film to a temporary file beside each of `outputs`.
