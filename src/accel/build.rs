@@ -43,6 +43,13 @@ impl Boundable for BoundedShape {
     }
 }
 
+/// A pool of one thread for small builds: there obvhs's parallel passes run inline, where on a
+/// pool of several each would wake another thread for a few microseconds of work.
+pub(super) fn small_build_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok()).as_ref()
+}
+
 /// Items from which neighbours are clustered. Below it a build takes a fraction of a second and
 /// every item goes to PLOC alone, as the trees of small scenes were tuned with.
 pub(super) const CLUSTER_MIN: usize = 1 << 18;

@@ -159,13 +159,6 @@ impl Plan {
         Plan { packed_max: PACKED_MAX, width: Width::Widest, cluster_min: build::CLUSTER_MIN };
 }
 
-/// A pool of one thread for small builds: there obvhs's parallel passes run inline, where on a
-/// pool of several each would wake another thread for a few microseconds of work.
-fn small_build_pool() -> Option<&'static rayon::ThreadPool> {
-    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
-    POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok()).as_ref()
-}
-
 /// The world bounds of a box seen through a transform: the box of its eight corners.
 fn transformed_bounds(b: (Vec3A, Vec3A), m: &Affine3A) -> (Vec3A, Vec3A) {
     let mut lo = Vec3A::splat(f32::INFINITY);
@@ -205,7 +198,7 @@ impl Accel {
     fn build_packing(shapes: &[Shape], meshes: &[&[Shape]], instances: &[Instance], plan: Plan) -> Accel {
         let build = || Self::build_in_pool(shapes, meshes, instances, plan);
         let items = shapes.len() + meshes.iter().map(|m| m.len()).sum::<usize>();
-        match small_build_pool() {
+        match build::small_build_pool() {
             Some(pool) if items < PAR_MIN => pool.install(build),
             _ => rayon::scope(|_| build()),
         }
