@@ -128,6 +128,9 @@ pub(super) fn binary_bvh(
     let clusters = (n >= cluster_min).then(|| cluster_starts(n, bounds));
     let boxes: Vec<BoundedShape> = match &clusters {
         None => map_indices(n, |i| BoundedShape::new(bounds(i), magnitude)),
+        // Each cluster's box is made again from its items rather than kept by the clustering
+        // pass: the pass's vectors of boxes, a chunk each, stayed with the allocator once freed
+        // (27 bytes a triangle more at the peak).
         Some(starts) => map_indices(starts.len() - 1, |c| {
             let members = starts[c] as usize..starts[c + 1] as usize;
             let union = members
