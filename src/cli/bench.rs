@@ -358,26 +358,8 @@ struct Peers {
     tachyon: Option<PathBuf>,
     /// POV-Ray's versions of the scenes (the SPD's own export), `scenes/spd/pov`.
     pov_dir: PathBuf,
-    dir: tempfile_dir::Dir,
-}
-
-mod tempfile_dir {
-    /// A folder of this process's own under the system's temporary folder, removed with it.
-    pub struct Dir(pub std::path::PathBuf);
-
-    impl Dir {
-        pub fn new() -> Result<Dir, String> {
-            let p = std::env::temp_dir().join(format!("glint-bench-{}", std::process::id()));
-            std::fs::create_dir_all(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            Ok(Dir(p))
-        }
-    }
-
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    /// Where the peers' inputs and images go, removed with it.
+    dir: tempfile::TempDir,
 }
 
 fn on_path(program: &str) -> Option<PathBuf> {
@@ -404,13 +386,17 @@ impl Peers {
                 eprintln!("bench: {name} is not on the PATH: skipped");
             }
         }
-        Ok(Peers { povray, tachyon, pov_dir, dir: tempfile_dir::Dir::new()? })
+        let dir = tempfile::Builder::new()
+            .prefix("glint-bench-")
+            .tempdir()
+            .map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+        Ok(Peers { povray, tachyon, pov_dir, dir })
     }
 
     /// glint, POV-Ray and Tachyon rendering the scene once each, as processes: their wall
     /// seconds, whether Tachyon's image is all white, POV-Ray's own trace time and rays.
     fn run(&self, name: &str, nff: &str, threads: usize) -> Result<PeerRun, String> {
-        let dir = &self.dir.0;
+        let dir = self.dir.path();
         let scene = dir.join(format!("{name}.nff"));
         if !scene.exists() {
             std::fs::write(&scene, nff).map_err(|e| format!("{}: {e}", scene.display()))?;
