@@ -1,23 +1,21 @@
 //! `glint explain`: one pixel as the render makes it, every sample with its whole ray tree and,
 //! at every hit, each term of the model with its value: why the pixel has its colour.
 //!
-//! The pixel's colour is the render's own (a one-pixel window of it, which equals the full
-//! render there); its samples are the render's, with the render's weights. Each sample's tree is
-//! traced again here, recursively, with the tracer's rules (the same surfaces, shading functions,
-//! ray offsets and shadow segments), so that its colours agree with the render's to float
-//! rounding: the render sums the same products along each path in another order.
+//! The pixel's eye rays are the render's ([`render::pixel_samples`]), each traced by the render's
+//! own tracer with a recorder watching ([`crate::trace::Recorder`]): every value in the document
+//! is one the tracer computed, each sample's colour the render's value for it, and the pixel's
+//! colour the samples summed as the render sums them (the document's `sum`), bit for bit.
 
-use crate::accel::{Hit, Visit, NO_SUB};
+use crate::accel::NO_SUB;
 use crate::color::{is_black, Rgb};
 use crate::geometry::{Ray, Shape};
-use crate::light::{AreaShape, Incident, Light};
-use crate::render::{self, RenderOptions};
-use crate::scene::{Sampling, Scene, Window};
+use crate::light::{AreaShape, Light};
+use crate::render::{self, PixelSamples, RenderOptions};
+use crate::scene::{Scene, Window};
 use crate::shade;
-use crate::trace::{shadow_segment, spawned_ray, At};
+use crate::trace::{HitEvent, LightEvent, Lineage, RayEvent, RayKind, Recorder, Tracer};
 use glam::Vec3A;
 use serde::Serialize;
-use std::cell::RefCell;
 use std::collections::HashMap;
 
 /// A pixel explained: the `--json` document of `glint explain`.
@@ -26,15 +24,28 @@ pub struct PixelExplanation {
     pub pixel: [u32; 2],
     /// Exactly the value the render's EXR holds for the pixel.
     pub color: [f32; 3],
-    /// The pixel's colour is `Σ weight · color` over these.
+    /// The eye rays the pixel rests on, each once; the pixel is about `Σ weight · color`.
     pub samples: Vec<SampleExplanation>,
+    /// How the render sums them, exactly.
+    pub sum: PixelSum,
+}
+
+/// The render's sum for the pixel: `color = (Σ_k w_k · samples[i_k].color) / divisor`, `(i_k,
+/// w_k)` the `terms` in order, added to zero one after another in f32, bit for bit. (A point
+/// that several squares of an adaptive pixel share is added once for each.)
+#[derive(Clone, Debug, Serialize)]
+pub struct PixelSum {
+    pub terms: Vec<(usize, f32)>,
+    pub divisor: f32,
 }
 
 #[derive(Clone, Debug, Serialize)]
 pub struct SampleExplanation {
     /// The image point of the eye ray.
     pub position: [f32; 2],
+    /// Its share of the pixel.
     pub weight: f32,
+    /// The render's value for this eye ray.
     pub color: [f32; 3],
     pub ray: RayNode,
 }
@@ -178,32 +189,30 @@ pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String
     }
     let color = pixel_color(scene, x, y)?;
     let raster = render::raster_for(scene, &img);
-    let (fx, fy) = (x as f32, y as f32);
-    let places: Vec<([f32; 2], f32)> = match img.sampling {
-        Sampling::Centre => vec![([fx + 0.5, fy + 0.5], 1.0)],
-        Sampling::Stratified => (0..img.samples)
-            .map(|s| {
-                let (ox, oy) = render::sample_offset(x, y, s, img.samples);
-                ([fx + ox, fy + oy], 1.0 / img.samples as f32)
-            })
-            .collect(),
-        Sampling::Corners => [[fx, fy], [fx + 1.0, fy], [fx, fy + 1.0], [fx + 1.0, fy + 1.0]]
-            .into_iter()
-            .map(|p| (p, 0.25))
-            .collect(),
-        Sampling::Adaptive => render::pixel_points(scene, &raster, x, y)?,
+    let PixelSamples { samples: eye, sum, divisor } = render::pixel_samples(scene, &raster, x, y)?;
+    let mut tracer = Tracer::new(scene, img.max_depth.min(crate::limits::MAX_DEPTH));
+    let mut tree = Tree {
+        scene,
+        nodes: Vec::new(),
+        pending: Vec::new(),
+        current: 0,
+        blockers: Vec::new(),
+        faces: HashMap::new(),
     };
-    let max_depth = img.max_depth.min(crate::limits::MAX_DEPTH);
-    let tracer = Explainer { scene, max_depth, faces: Default::default() };
-    let samples = places
+    let samples = eye
         .into_iter()
-        .map(|(position, weight)| {
-            let ray = scene.camera.primary_ray(&raster, position[0], position[1]);
-            let node = tracer.primary(ray);
-            SampleExplanation { position, weight, color: node.color, ray: node }
+        .map(|e| {
+            let ray = scene.camera.primary_ray(&raster, e.position[0], e.position[1]);
+            let sample = tracer.trace_primary_recorded(ray, &mut tree);
+            SampleExplanation {
+                position: e.position,
+                weight: e.weight,
+                color: sample.color.to_array(),
+                ray: tree.finish(),
+            }
         })
         .collect();
-    Ok(PixelExplanation { pixel: [x, y], color, samples })
+    Ok(PixelExplanation { pixel: [x, y], color, samples, sum: PixelSum { terms: sum, divisor } })
 }
 
 /// The render's value of pixel `(x, y)`: a window of that one pixel, rendered.
@@ -218,22 +227,38 @@ fn pixel_color(scene: &Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
     Ok([p[0], p[1], p[2]])
 }
 
-/// The tracer's recursion, recorded.
-struct Explainer<'a> {
-    scene: &'a Scene,
-    max_depth: u32,
-    /// For each mesh file met, the line of the face of each of its triangles, read once.
-    faces: RefCell<HashMap<u32, Option<Vec<u32>>>>,
+/// A ray of the tree as it is recorded: its node, the local intensity at its hit (the
+/// background where it missed) and its children's places among the nodes.
+struct Recorded {
+    node: RayNode,
+    local: Rgb,
+    reflected: Option<usize>,
+    refracted: Option<usize>,
 }
 
-impl Explainer<'_> {
+/// The recorder that builds a sample's ray tree: a node per ray, the tracer's pending rays
+/// mirrored on a stack of their parents.
+struct Tree<'a> {
+    scene: &'a Scene,
+    nodes: Vec<Recorded>,
+    /// The node of the hit that pushed each pending ray, in the tracer's order.
+    pending: Vec<usize>,
+    /// The node being shaded.
+    current: usize,
+    /// The surfaces the current shadow ray crossed.
+    blockers: Vec<Blocker>,
+    /// For each mesh file met, the line of the face of each of its triangles, read once.
+    faces: HashMap<u32, Option<Vec<u32>>>,
+}
+
+impl Tree<'_> {
     /// Where a primitive was defined, `FILE:LINE:COL`: for a mesh's triangle, its face's line.
-    fn source(&self, prim: u32, sub: u32) -> String {
+    fn source(&mut self, prim: u32, sub: u32) -> String {
         let sources = &self.scene.sources;
         let Some(origin) = self.scene.origin_of(prim, sub) else { return "(unknown)".into() };
         let line = origin.triangle.and_then(|k| {
-            let mut faces = self.faces.borrow_mut();
-            let lines = faces
+            let lines = self
+                .faces
                 .entry(origin.place.file)
                 .or_insert_with(|| face_lines(&sources.files[origin.place.file as usize]));
             lines.as_ref().and_then(|l| l.get(k as usize).copied())
@@ -244,59 +269,90 @@ impl Explainer<'_> {
         }
     }
 
-    fn primary(&self, ray: Ray) -> RayNode {
-        if !ray.is_valid() {
-            // The render never traces a non-finite eye ray: it sees nothing, not the background.
-            return RayNode {
-                kind: "primary",
-                depth: 0,
-                origin: a3(ray.origin),
-                direction: a3(ray.dir),
-                weight: [1.0; 3],
-                color: [0.0; 3],
-                hit: None,
-            };
-        }
-        self.ray("primary", ray, 0, Rgb::ONE)
+    fn hit_node(&mut self) -> Option<&mut HitNode> {
+        self.nodes.get_mut(self.current).and_then(|n| n.node.hit.as_deref_mut())
     }
 
-    fn ray(&self, kind: &'static str, ray: Ray, depth: u32, weight: Rgb) -> RayNode {
-        let scene = self.scene;
-        let hit = scene.accel.closest_hit(&ray);
-        let (color, hit) = match hit {
-            None => (scene.image.background, None),
-            Some(h) => {
-                let node = self.hit(&ray, &h, depth, weight);
-                (node.0, Some(Box::new(node.1)))
+    /// The tree of the sample just traced, each ray's colour what it returns: `local + kt·I_t +
+    /// kr·I_r` (to float rounding of the render's sum along each path).
+    fn finish(&mut self) -> RayNode {
+        fn build(nodes: &mut [Option<Recorded>], i: usize) -> RayNode {
+            let Some(Recorded { mut node, local, reflected, refracted }) = nodes[i].take() else {
+                unreachable!("each node is one ray's, built once")
+            };
+            let mut color = local;
+            if let Some(h) = node.hit.as_deref_mut() {
+                if let Some(r) = refracted.map(|r| build(nodes, r)) {
+                    color += Rgb::from(h.kt) * Rgb::from(r.color);
+                    h.refracted = Some(Box::new(r));
+                }
+                if let Some(r) = reflected.map(|r| build(nodes, r)) {
+                    color += Rgb::from(h.kr) * Rgb::from(r.color);
+                    h.reflected = Some(Box::new(r));
+                }
             }
+            node.color = color.to_array();
+            node
+        }
+        let mut nodes: Vec<Option<Recorded>> = self.nodes.drain(..).map(Some).collect();
+        build(&mut nodes, 0)
+    }
+}
+
+impl Recorder for Tree<'_> {
+    const BLOCKERS: bool = true;
+
+    fn ray(&mut self, e: &RayEvent) {
+        let Lineage { depth, kind, .. } = e.lineage;
+        if depth == 0 {
+            self.nodes.clear();
+            self.pending.clear();
+        }
+        let at = self.nodes.len();
+        if depth > 0 {
+            let parent = self.pending.pop().unwrap_or(0);
+            let p = &mut self.nodes[parent];
+            match kind {
+                RayKind::Reflected => p.reflected = Some(at),
+                RayKind::Refracted | RayKind::Primary => p.refracted = Some(at),
+            }
+        }
+        let kind = match kind {
+            RayKind::Primary => "primary",
+            RayKind::Reflected => "reflected",
+            RayKind::Refracted => "refracted",
         };
-        RayNode {
+        let Ray { origin, dir, .. } = *e.ray;
+        let node = RayNode {
             kind,
             depth,
-            origin: a3(ray.origin),
-            direction: a3(ray.dir),
-            weight: weight.to_array(),
-            color: color.to_array(),
-            hit,
+            origin: a3(origin),
+            direction: a3(dir),
+            weight: e.weight.to_array(),
+            color: [0.0; 3],
+            hit: None,
+        };
+        self.nodes.push(Recorded { node, local: Rgb::ZERO, reflected: None, refracted: None });
+        self.current = at;
+    }
+
+    fn missed(&mut self, background: Rgb) {
+        if let Some(n) = self.nodes.get_mut(self.current) {
+            n.local = background;
         }
     }
 
-    /// The terms at hit `h` of `ray` (`Tracer::shade_hit`, recorded), and what the ray returns.
-    fn hit(&self, ray: &Ray, h: &Hit, depth: u32, weight: Rgb) -> (Rgb, HitNode) {
+    fn hit(&mut self, e: &HitEvent) {
         let scene = self.scene;
-        let s = scene.surface(h, ray);
-        let m = &scene.materials[s.material as usize];
-        let (n, ng, mu) = shade::facing(ray.dir, s.ns, s.ng, m.ior);
-        let v = -ray.dir;
-        let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
-        let mut node = HitNode {
+        let h = e.hit;
+        let hit = HitNode {
             t: h.t,
-            point: a3(s.p),
-            normal: a3(n),
+            point: a3(e.surface.p),
+            normal: a3(e.at.n),
             shape: shape_name(scene, h),
             source: self.source(h.prim, h.sub),
-            material: scene.material_names.get(s.material as usize).cloned().unwrap_or_default(),
-            ambient: [0.0; 3],
+            material: scene.material_names.get(e.surface.material as usize).cloned().unwrap_or_default(),
+            ambient: e.ambient.to_array(),
             lights: Vec::new(),
             fresnel: None,
             kr: [0.0; 3],
@@ -304,147 +360,88 @@ impl Explainer<'_> {
             reflected: None,
             refracted: None,
         };
-        if m.unlit {
-            node.ambient = kd.to_array(); // MTL's illum 0: kd, no lighting, no rays
-            return (kd, node);
+        if let Some(n) = self.nodes.get_mut(self.current) {
+            n.node.hit = Some(Box::new(hit));
         }
-        let ambient = m.ambient_term(ka, scene.ambient);
-        node.ambient = ambient.to_array();
-        let mut local_sum = ambient;
-        let at = At { p: s.p, n, ng, v, mu, m, kd, ks_tex };
-        for (i, light) in scene.lights.iter().enumerate() {
-            let mut points = Vec::new();
-            light.for_each_incident(s.p, i, |inc, share| {
-                points.push((self.light_term(i, &inc, &at), share));
-            });
-            match light {
-                Light::Area(a) => {
-                    let mut area = AreaTerm {
-                        light: i + 1,
-                        area: match a.shape {
-                            AreaShape::Parallelogram { .. } => "parallelogram",
-                            AreaShape::Sphere { .. } => "sphere",
-                        },
-                        samples: a.samples,
-                        intensity: a.intensity.to_array(),
-                        shadow: [0.0; 3],
-                        local: [0.0; 3],
-                        points: Vec::with_capacity(points.len()),
-                    };
-                    let (mut sv, mut local) = (Rgb::ZERO, Rgb::ZERO);
-                    for (term, share) in points {
-                        sv += Rgb::from(term.shadow.unwrap_or([0.0; 3])) * share;
-                        local += Rgb::from(term.local);
-                        area.points.push(term);
-                    }
-                    (area.shadow, area.local) = (sv.to_array(), local.to_array());
-                    // The tracer adds an area light's points up first, then the sum.
-                    local_sum += local;
-                    node.lights.push(LightEntry::Area(area));
-                }
-                _ => {
-                    for (term, _) in points {
-                        local_sum += Rgb::from(term.local);
-                        node.lights.push(LightEntry::Point(term));
-                    }
-                }
-            }
-        }
-        let mut color = local_sum;
-        if depth < self.max_depth {
-            let shade::Secondary { kr, kt, fresnel, refracted } =
-                shade::secondary(m.kr, m.kt, m.fresnel, ray.dir, n, mu);
-            node.fresnel = fresnel;
-            node.kr = kr.to_array();
-            node.kt = kt.to_array();
-            if let Some(dir) = refracted {
-                if let Some(r) = self.spawn(s.p, -ng, dir, weight * kt, "refracted", depth + 1) {
-                    color += kt * Rgb::from(r.color);
-                    node.refracted = Some(Box::new(r));
-                }
-            }
-            if !is_black(kr) {
-                let dir = shade::reflect(ray.dir, n);
-                if let Some(r) = self.spawn(s.p, ng, dir, weight * kr, "reflected", depth + 1) {
-                    color += kr * Rgb::from(r.color);
-                    node.reflected = Some(Box::new(r));
-                }
-            }
-        }
-        (color, node)
     }
 
-    /// One incident's terms at a hit (the body of `Tracer::shade_hit`'s light loop, recorded).
-    fn light_term(&self, i: usize, inc: &Incident, at: &At) -> LightTerm {
-        let At { p, n, ng, v, mu, m, kd, ks_tex } = *at;
-        let n_dot_l = n.dot(inc.l);
-        let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
-        let r_dot_v = shade::highlight_cos(m.highlight, n, inc.l, v);
-        let lit = n_dot_l > 0.0 && !is_black(inc.ip_over_d);
-        let mut term = LightTerm {
-            light: i + 1,
+    fn blocker(&mut self, prim: u32, sub: u32, kt: Rgb) {
+        let source = self.source(prim, sub);
+        self.blockers.push(Blocker { source, kt: kt.to_array() });
+    }
+
+    fn light(&mut self, e: &LightEvent) {
+        let at = e.at;
+        let inc = e.incident;
+        let lit = e.shadow.is_some();
+        let r_dot_v = shade::highlight_cos(at.m.highlight, at.n, inc.l, at.v);
+        let term = LightTerm {
+            light: e.light + 1,
             l: a3(inc.l),
             distance: inc.distance.is_finite().then_some(inc.distance),
             intensity: inc.ip.to_array(),
             attenuation: inc.attenuation,
-            n_dot_l,
-            shadow: None,
-            blockers: Vec::new(),
-            diffuse: if lit { shade::diffuse(kd, n_dot_l).to_array() } else { [0.0; 3] },
+            n_dot_l: e.n_dot_l,
+            shadow: e.shadow.map(|s| s.to_array()),
+            blockers: std::mem::take(&mut self.blockers),
+            diffuse: if lit { shade::diffuse(at.kd, e.n_dot_l).to_array() } else { [0.0; 3] },
             r_dot_v,
-            specular: if lit && !is_black(ks) {
-                shade::specular(ks, r_dot_v, m.n).to_array()
+            specular: if lit && !is_black(e.ks_eff) {
+                shade::specular(e.ks_eff, r_dot_v, at.m.n).to_array()
             } else {
                 [0.0; 3]
             },
-            local: [0.0; 3],
+            local: (e.diffuse + e.specular).to_array(),
         };
-        if lit {
-            let (sv, blockers) = self.transmission(p, ng, inc.l, inc.distance);
-            term.shadow = Some(sv.to_array());
-            term.blockers = blockers;
-            if !is_black(sv) {
-                let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
-                let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
-                term.local = (d + sp).to_array();
-            }
+        let light = &self.scene.lights[e.light];
+        let Some(h) = self.hit_node() else { return };
+        let Light::Area(a) = light else {
+            h.lights.push(LightEntry::Point(term));
+            return;
+        };
+        let same = matches!(h.lights.last(), Some(LightEntry::Area(t)) if t.light == e.light + 1);
+        if !same {
+            h.lights.push(LightEntry::Area(AreaTerm {
+                light: e.light + 1,
+                area: match a.shape {
+                    AreaShape::Parallelogram { .. } => "parallelogram",
+                    AreaShape::Sphere { .. } => "sphere",
+                },
+                samples: a.samples,
+                intensity: a.intensity.to_array(),
+                shadow: [0.0; 3],
+                local: [0.0; 3],
+                points: Vec::new(),
+            }));
         }
-        term
-    }
-
-    /// A spawned ray traced, unless the tracer would not trace it (`Tracer::spawn`).
-    fn spawn(
-        &self,
-        p: Vec3A,
-        side: Vec3A,
-        dir: Vec3A,
-        weight: Rgb,
-        kind: &'static str,
-        depth: u32,
-    ) -> Option<RayNode> {
-        spawned_ray(p, side, dir, weight).map(|ray| self.ray(kind, ray, depth, weight))
-    }
-
-    /// `S` towards a light and the surfaces that make it (`Tracer::transmission`, recorded).
-    fn transmission(&self, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> (Rgb, Vec<Blocker>) {
-        let scene = self.scene;
-        let ray = match shadow_segment(p, ng, l, distance) {
-            Ok(ray) => ray,
-            Err(s) => return (s, Vec::new()),
-        };
-        let mut s = Rgb::ONE;
-        let mut blockers = Vec::new();
-        let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, _| {
-            let kt = scene.materials[scene.material_of(prim, sub) as usize].kt;
-            s *= kt;
-            blockers.push(Blocker { source: self.source(prim, sub), kt: kt.to_array() });
-            if is_black(s) {
-                Visit::Stop
-            } else {
-                Visit::Continue
+        if let Some(LightEntry::Area(area)) = h.lights.last_mut() {
+            area.points.push(term);
+            // The tracer adds an area light's points up first, then the sum; its `S` is their
+            // mean.
+            let (mut sv, mut local) = (Rgb::ZERO, Rgb::ZERO);
+            for p in &area.points {
+                sv += Rgb::from(p.shadow.unwrap_or([0.0; 3]));
+                local += Rgb::from(p.local);
             }
-        });
-        (if blocked { Rgb::ZERO } else { s }, blockers)
+            area.shadow = (sv / a.samples.max(1) as f32).to_array();
+            area.local = local.to_array();
+        }
+    }
+
+    fn shaded(&mut self, local: Rgb) {
+        if let Some(n) = self.nodes.get_mut(self.current) {
+            n.local = local;
+        }
+    }
+
+    fn secondary(&mut self, kr: Rgb, kt: Rgb, fresnel: Option<f32>) {
+        if let Some(h) = self.hit_node() {
+            (h.kr, h.kt, h.fresnel) = (kr.to_array(), kt.to_array(), fresnel);
+        }
+    }
+
+    fn spawned(&mut self, _lineage: Lineage) {
+        self.pending.push(self.current);
     }
 }
 
@@ -465,7 +462,7 @@ fn face_lines(path: &str) -> Option<Vec<u32>> {
 }
 
 /// What kind of primitive a hit is on.
-fn shape_name(scene: &Scene, h: &Hit) -> &'static str {
+fn shape_name(scene: &Scene, h: &crate::accel::Hit) -> &'static str {
     if h.sub != NO_SUB {
         return "triangle";
     }

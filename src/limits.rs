@@ -28,6 +28,10 @@ pub const MAX_ADAPTIVE_DEPTH: u32 = 8;
 pub const MAX_DEPTH: u32 = 256;
 /// The largest texture side accepted (a 16k texture of linear RGB f32 is already 3 GiB).
 pub const MAX_TEXTURE_SIDE: u32 = 16384;
+/// The most frames an animation may have: a day of film at 24 frames a second is 2.1 million.
+pub const MAX_FRAMES: u32 = 10_000_000;
+/// The most digits `{frame:0N}` pads a frame number to: a `u32` has at most 10.
+pub const MAX_FRAME_DIGITS: usize = 10;
 /// The most vertices a polygon may have: ear clipping is quadratic in them.
 pub const MAX_POLYGON_VERTICES: usize = 16384;
 

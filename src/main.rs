@@ -12,7 +12,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Render(args) => cli::render::run(*args),
-        Command::Check(args) => cli::check::run(args),
+        Command::Check(args) => cli::check::run(*args),
         Command::Merge(args) => cli::merge::run(args),
         Command::Explain(args) => cli::explain::run(*args),
         Command::Serve(args) => cli::serve::run(*args),
@@ -21,7 +21,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
-            eprintln!("{msg}");
+            eprintln!("{}", cli::message(&msg));
             ExitCode::FAILURE
         }
     }

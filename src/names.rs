@@ -5,12 +5,31 @@
 pub const QUOTE_MAX: usize = 60;
 
 /// `value` as a message quotes it: whole when short, else its first [`QUOTE_MAX`] characters and
-/// an ellipsis with the full length, so that a message stays a line however long the input.
+/// an ellipsis with the full length, so that a message stays a line however long the input; its
+/// control characters escaped ([`printable`]), so that none reaches a terminal raw.
 pub fn quote(value: &str) -> String {
     match value.char_indices().nth(QUOTE_MAX) {
-        None => value.to_string(),
-        Some((end, _)) => format!("{}… ({} characters)", &value[..end], value.chars().count()),
+        None => printable(value),
+        Some((end, _)) => format!("{}… ({} characters)", printable(&value[..end]), value.chars().count()),
     }
+}
+
+/// `text` with every control character but the line break escaped as Rust writes it (`\u{1b}`,
+/// `\t`): an escape sequence in a file name or a value (a terminal title, a screen clear, a NUL)
+/// is shown, not obeyed.
+pub fn printable(text: &str) -> String {
+    if !text.chars().any(|c| c.is_control() && c != '\n') {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '\n' => out.push('\n'),
+            c if c.is_control() => out.extend(c.escape_default()),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// `s` with its `%XX` escapes decoded (a `%` not followed by two hex digits kept as it is), and

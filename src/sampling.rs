@@ -17,6 +17,29 @@ pub fn unit_pair(h: u64) -> (f32, f32) {
     ((h >> 40) as f32 * scale, ((h >> 16) & 0xff_ffff) as f32 * scale)
 }
 
+/// A uniform number in [0, 1) that depends only on the pixel, the sample index and the dimension.
+#[inline]
+pub fn sample_random(x: u32, y: u32, s: u32, dim: u32) -> f32 {
+    let h = scramble(scramble(scramble(((x as u64) << 32) | y as u64) ^ s as u64) ^ dim as u64);
+    (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+}
+
+/// Where stratified sample `s` of `n` falls inside pixel `(x, y)`, as an offset in [0, 1)² from its
+/// top-left corner: on a grid of `cols = ceil(√n)` by `rows = ceil(n / cols)` cells, sample `s` in
+/// cell `(s mod cols, s div cols)`, jittered inside it.
+///
+/// Never inlined: inlined into the pixel loop, its `ceil(√n)` was hoisted out of the loop and
+/// paid by every centre-sampled pixel too (a libm call, a tenth of `render_pixel`).
+#[inline(never)]
+pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
+    let cols = (n as f64).sqrt().ceil() as u32;
+    let rows = n.div_ceil(cols);
+    let (cx, cy) = (s % cols, s / cols);
+    let jx = sample_random(x, y, s, 0);
+    let jy = sample_random(x, y, s, 1);
+    ((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
+}
+
 /// A point of the unit disc for `(a, b)` in [0, 1)², by Shirley and Chiu's concentric map (which
 /// keeps strata of the square strata of the disc).
 pub fn concentric(a: f32, b: f32) -> (f32, f32) {

@@ -103,7 +103,7 @@ pub struct Lobe {
 /// The unit vectors at a shading point: the normal `N`, towards the light `L`, towards the
 /// viewer `V`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Frame {
+pub struct Vectors {
     pub n: Vec3A,
     pub l: Vec3A,
     pub v: Vec3A,
@@ -117,8 +117,8 @@ pub struct Frame {
 /// With `ks_eff = 0` the specular term is exactly 0, whatever `(R·V)^n` would be (even where a
 /// huge `n` would overflow it to infinity, and `0·∞` would be NaN).
 #[inline]
-pub fn local(s: Rgb, ip_over_d: Rgb, lobe: &Lobe, frame: &Frame) -> (Rgb, Rgb) {
-    let (Lobe { kd, ks_eff, n: n_exp, highlight }, Frame { n, l, v }) = (*lobe, *frame);
+pub fn local(s: Rgb, ip_over_d: Rgb, lobe: &Lobe, vectors: &Vectors) -> (Rgb, Rgb) {
+    let (Lobe { kd, ks_eff, n: n_exp, highlight }, Vectors { n, l, v }) = (*lobe, *vectors);
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return (Rgb::ZERO, Rgb::ZERO);
@@ -253,7 +253,7 @@ mod tests {
         assert_eq!(specular(Rgb::ONE, v.dot(phong_reflect(n, l)), 1e30).x, f32::INFINITY);
         let kd = Rgb::new(0.5, 0.25, 1.0);
         let lobe = Lobe { kd, ks_eff: Rgb::ZERO, n: 1e30, highlight: Highlight::Phong };
-        let (d, sp) = local(Rgb::ONE, Rgb::ONE, &lobe, &Frame { n, l, v });
+        let (d, sp) = local(Rgb::ONE, Rgb::ONE, &lobe, &Vectors { n, l, v });
         assert_eq!(sp, Rgb::ZERO);
         assert_eq!(d, kd * n.dot(l));
     }

@@ -28,12 +28,14 @@ impl Texture {
         // Linear texels (12 bytes) plus the decoded image (up to 8 bytes a texel) at once.
         let texels = w as u64 * h as u64;
         crate::limits::check_memory(&format!("a texture of {w}x{h} texels"), texels * 20)?;
-        let img = open()?
-            .with_guessed_format()
-            .map_err(|e| e.to_string())?
-            .decode()
-            .map_err(|e| e.to_string())?
-            .to_rgb8();
+        // The decoder's own allocation cap (512 MiB by default) gives way to glint's memory
+        // check just made: a 16k texture is inside the limits and refused by that cap.
+        let mut limits = image::Limits::no_limits();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        let mut reader = open()?.with_guessed_format().map_err(|e| e.to_string())?;
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| e.to_string())?.into_rgb8();
         // A table for the 256 codes: exact, and much cheaper than powf per texel.
         let lut: Vec<f32> = (0..256).map(|c| srgb_decode(c as f32 / 255.0)).collect();
         let texels = img

@@ -75,7 +75,7 @@ fn sets(frame: u32) -> Vec<String> {
     let def = glint::scene::toml::build::parse(&src).unwrap().animation.unwrap();
     let a = animation::read(&src, &def).unwrap();
     assert_eq!(a.frames, 11);
-    a.sets(frame)
+    a.sets(frame, &src).unwrap().into_iter().map(|s| s.line).collect()
 }
 
 /// The numbers of `path=[a, b, c]` (or `path=a`) among `sets`.
@@ -276,7 +276,8 @@ fn frames_share_the_bvh_where_only_camera_lights_or_materials_move() {
     ] {
         let text = keyed(path, from, to);
         for (f, (reused, pixels)) in frames(&text).into_iter().enumerate() {
-            assert!(reused, "{path}: frame {f} built its BVH again");
+            // Frame 0 has no earlier frame to take a BVH from.
+            assert_eq!(reused, f > 0, "{path}: frame {f}");
             assert!(pixels == alone(&text, f as u32), "{path}: frame {f} differs from its own load");
         }
     }
@@ -284,7 +285,7 @@ fn frames_share_the_bvh_where_only_camera_lights_or_materials_move() {
     // render as their own loads do.
     let text = keyed("sphere.1.center", "[1.2, 0.4, 0.3]", "[-1.0, 0.4, 0.8]");
     let got = frames(&text);
-    assert!(got[0].0, "frame 0's value is the file's: the file's BVH serves it");
+    assert!(!got[0].0, "frame 0 follows no frame");
     for (f, (reused, pixels)) in got.into_iter().enumerate().skip(1) {
         assert!(!reused, "frame {f}: the sphere moved, yet the BVH was reused");
         assert!(pixels == alone(&text, f as u32), "frame {f} differs from its own load");

@@ -231,3 +231,32 @@ fn bad_area_lights_are_located_errors() {
         assert!(e.starts_with(want), "{light}\n got: {e}\nwant: {want}");
     }
 }
+
+#[test]
+fn an_unshadowed_area_light_has_s_exactly_one() {
+    // Σ (1/n) over n points is 1.0000004 for some n in f32; the mean of the points' S is their
+    // sum over their number, which is 1 exactly where every point is seen and never more.
+    for samples in [3, 7, 10, 36, 49, 100] {
+        let light = format!(
+            "[[area_light]]\ncorner = [-1.0, 6.0, -1.0]\nedge1 = [2.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, 2.0]\n\
+             intensity = [1.0, 1.0, 1.0]\nsamples = {samples}\n"
+        );
+        let mut s = scene(&format!(
+            "[image]\nwidth = 16\nheight = 12\naov = [\"shadow\"]\n[camera]\neye = [0.0, 3.0, 8.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 30\n\
+             [material.floor]\nkd = [0.7, 0.7, 0.7]\n\
+             [[quad]]\ncorner = [-100.0, 0.0, 100.0]\nedge1 = [200.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, -200.0]\nmaterial = \"floor\"\n{light}"
+        ));
+        let film = render(&s, &Default::default()).unwrap().0;
+        for y in 0..12 {
+            for x in 0..16 {
+                let v = film.layer("shadow", x, y).unwrap();
+                assert_eq!(v[..3], [1.0, 1.0, 1.0], "{samples} points, ({x}, {y}): S = {v:?}");
+            }
+        }
+        s.image.aov = Default::default();
+        let e = explain(&s, 8, 6).unwrap();
+        let h = e.samples[0].ray.hit.as_ref().unwrap();
+        let LightEntry::Area(a) = &h.lights[0] else { panic!("an area light") };
+        assert_eq!(a.shadow, [1.0; 3], "{samples} points: explain's S");
+    }
+}

@@ -59,7 +59,7 @@ fn missing_scene_file_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let o = glint(&["render", "nowhere.toml"], dir.path());
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).starts_with("nowhere.toml: cannot read scene file"), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("glint: nowhere.toml: cannot read scene file"), "{}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
@@ -324,7 +324,7 @@ fn set_overrides_values_and_locates_its_errors() {
     );
     assert!(bright > 1.5 * base, "{bright} vs {base}");
     for (set, want) in [
-        ("material.glass.kd=[1,0]", "--set:1:19: invalid length 2"),
+        ("material.glass.kd=[1,0]", "--set:1:19: expected an array of 3 values, not 2 values"),
         ("material.glas.kd=[1,0,0]", "--set:1:1: no `material.glas` in the scene (did you mean `glass`?)"),
         ("sphere.0.radius=-1", "--set:1:17: sphere radius must be positive"),
         ("point_light.7.intensity=[1,1,1]", "--set:1:1: no `point_light.7` in the scene"),

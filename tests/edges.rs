@@ -500,3 +500,35 @@ fn merge_refuses_a_part_that_is_not_a_regular_file() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("part.exr: not a regular file"), "{}", stderr(&o));
 }
+
+#[test]
+fn every_kind_of_error_comes_in_one_run_in_file_order() {
+    // A bad value, a wrong type, a misspelt key, an unknown name and a bad animation key: once
+    // each, in the order of the file, the misspelt key's missing value no error of its own.
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("all.toml");
+    std::fs::write(
+        &s,
+        "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n\
+         [material.red]\nkd = [1.0, -1.0, 0.0]\nks = \"shiny\"\n\
+         [[sphere]]\ncenter = [0.0, 0.0, 0.0]\nraduis = 1.0\nmaterial = \"red\"\n\
+         [[sphere]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"rde\"\n\
+         [animation]\nframes = 4\n[[animation.key]]\npath = \"camera.fvo\"\nframe = 0\nvalue = 1.0\n",
+    )
+    .unwrap();
+    let o = glint(&["check", s.to_str().unwrap()], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    let located: Vec<&str> = err.lines().filter(|l| l.contains("all.toml:")).collect();
+    let want = [
+        ":6:6: material \"red\": kd must not be negative",
+        ":7:6: expected a number or an array of three numbers, not \"shiny\"",
+        ":10:1: unknown key `raduis` (did you mean `radius`?)",
+        ":15:12: unknown material \"rde\" (did you mean \"red\"?)",
+        ":19:8: animation key: unknown key `fvo` (did you mean `fov`?)",
+    ];
+    assert_eq!(located.len(), want.len(), "{err}");
+    for (line, w) in located.iter().zip(want) {
+        assert!(line.contains(w), "{w}: {err}");
+    }
+}

@@ -190,9 +190,7 @@ fn every_pixel_keeps_the_invariants_and_the_render_colour() {
             let e = explain(&scene, x, y).unwrap();
             let p = film.get(x, y);
             assert_eq!(e.color, [p[0], p[1], p[2]], "({x}, {y}) is the render's colour");
-            let sum: [f32; 3] =
-                std::array::from_fn(|k| e.samples.iter().map(|s| s.weight * s.color[k]).sum::<f32>());
-            close(sum, e.color, "pixel = sum of weight * color");
+            assert_eq!(render_sum(&e), e.color, "({x}, {y}): the render's sum of the samples");
             for s in &e.samples {
                 check_ray(&s.ray, &mut seen);
             }
@@ -226,6 +224,37 @@ fn every_sampling_mode_gives_the_exr_value() {
             let sum: [f32; 3] =
                 std::array::from_fn(|k| e.samples.iter().map(|s| s.weight * s.color[k]).sum::<f32>());
             close(sum, e.color, "pixel = sum of weight * color");
+            assert_eq!(render_sum(&e), e.color, "{sampling:?} ({x}, {y}): the render's sum, bit for bit");
+        }
+    }
+}
+
+/// The pixel as the document's `sum` says the render makes it: its terms added to zero in order
+/// in f32, then divided.
+fn render_sum(e: &glint::explain::PixelExplanation) -> [f32; 3] {
+    let mut sum = [0.0f32; 3];
+    for &(i, w) in &e.sum.terms {
+        for (s, c) in sum.iter_mut().zip(e.samples[i].color) {
+            *s += w * c;
+        }
+    }
+    sum.map(|v| v / e.sum.divisor)
+}
+
+#[test]
+fn stratified_samples_sum_exactly_where_the_weights_do_not() {
+    // 3 and 5 samples: a weight of 1/3 or 1/5 is not exact, so Σ weight·color misses the
+    // render's value by an ULP on some pixels; the document's own sum never does.
+    let (_dir, mut scene) = every_term();
+    for n in [3, 5, 7] {
+        (scene.image.sampling, scene.image.samples) = (Sampling::Stratified, n);
+        let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+        for y in (0..30).step_by(3) {
+            for x in 0..40 {
+                let e = explain(&scene, x, y).unwrap();
+                let p = film.get(x, y);
+                assert_eq!(render_sum(&e), [p[0], p[1], p[2]], "{n} samples, ({x}, {y})");
+            }
         }
     }
 }

@@ -33,7 +33,7 @@ fn lambert_at_known_angles() {
         glam::Vec3::ONE,
         glam::Vec3::splat(2.0),
         &shade::Lobe { kd, ks_eff: glam::Vec3::ZERO, n: 10.0, highlight: shade::Highlight::Phong },
-        &shade::Frame { n, l, v: n },
+        &shade::Vectors { n, l, v: n },
     );
     assert!(close(d.x, 0.8 * 2.0 * 0.5f64.sqrt(), 1e-6));
     assert_eq!(s, glam::Vec3::ZERO);
@@ -67,7 +67,7 @@ fn phong_peak_and_falloff() {
         glam::Vec3::ONE,
         glam::Vec3::ONE,
         &shade::Lobe { kd, ks_eff: ks, n: 40.0, highlight: shade::Highlight::Phong },
-        &shade::Frame { n, l, v: r },
+        &shade::Vectors { n, l, v: r },
     );
     assert!(close(d.x, 0.2 * 0.5f64.sqrt(), 1e-6));
     assert!(close(s.x, 0.5, 1e-5));
@@ -446,7 +446,7 @@ fn blinn_peak_and_falloff() {
         glam::Vec3::ONE,
         glam::Vec3::ONE,
         &shade::Lobe { kd: glam::Vec3::ZERO, ks_eff: ks, n: 8.0, highlight: Blinn },
-        &shade::Frame { n, l, v: n },
+        &shade::Vectors { n, l, v: n },
     );
     assert!(close(s.x, 0.5 * 0.75f64.powi(4), 1e-6), "{}", s.x); // cos²30° = 0.75
                                                                  // The peak: V the mirror of L, so H = N and (N·H)^n = 1 whatever n.
@@ -455,7 +455,7 @@ fn blinn_peak_and_falloff() {
         glam::Vec3::ONE,
         glam::Vec3::ONE,
         &shade::Lobe { kd: glam::Vec3::ZERO, ks_eff: ks, n: 500.0, highlight: Blinn },
-        &shade::Frame { n, l, v },
+        &shade::Vectors { n, l, v },
     );
     assert!(close(s.x, 0.5, 1e-4));
     // Phong's cosine for the same L and V is R·V = cos 60°: it falls off twice as fast in angle.

@@ -321,7 +321,7 @@ proptest! {
         let dprime = glint::shade::attenuation(1.0 + att[0], att[1], att[2], dist);
         prop_assert!(dprime.is_finite() && dprime >= 1.0);
         let hl = if blinn { glint::shade::Highlight::Blinn } else { glint::shade::Highlight::Phong };
-        let (dt, st) = glint::shade::local(Rgb::ONE, rgb(ip) / dprime, &glint::shade::Lobe { kd: rgb(kd), ks_eff: rgb(ks), n: n_exp, highlight: hl }, &glint::shade::Frame { n, l, v });
+        let (dt, st) = glint::shade::local(Rgb::ONE, rgb(ip) / dprime, &glint::shade::Lobe { kd: rgb(kd), ks_eff: rgb(ks), n: n_exp, highlight: hl }, &glint::shade::Vectors { n, l, v });
         prop_assert!(ok(dt, rgb(kd) * rgb(ip) / dprime) && ok(st, rgb(ks) * rgb(ip) / dprime));
         for (c, m) in [(n.dot(v).abs(), mu), (n.dot(v).abs(), 1.0 / mu)] {
             let f = glint::shade::fresnel(c, m);

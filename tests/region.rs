@@ -118,12 +118,21 @@ fn merge_reports_gaps_and_overlaps_and_refuses_other_images() {
     };
     crop("0,20,0,12", "a.exr", "20");
     crop("0,20,8,18", "b.exr", "20");
+    // Rows 18..20 covered by none (40 pixels, the first at 0,18): nothing is written, and an
+    // existing output is left as it was.
+    std::fs::write(d.join("m.exr"), b"precious").unwrap();
     let o = glint(&["merge", "a.exr", "b.exr", "-o", "m.exr"], d);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    // Rows 8..12 twice (80 pixels), rows 18..20 by none (40 pixels).
+    assert!(err.contains("m.exr: not written: 40 pixel(s) covered by no part (the first at 0,18)"), "{err}");
+    assert_eq!(std::fs::read(d.join("m.exr")).unwrap(), b"precious");
+    // With the gap filled: rows 8..12 twice (80 pixels), a warning, and the image written.
+    crop("0,20,18,20", "c.exr", "20");
+    let o = glint(&["merge", "a.exr", "b.exr", "c.exr", "-o", "m.exr"], d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
     assert!(err.contains("warning: 80 pixel(s) covered by more than one part"), "{err}");
-    assert!(err.contains("40 pixel(s) covered by no part"), "{err}");
+    assert_ne!(std::fs::read(d.join("m.exr")).unwrap(), b"precious");
     crop("0,10,0,20", "other.exr", "30");
     let o = glint(&["merge", "a.exr", "other.exr", "-o", "x.exr"], d);
     assert_eq!(o.status.code(), Some(1));

@@ -18,7 +18,7 @@ pub enum Command {
     /// Render a scene (without SCENE: the built-in recreation of Whitted's 1980 picture).
     Render(Box<RenderArgs>),
     /// Parse, validate and build a scene without rendering; print what it holds and its warnings.
-    Check(CheckArgs),
+    Check(Box<CheckArgs>),
     /// Assemble region EXRs (from --crop or --tile) into the full image.
     Merge(MergeArgs),
     /// Trace one pixel as `glint render` with the same options would, and print why it has its
@@ -98,16 +98,10 @@ pub struct MergeArgs {
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// A .toml, .nff, .gltf, .glb, .obj or .ply scene (without SCENE: the built-in default scene).
-    pub scene: Option<PathBuf>,
-    /// Refuse files the scene references outside its own folder (absolute paths, `..`, links).
-    #[arg(long)]
-    pub restrict_paths: bool,
+    /// Every option of glint render, so that what is checked is what would be rendered; an
+    /// animated scene has every frame checked (or those of --frame, --frames).
     #[command(flatten)]
-    pub gltf: GltfArgs,
-    /// For an animated scene: check frame K (from 0) instead of frame 0.
-    #[arg(long, value_name = "K")]
-    pub frame: Option<u32>,
+    pub render: RenderArgs,
 }
 
 /// Which of a glTF file's scenes and cameras (render, explain, serve and check alike).

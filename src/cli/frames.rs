@@ -1,9 +1,10 @@
-//! Frame sequences of an animated scene: which frames the command line asks for, each output
-//! path with its `{frame}` or `{frame:0N}` filled in, and the frames rendered one after another,
-//! each written as soon as it is done.
+//! Frame sequences of an animated scene: which frames the command line asks for, and each output
+//! path with its `{frame}` or `{frame:0N}` filled in. The frames themselves come one at a time
+//! (`render::run`): the scene's own frame count is known from the load of the first.
 
 use super::args::{Frame, RenderArgs};
-use glint::scene::{self, Format, Reuse};
+use glint::limits::MAX_FRAME_DIGITS;
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
 /// The batch scheduler's array index (Slurm's, or a Kubernetes Indexed Job's), for `auto`.
@@ -28,61 +29,71 @@ pub fn frame_asked(args: &RenderArgs) -> Result<Option<u32>, String> {
     }
 }
 
-/// The frames to render: `None` for a still (a scene without `[animation]` and no frame asked
-/// for); else the list (`--frame K` alone, `--frames A..B`, or every frame of the scene).
-pub fn plan(args: &RenderArgs) -> Result<Option<Vec<u32>>, String> {
+/// The frame loaded first: `--frame K`, the first of `--frames A..B`, or `None` (a still, or
+/// frame 0 of an animated scene).
+pub fn first_frame(args: &RenderArgs) -> Result<Option<u32>, String> {
+    Ok(frame_asked(args)?.or(args.frames.map(|[a, _]| a)))
+}
+
+/// The frames to render once the scene's frame count is known (`None`: it has no animation):
+/// `None` for a still, else the frames in order, `--frame K` alone, `--frames A..B`, or every
+/// frame of the scene.
+pub fn plan(args: &RenderArgs, frames: Option<u32>) -> Result<Option<RangeInclusive<u32>>, String> {
     if let Some(k) = frame_asked(args)? {
-        return Ok(Some(vec![k]));
+        return Ok(Some(k..=k));
     }
-    // A file that cannot be read, or whose animation is in error, is left to the load, which
-    // says so in its own words. A file that never says "animation" has none: stills are not
-    // parsed an extra time to learn it.
-    let frames = match &args.scene {
-        Some(p) if Format::of(p) == Some(Format::Toml) => std::fs::read_to_string(p).ok().and_then(|text| {
-            if !text.contains("animation") {
-                return None;
-            }
-            let src = scene::Source { file: &p.display().to_string(), text: &text };
-            let def = scene::toml::build::parse(&src).ok()?.animation?;
-            scene::toml::animation::read(&src, &def).ok().map(|a| a.frames)
-        }),
-        _ => None,
-    };
     match (args.frames, frames) {
         (None, None) => Ok(None),
         (Some(_), None) => Err("glint: --frames: the scene has no [animation]".into()),
-        (None, Some(n)) => Ok(Some((0..n).collect())),
-        (Some([a, b]), Some(n)) if b < n => Ok(Some((a..=b).collect())),
+        (None, Some(n)) => Ok(Some(0..=n.saturating_sub(1))),
+        (Some([a, b]), Some(n)) if b < n => Ok(Some(a..=b)),
         (Some([_, b]), Some(n)) => {
-            Err(format!("glint: --frames: frame {b} is past the scene's last frame, {}", n - 1))
+            Err(format!("glint: --frames: frame {b} is past the scene's last frame, {}", n.saturating_sub(1)))
         }
     }
 }
 
-/// `path` with `{frame}` and `{frame:0N}` replaced by `frame` (zero-padded to N digits).
+/// Checks that every path of a sequence of `count` frames names its frame (a path that does not
+/// would be written over by each frame in turn).
+pub fn check_sequence(paths: &[&Path], count: u64) -> Result<(), String> {
+    if count <= 1 {
+        return Ok(());
+    }
+    match paths.iter().find(|p| !p.to_string_lossy().contains("{frame")) {
+        Some(p) => Err(format!(
+            "glint: {} would hold every one of {count} frames: name the frame in it, as in out/frame_{{frame:04}}.png",
+            p.display()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `path` with `{frame}` and `{frame:0N}` replaced by `frame` (zero-padded to N digits, N at most
+/// [`MAX_FRAME_DIGITS`]).
 pub fn frame_path(path: &Path, frame: u32) -> Result<PathBuf, String> {
     let text = path.to_string_lossy();
+    let shown = || glint::names::quote(&text);
     let mut out = String::new();
     let mut rest = &text[..];
     while let Some(i) = rest.find("{frame") {
         out.push_str(&rest[..i]);
-        let end =
-            rest[i..].find('}').ok_or_else(|| format!("glint: {}: an unclosed {{frame", path.display()))? + i;
+        let end = rest[i..].find('}').ok_or_else(|| format!("glint: {}: an unclosed {{frame", shown()))? + i;
         let spec = &rest[i + 6..end];
+        let bad = || {
+            format!(
+                "glint: {}: {{frame{}}} is not {{frame}} or {{frame:0N}} (N from 1 to {MAX_FRAME_DIGITS})",
+                shown(),
+                glint::names::quote(spec)
+            )
+        };
         match spec.strip_prefix(":0").or(spec.strip_prefix(':')) {
             None if spec.is_empty() => out.push_str(&frame.to_string()),
             Some(w) => {
-                let w: usize = w.parse().map_err(|_| {
-                    format!("glint: {}: {{frame{spec}}} is not {{frame}} or {{frame:0N}}", path.display())
-                })?;
+                let w: usize =
+                    w.parse().ok().filter(|w| (1..=MAX_FRAME_DIGITS).contains(w)).ok_or_else(bad)?;
                 out.push_str(&format!("{frame:0w$}"));
             }
-            None => {
-                return Err(format!(
-                    "glint: {}: {{frame{spec}}} is not {{frame}} or {{frame:0N}}",
-                    path.display()
-                ))
-            }
+            None => return Err(bad()),
         }
         rest = &rest[end + 1..];
     }
@@ -90,46 +101,10 @@ pub fn frame_path(path: &Path, frame: u32) -> Result<PathBuf, String> {
     Ok(PathBuf::from(out))
 }
 
-/// Renders `frames` one by one with `one`, each frame's outputs named by it; the BVH of one
-/// frame serves the next where the geometry is the same.
-pub fn render_frames(
-    args: &RenderArgs,
-    frames: &[u32],
-    one: fn(&RenderArgs, Option<&Reuse>) -> Result<(), String>,
-) -> Result<(), String> {
-    let reuse = Reuse::default();
-    let mut outputs = args.outputs.clone();
-    if outputs.is_empty() {
-        let stem = args
-            .scene
-            .as_deref()
-            .and_then(Path::file_stem)
-            .map_or("glint".into(), |s| s.to_string_lossy().into_owned());
-        outputs.push(PathBuf::from(format!("{stem}_{{frame:04}}.png")));
+/// `path` as frame `frame` writes it (`None`: a still, the path as given, its `{frame}`s checked).
+pub fn framed(path: &Path, frame: Option<u32>) -> Result<PathBuf, String> {
+    match frame {
+        Some(f) => frame_path(path, f),
+        None => frame_path(path, 0).map(|_| path.to_path_buf()),
     }
-    if frames.len() > 1 {
-        if let Some(p) = outputs.iter().find(|p| !p.to_string_lossy().contains("{frame")) {
-            return Err(format!(
-                "glint: {} would hold every one of {} frames: name the frame in it, as in out/frame_{{frame:04}}.png",
-                p.display(),
-                frames.len()
-            ));
-        }
-    }
-    if let Some(s) = &args.stats_json {
-        if frames.len() > 1 && !s.to_string_lossy().contains("{frame") {
-            return Err(format!(
-                "glint: --stats-json {}: name the frame in it, as the outputs do",
-                s.display()
-            ));
-        }
-    }
-    for &f in frames {
-        let mut a = args.clone();
-        a.frame = Some(Frame(Some(f)));
-        a.outputs = outputs.iter().map(|p| frame_path(p, f)).collect::<Result<_, _>>()?;
-        a.stats_json = args.stats_json.as_deref().map(|p| frame_path(p, f)).transpose()?;
-        one(&a, Some(&reuse))?;
-    }
-    Ok(())
 }

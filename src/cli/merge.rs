@@ -16,10 +16,10 @@ pub fn run(args: MergeArgs) -> Result<(), String> {
         r.height
     );
     if r.overlapping > 0 {
-        eprintln!("warning: {} pixel(s) covered by more than one part (the later part kept)", r.overlapping);
-    }
-    if r.uncovered > 0 {
-        return Err(format!("glint: {} pixel(s) covered by no part (written with alpha 0)", r.uncovered));
+        super::warn(&format!(
+            "{} pixel(s) covered by more than one part (the later part kept)",
+            r.overlapping
+        ));
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `glint render`: the scene loaded, the command line's image settings applied, rendered in a
 //! pool of its own, every output written at once, and what the render did reported.
 
-use super::args::{RenderArgs, Tile};
+use super::args::{Frame, RenderArgs, Tile};
 use super::load::load;
 use super::progress::Reporter;
 use super::stats::Stats;
@@ -25,14 +25,8 @@ pub(super) struct Outputs {
 }
 
 pub(super) fn outputs(args: &RenderArgs) -> Result<Outputs, String> {
-    let stem = match &args.scene {
-        Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
-        None => Path::new(scene::DEFAULT_SCENE_NAME)
-            .file_stem()
-            .map_or("whitted".into(), |s| s.to_string_lossy().into()),
-    };
     let paths = if args.outputs.is_empty() {
-        vec![PathBuf::from(format!("{stem}.png"))]
+        vec![PathBuf::from(format!("{}.png", stem(args)))]
     } else {
         args.outputs.clone()
     };
@@ -84,12 +78,15 @@ fn apply_image_args(
     scene: &mut Scene,
     args: &RenderArgs,
     aov: AovSet,
-    sampling_given: bool,
+    report: &mut scene::LoadReport,
     display: Display,
 ) -> Result<(), String> {
+    let sampling_given = report.sampling_given;
     let img = &mut scene.image;
-    img.width = args.width.unwrap_or(img.width);
-    img.height = args.height.unwrap_or(img.height);
+    // One side alone takes the other from the camera's aspect ratio, where it has one.
+    (img.width, img.height) = img
+        .one_side(args.width, args.height)
+        .unwrap_or((args.width.unwrap_or(img.width), args.height.unwrap_or(img.height)));
     // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
     let bare_obj = args.scene.as_deref().and_then(scene::Format::of).is_some_and(scene::Format::is_mesh);
     if bare_obj && (args.width.is_some() || args.height.is_some()) {
@@ -118,13 +115,24 @@ fn apply_image_args(
     img.adaptive.display = display;
     img.max_depth = args.max_depth.unwrap_or(img.max_depth);
     if let Some(w) = img.cap_depth() {
-        eprintln!("warning: {w}");
+        report.warnings.push(w);
     }
-    img.validate().map_err(|(field, msg)| match (field, args.samples) {
-        (scene::ImageField::Samples, Some(n)) if n > 1 => format!(
-            "glint: invalid options: {msg} (the scene names its sampling: add --sampling stratified for {n} rays a pixel)"
-        ),
-        _ => format!("glint: invalid options: {msg}"),
+    let mode = img.sampling;
+    img.validate().map_err(|(field, msg)| {
+        // A hint only where the rule of one ray a point is what failed, naming whose sampling.
+        let one_ray = field == scene::ImageField::Samples && mode != scene::Sampling::Stratified;
+        let hint = match (args.samples, args.sampling) {
+            (Some(n), None) if one_ray && sampling_given => format!(
+                " (the scene names its sampling, \"{}\": add --sampling stratified for {n} rays a pixel)",
+                mode.name()
+            ),
+            (Some(_), Some(m)) if one_ray => format!(
+                " (--sampling {} takes one ray a point: leave out --samples, or use --sampling stratified)",
+                m.name()
+            ),
+            _ => String::new(),
+        };
+        format!("glint: invalid options: {msg}{hint}")
     })?;
     if let Some([x0, x1, y0, y1]) = args.crop {
         let w = scene::Window { x0, x1, y0, y1 };
@@ -158,6 +166,21 @@ pub(super) fn load_for(
     files: Option<Files>,
     reuse: Option<&Reuse>,
 ) -> Result<(Scene, scene::LoadReport), String> {
+    let (scene, report) = load_quietly(args, display, aov, files, reuse)?;
+    for w in &report.warnings {
+        super::warn(w);
+    }
+    Ok((scene, report))
+}
+
+/// [`load_for`], its warnings left in the report.
+pub(super) fn load_quietly(
+    args: &RenderArgs,
+    display: Display,
+    aov: AovSet,
+    files: Option<Files>,
+    reuse: Option<&Reuse>,
+) -> Result<(Scene, scene::LoadReport), String> {
     glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
@@ -173,34 +196,102 @@ pub(super) fn load_for(
         // run in a pool of that size of their own, started below).
         render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
     }
-    let (mut scene, report) = load(&args.scene, &opts)?;
-    for w in &report.warnings {
-        eprintln!("warning: {w}");
-    }
-    apply_image_args(&mut scene, args, aov, report.sampling_given, display)?;
+    let (mut scene, mut report) = load(&args.scene, &opts)?;
+    apply_image_args(&mut scene, args, aov, &mut report, display)?;
     Ok((scene, report))
 }
 
 pub fn run(args: RenderArgs) -> Result<(), String> {
-    match super::frames::plan(&args)? {
-        None => render_one(&args, None),
-        Some(frames) => super::frames::render_frames(&args, &frames, render_one),
+    let Outputs { targets, png, aov } = outputs(&args)?;
+    let first = super::frames::first_frame(&args)?;
+    // A frame asked for by number (alone or first of a range) is known before the load, and
+    // with it the paths that frame writes: checked before the scene is read.
+    let named = |f: Option<u32>, targets: &[(PathBuf, Format)]| -> Result<Vec<(PathBuf, Format)>, String> {
+        targets.iter().map(|(p, fmt)| super::frames::framed(p, f).map(|p| (p, *fmt))).collect()
+    };
+    let stats_of =
+        |f: Option<u32>| args.stats_json.as_deref().map(|p| super::frames::framed(p, f)).transpose();
+    let skip = |t: &[(PathBuf, Format)]| args.no_overwrite && t.iter().all(|(p, _)| p.exists());
+    // Known before the load where the outputs are named: a frame asked for, or a still (a
+    // sequence's frames are skipped one by one below; without -o an animated scene's default
+    // names are not the still's).
+    let named_before = !args.outputs.is_empty() && args.frames.is_none();
+    if named_before && skip(&named(first, &targets)?) {
+        return skipped(&args);
+    }
+    check_paths(&named(first, &targets)?, stats_of(first)?.as_deref())?;
+    let display = display_for(&targets, &png);
+    let reuse = Reuse::default();
+    let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| Frame(Some(f))), ..args.clone() };
+    let loaded = load_for(&at(first), display, aov, None, Some(&reuse)).map_err(|e| match args.frames {
+        // The first of `--frames A..B` is loaded as `--frame A`: the message names the flag given.
+        Some(_) => e.replacen("--frame:", "--frames:", 1),
+        None => e,
+    })?;
+    let Some(frames) = super::frames::plan(&args, loaded.1.frames)? else {
+        if skip(&targets) {
+            return skipped(&args);
+        }
+        return render_one(&args, loaded, &targets, png, None);
+    };
+    // An animated scene's default output names the frame.
+    let targets = match args.outputs.is_empty() {
+        true => vec![(PathBuf::from(format!("{}_{{frame:04}}.png", stem(&args))), Format::Png)],
+        false => targets,
+    };
+    let count = *frames.end() as u64 - *frames.start() as u64 + 1;
+    let paths: Vec<&Path> = targets.iter().map(|(p, _)| p.as_path()).collect();
+    super::frames::check_sequence(&paths, count)?;
+    if let Some(s) = &args.stats_json {
+        super::frames::check_sequence(&[s], count).map_err(|_| {
+            format!("glint: --stats-json {}: name the frame in it, as the outputs do", s.display())
+        })?;
+    }
+    let mut loaded = Some(loaded);
+    for f in frames {
+        let (frame_targets, a) = (named(Some(f), &targets)?, at(Some(f)));
+        if skip(&frame_targets) {
+            loaded = None;
+            skipped(&a)?;
+            continue;
+        }
+        check_paths(&frame_targets, stats_of(Some(f))?.as_deref())?;
+        let scene = match loaded.take() {
+            Some(l) => l,
+            None => load_for(&a, display, aov, None, Some(&reuse))?,
+        };
+        let a = RenderArgs { stats_json: stats_of(Some(f))?, ..a };
+        render_one(&a, scene, &frame_targets, png.clone(), Some(&reuse))?;
+    }
+    Ok(())
+}
+
+/// The scene file's stem, for default output names.
+fn stem(args: &RenderArgs) -> String {
+    match &args.scene {
+        Some(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "glint".into()),
+        None => Path::new(scene::DEFAULT_SCENE_NAME)
+            .file_stem()
+            .map_or("whitted".into(), |s| s.to_string_lossy().into()),
     }
 }
 
-/// One render of the command line's scene (for an animated scene, of `args.frame`); its BVH is
-/// handed back to `reuse`, where given, for the next frame.
-fn render_one(args: &RenderArgs, reuse: Option<&Reuse>) -> Result<(), String> {
-    let args = args.clone();
-    let Outputs { targets, mut png, aov } = outputs(&args)?;
-    if args.no_overwrite && targets.iter().all(|(p, _)| p.exists()) {
-        if !args.quiet {
-            eprintln!("glint: skipped: every output exists (--no-overwrite)");
-        }
-        return Ok(());
+fn skipped(args: &RenderArgs) -> Result<(), String> {
+    if !args.quiet {
+        eprintln!("glint: skipped: every output exists (--no-overwrite)");
     }
-    check_paths(&targets, args.stats_json.as_deref())?;
-    let (scene, report) = load_for(&args, display_for(&targets, &png), aov, None, reuse)?;
+    Ok(())
+}
+
+/// One render of a loaded scene (for an animated scene, of `args.frame`) to `targets`; its BVH is
+/// handed back to `reuse`, where given, for the next frame.
+fn render_one(
+    args: &RenderArgs,
+    (scene, report): (Scene, scene::LoadReport),
+    targets: &[(PathBuf, Format)],
+    mut png: PngOptions,
+    reuse: Option<&Reuse>,
+) -> Result<(), String> {
     if args.alpha {
         png.alpha_background = Some(scene.image.background);
     }
@@ -228,7 +319,7 @@ fn render_one(args: &RenderArgs, reuse: Option<&Reuse>) -> Result<(), String> {
     let interrupted = progress.cancel.load(Ordering::Relaxed);
 
     let t_write = Instant::now();
-    let mut staged = pool.install(|| output::stage(&film, &targets, &png))?;
+    let mut staged = pool.install(|| output::stage(&film, targets, &png))?;
     let write_time = t_write.elapsed();
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
@@ -243,14 +334,14 @@ fn render_one(args: &RenderArgs, reuse: Option<&Reuse>) -> Result<(), String> {
         r.keep(scene);
     }
     if counts.nonfinite_pixels > 0 {
-        eprintln!(
-            "warning: {} pixel(s) came out NaN or infinite and were written black",
+        super::warn(&format!(
+            "{} pixel(s) came out NaN or infinite and were written black",
             counts.nonfinite_pixels
-        );
+        ));
     }
     if let (false, Some(stats)) = (args.quiet, &stats) {
         eprintln!("{}", stats.summary());
-        for (p, _) in &targets {
+        for (p, _) in targets {
             eprintln!("glint: wrote {}", p.display());
         }
     }

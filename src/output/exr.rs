@@ -42,23 +42,22 @@ pub struct MergeReport {
     pub height: usize,
     /// Pixels that two or more parts cover (the later part wins).
     pub overlapping: usize,
-    /// Pixels no part covers (written with every channel 0, alpha 0).
-    pub uncovered: usize,
 }
 
-/// Assembles region EXRs (as `--crop` and `--tile` write them) into one full image at `out`.
-/// Parts of different images (another display window or other channels) are refused.
-pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
-    use exr::prelude::*;
-    if parts.is_empty() {
-        return Err("merge: no parts given".into());
-    }
-    let mut display: Option<IntegerBounds> = None;
-    let mut names: Vec<String> = Vec::new();
-    let mut planes: Vec<Vec<f32>> = Vec::new();
-    let mut cover: Vec<u8> = Vec::new();
-    let mut report = MergeReport::default();
-    for part in parts {
+/// The full image as its parts are added: the first part's display window and channels, a plane
+/// a channel, and how many parts cover each pixel.
+#[derive(Default)]
+struct Merged {
+    display: Option<exr::meta::attribute::IntegerBounds>,
+    names: Vec<String>,
+    planes: Vec<Vec<f32>>,
+    cover: Vec<u8>,
+}
+
+impl Merged {
+    /// Reads region file `part` into the image, refusing a part of another image.
+    fn add(&mut self, part: &Path) -> Result<(), String> {
+        use exr::prelude::*;
         // A regular file only, by metadata (which opens nothing): a FIFO would block the read.
         match fs::metadata(part) {
             Ok(m) if m.is_file() => {}
@@ -92,14 +91,12 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
         let d = img.attributes.display_window;
         let layer = &img.layer_data;
         let these: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-        match display {
+        match self.display {
             None => {
-                display = Some(d);
-                names = these.clone();
-                report.width = d.size.0;
-                report.height = d.size.1;
-                planes = vec![vec![0.0; d.size.0 * d.size.1]; names.len()];
-                cover = vec![0; d.size.0 * d.size.1];
+                self.display = Some(d);
+                self.names = these.clone();
+                self.planes = vec![vec![0.0; d.size.0 * d.size.1]; self.names.len()];
+                self.cover = vec![0; d.size.0 * d.size.1];
             }
             Some(d0) if d0 != d => {
                 return Err(format!(
@@ -109,12 +106,12 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
                     window_words(d0)
                 ))
             }
-            Some(_) if these != names => {
+            Some(_) if these != self.names => {
                 return Err(format!(
                     "{}: a part of another image: its channels are {}, the first part's {}",
                     part.display(),
                     these.join(", "),
-                    names.join(", ")
+                    self.names.join(", ")
                 ))
             }
             Some(_) => {}
@@ -133,18 +130,48 @@ pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
             };
             for y in 0..size.1 {
                 let dst = (y0 + y) * d.size.0 + x0;
-                planes[k][dst..dst + size.0].copy_from_slice(&values[y * size.0..(y + 1) * size.0]);
+                self.planes[k][dst..dst + size.0].copy_from_slice(&values[y * size.0..(y + 1) * size.0]);
             }
         }
         for y in 0..size.1 {
-            for c in &mut cover[(y0 + y) * d.size.0 + x0..][..size.0] {
+            for c in &mut self.cover[(y0 + y) * d.size.0 + x0..][..size.0] {
                 *c = c.saturating_add(1);
             }
         }
+        Ok(())
     }
-    report.overlapping = cover.iter().filter(|&&c| c > 1).count();
-    report.uncovered = cover.iter().filter(|&&c| c == 0).count();
+}
+
+/// Assembles region EXRs (as `--crop` and `--tile` write them) into one full image at `out`.
+/// Parts of different images (another display window or other channels) are refused, and so is
+/// a set of parts that leaves a pixel uncovered: nothing is written then, as a failed render
+/// writes nothing.
+pub fn merge_exr(parts: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
+    use exr::prelude::*;
+    if parts.is_empty() {
+        return Err("merge: no parts given".into());
+    }
+    let mut merged = Merged::default();
+    for part in parts {
+        merged.add(part)?;
+    }
+    let Merged { display, names, planes, cover } = merged;
     let d = display.unwrap_or(IntegerBounds::zero());
+    let uncovered = cover.iter().filter(|&&c| c == 0).count();
+    if uncovered > 0 {
+        let first = cover.iter().position(|&c| c == 0).unwrap_or(0);
+        return Err(format!(
+            "{}: not written: {uncovered} pixel(s) covered by no part (the first at {},{}); give every part",
+            out.display(),
+            first % d.size.0.max(1),
+            first / d.size.0.max(1)
+        ));
+    }
+    let report = MergeReport {
+        width: d.size.0,
+        height: d.size.1,
+        overlapping: cover.iter().filter(|&&c| c > 1).count(),
+    };
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> =
         names.iter().zip(planes).map(|(n, p)| AnyChannel::new(n.as_str(), FlatSamples::F32(p))).collect();
     let layer =

@@ -298,13 +298,16 @@ pub(super) fn render(
 }
 
 /// The image points that pixel `(x, y)` rests on under adaptive sampling, each once with its
-/// weight, in the order of their levels: its refinement alone (a window of one pixel, which
-/// the whole image's refinement equals there).
-pub fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<Vec<([f32; 2], f32)>, String> {
+/// weight, in the order of their levels, and the render's sum over them: each point's index and
+/// weight in the order the render adds them (a point shared by several squares once for each).
+/// From its refinement alone (a window of one pixel, which the whole image's refinement equals
+/// there).
+pub(super) fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<AdaptivePixel, String> {
     let win = Window { x0: x, x1: x + 1, y0: y, y1: y + 1 };
     let (grid, _) = refine(scene, raster, &[], &None, win)?;
-    let mut points = Vec::new();
-    grid.gather(&grid.pixel(0, 0), &mut vec![0; grid.levels.len()], &mut points);
+    let mut gathered = Vec::new();
+    grid.gather(&grid.pixel(0, 0), &mut vec![0; grid.levels.len()], &mut gathered);
+    let mut points = gathered.clone();
     merge_points(&mut points);
     let step = grid.step as f32;
     let place = |r: Ref| match r.level {
@@ -315,7 +318,15 @@ pub fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<Ve
             [i as f32 / step, j as f32 / step]
         }
     };
-    Ok(points.into_iter().map(|(r, w)| (place(r), w)).collect())
+    let sum =
+        gathered.iter().map(|(r, w)| (points.binary_search_by_key(r, |p| p.0).unwrap_or(0), *w)).collect();
+    Ok(AdaptivePixel { points: points.into_iter().map(|(r, w)| (place(r), w)).collect(), sum })
+}
+
+/// [`pixel_points`]: the distinct points with their weights, and the render's sum over them.
+pub(super) struct AdaptivePixel {
+    pub points: Vec<([f32; 2], f32)>,
+    pub sum: Vec<(usize, f32)>,
 }
 
 /// Traces the points of the window's refinement, level by level.

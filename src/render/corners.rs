@@ -6,7 +6,7 @@ use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
 use crate::film::Film;
-use crate::scene::{Scene, Window};
+use crate::scene::{Sampling, Scene, Window};
 use crate::trace::RayCounts;
 use glam::Vec4;
 use rayon::prelude::*;
@@ -141,8 +141,11 @@ pub(super) fn render(
                 if Progress::cancelled(progress) {
                     return (vec![0.0; cw * lw], RayCounts::default()); // misses, black
                 }
-                let (cy, x0) = ((win.y0 + y as u32) as f32, win.x0);
-                let eye = |x: usize| scene.camera.primary_ray(raster, (x0 + x as u32) as f32, cy);
+                let (y, x0) = (win.y0 + y as u32, win.x0);
+                let eye = |x: usize| {
+                    let [px, py] = super::pixel::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
+                    scene.camera.primary_ray(raster, px, py)
+                };
                 trace_points(scene, worker, eye, row);
                 Progress::finished(progress, &worker.tracer.counts);
                 (std::mem::take(&mut worker.samples), worker.tracer.counts)

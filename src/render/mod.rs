@@ -10,11 +10,12 @@
 
 mod adaptive;
 mod corners;
+mod pixel;
 mod rows;
 mod run;
 mod worker;
 
-pub use adaptive::pixel_points;
-pub use rows::{render_pixel, sample_offset, sample_random};
+pub use pixel::{eye_point, pixel_samples, EyeSample, PixelSamples};
+pub use rows::render_pixel;
 pub use run::{pool, raster_for, render, use_threads, RenderOptions};
 pub use worker::{Progress, Worker};

@@ -12,37 +12,6 @@ use crate::trace::RayCounts;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
-/// A 64-bit mix (splitmix64's finaliser; Steele, Lea and Flood 2014).
-#[inline]
-fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-    z ^ (z >> 31)
-}
-
-/// A uniform number in [0, 1) that depends only on the pixel, the sample index and the dimension.
-#[inline]
-pub fn sample_random(x: u32, y: u32, s: u32, dim: u32) -> f32 {
-    let h = mix(mix(mix(((x as u64) << 32) | y as u64) ^ s as u64) ^ dim as u64);
-    (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
-}
-
-/// Where stratified sample `s` of `n` falls inside pixel `(x, y)`, as an offset in [0, 1)² from its
-/// top-left corner: on a grid of `cols = ceil(√n)` by `rows = ceil(n / cols)` cells, sample `s` in
-/// cell `(s mod cols, s div cols)`, jittered inside it.
-///
-/// Never inlined: inlined into the pixel loop, its `ceil(√n)` was hoisted out of the loop and
-/// paid by every centre-sampled pixel too (a libm call, a tenth of `render_pixel`).
-#[inline(never)]
-pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> (f32, f32) {
-    let cols = (n as f64).sqrt().ceil() as u32;
-    let rows = n.div_ceil(cols);
-    let (cx, cy) = (s % cols, s / cols);
-    let jx = sample_random(x, y, s, 0);
-    let jy = sample_random(x, y, s, 1);
-    ((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
-}
-
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
 pub fn render_pixel(
     scene: &Scene,
@@ -57,11 +26,8 @@ pub fn render_pixel(
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
     let eye = |s: u32| {
-        let (ox, oy) = match img.sampling {
-            Sampling::Stratified => sample_offset(x, y, s, n),
-            Sampling::Centre | Sampling::Corners | Sampling::Adaptive => (0.5, 0.5),
-        };
-        scene.camera.primary_ray(raster, x as f32 + ox, y as f32 + oy)
+        let [px, py] = super::pixel::eye_point(img.sampling, x, y, s, n);
+        scene.camera.primary_ray(raster, px, py)
     };
     if n == 1 {
         // Alone, not through `packet`: making and handing back eight lanes of rays and hits for
@@ -118,8 +84,10 @@ pub(super) fn render_rows(
         let y = win.y0 + y as u32;
         if matches!(scene.image.sampling, Sampling::Centre) && scene.image.samples == 1 {
             // One sample a pixel: the eye rays of neighbouring pixels make the packets.
-            let cy = y as f32 + 0.5;
-            let eye = |x: usize| scene.camera.primary_ray(raster, (win.x0 + x as u32) as f32 + 0.5, cy);
+            let eye = |x: usize| {
+                let [px, py] = super::pixel::eye_point(Sampling::Centre, win.x0 + x as u32, y, 0, 1);
+                scene.camera.primary_ray(raster, px, py)
+            };
             let (mut rays, mut found) = ([NO_RAY; PACKET], [None; PACKET]);
             for (k, run) in pixels.chunks_mut(PACKET).enumerate() {
                 packet(scene, run.len(), |i| eye(k * PACKET + i), &mut rays, &mut found);

@@ -24,12 +24,23 @@ pub struct RenderOptions {
 
 /// Makes rayon's global pool `threads` workers, for a process that keeps to that many
 /// throughout: parsing and the BVH build then use as many threads as the render (and the PNG
-/// conversion, in the render's pool). Call it before anything parallel.
+/// conversion, in the render's pool). Call it before anything parallel; calling it again with
+/// the same count (each frame of a sequence does) is a no-op, with another an error.
 pub fn use_threads(threads: usize) -> Result<(), String> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build_global()
-        .map_err(|e| format!("cannot start {threads} worker threads: {e}"))
+    static SET: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    let mut result = Ok(());
+    let set = SET.get_or_init(|| {
+        result = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .map_err(|e| format!("cannot start {threads} worker threads: {e}"));
+        threads
+    });
+    result?;
+    match *set == threads {
+        true => Ok(()),
+        false => Err(format!("the process keeps {set} worker threads: it cannot take {threads} as well")),
+    }
 }
 
 /// The render's own pool, started for it, rather than the global pool of the same size: that one

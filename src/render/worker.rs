@@ -2,12 +2,12 @@
 //! cancellation, eye rays traced in packets, finished pixels, and the film cut into runs.
 
 use crate::accel::{Hit, PACKET};
-use crate::aov::{self, LayerSpec, Terms};
+use crate::aov::{self, LayerSpec};
 use crate::color::Rgb;
 use crate::film::Film;
 use crate::geometry::Ray;
 use crate::scene::Scene;
-use crate::trace::{RayCounts, Sample, Tracer};
+use crate::trace::{NoRecord, RayCounts, Sample, TermRecorder, Tracer};
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -58,7 +58,8 @@ pub(super) fn finish_mean(mean: Vec4, counts: &mut RayCounts) -> [f32; 4] {
 pub struct Worker<'a> {
     pub tracer: Tracer<'a>,
     layout: &'a [LayerSpec],
-    terms: Terms,
+    terms: TermRecorder,
+    lights: usize,
     /// One row of layer values per sample of the pixel being rendered.
     pub(super) samples: Vec<f32>,
     pub(super) hits: Vec<bool>,
@@ -69,7 +70,8 @@ impl<'a> Worker<'a> {
         Worker {
             tracer: Tracer::new(scene, scene.image.max_depth.min(crate::limits::MAX_DEPTH)),
             layout,
-            terms: Terms::default(),
+            terms: TermRecorder::default(),
+            lights: scene.lights.len(),
             samples: Vec::new(),
             hits: Vec::new(),
         }
@@ -79,12 +81,13 @@ impl<'a> Worker<'a> {
     /// appends its values to the pixel's sample rows (for `finish_layers`).
     pub(super) fn sample_hit(&mut self, ray: Ray, hit: Option<Hit>) -> Sample {
         if self.layout.is_empty() {
-            return self.tracer.trace_primary_hit(ray, hit, None);
+            return self.tracer.trace_primary_hit(ray, hit, &mut NoRecord);
         }
-        let s = self.tracer.trace_primary_hit(ray, hit, Some(&mut self.terms));
+        self.terms.reset(self.lights);
+        let s = self.tracer.trace_primary_hit(ray, hit, &mut self.terms);
         let at = self.samples.len();
         self.samples.resize(at + aov::width(self.layout), 0.0);
-        aov::sample_values(self.layout, &self.terms, &mut self.samples[at..]);
+        aov::sample_values(self.layout, &self.terms.terms, &mut self.samples[at..]);
         self.hits.push(s.hit);
         s
     }

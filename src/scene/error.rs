@@ -60,6 +60,22 @@ impl SceneError {
         Some(first)
     }
 
+    /// All of `errors` as one, in the order given: the first, with the rest attached. `None`
+    /// when there are none.
+    pub fn collect_in_order(mut errors: Vec<SceneError>) -> Option<SceneError> {
+        if errors.is_empty() {
+            return None;
+        }
+        let mut first = errors.remove(0);
+        let rest: Vec<SceneError> =
+            errors.into_iter().flat_map(|e| e.all().into_iter().cloned().collect::<Vec<_>>()).collect();
+        first.also.extend(rest.into_iter().map(|mut e| {
+            e.also.clear();
+            e
+        }));
+        Some(first)
+    }
+
     /// Every error, this one first.
     pub fn all(&self) -> Vec<&SceneError> {
         let mut v = vec![self];

@@ -112,8 +112,9 @@ pub struct LoadOptions {
     /// For an animated TOML scene: the frame (`None`: frame 0). Its keys' values are set before
     /// `sets`, as `--set` would set them.
     pub frame: Option<u32>,
-    /// A BVH kept from an earlier load (a frame sequence's), taken where the geometry is the
-    /// same; `None`: none, but the file alone and the file with its `--set`s still share one.
+    /// A BVH kept from an earlier load of an animated scene (a frame sequence's), taken where
+    /// the geometry is the same; `None`: none, but the file alone and the file with its `--set`s
+    /// still share one. A still does not use it.
     pub reuse: Option<Reuse>,
 }
 
@@ -210,11 +211,31 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
         Format::Toml => {
             let src = Source { file: &label, text };
             let t0 = Instant::now();
-            let def = build::parse(&src)?;
-            let animation = def.animation.as_ref().map(|a| animation::read(&src, a)).transpose()?;
-            let mut sets = match (&animation, opts.frame) {
+            let mut read = build::read(&src)?;
+            // The animation's errors are reported with the rest of the file's.
+            let animation = match read.file.animation.as_ref().map(|a| animation::read(&src, a)) {
+                Some(Err(e)) => {
+                    read.errors.extend(e.all().into_iter().cloned().map(|mut e| {
+                        e.also.clear();
+                        e
+                    }));
+                    None
+                }
+                other => other.transpose()?,
+            };
+            if !read.errors.is_empty() {
+                return build_toml(
+                    read,
+                    &src,
+                    Lines::new(text),
+                    t0,
+                    &TomlContext { base, files: &files, reuse: None },
+                );
+            }
+            let def = read;
+            let (frame, keyed) = match (&animation, opts.frame) {
                 (None, Some(_)) => return Err(SceneError::whole("--frame", "the scene has no [animation]")),
-                (None, None) => Vec::new(),
+                (None, None) => (0, Vec::new()),
                 (Some(a), f) => {
                     let f = f.unwrap_or(0);
                     if f >= a.frames {
@@ -223,13 +244,23 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                             format!("frame {f} is past the scene's last frame, {}", a.frames - 1),
                         ));
                     }
-                    a.sets(f)
+                    (f, a.sets(f, &src)?)
                 }
             };
-            sets.extend(opts.sets.iter().cloned());
+            let sets: Vec<String> =
+                keyed.iter().map(|k| k.line.clone()).chain(opts.sets.iter().cloned()).collect();
+            // A keyed value that breaks the scene is its key's fault, at its frame.
+            let blame = |i: usize, e: &SceneError| {
+                let k = keyed.get(i)?;
+                Some(src.error(k.key.clone(), format!("frame {frame}: {} (`{}`)", e.message, k.line)))
+            };
             // With `--set`s the file is built twice, alone and with them: one BVH serves both
-            // where the geometry is the same. A still without them hashes no geometry.
-            let own = opts.reuse.clone().or_else(|| (!sets.is_empty()).then(Reuse::default));
+            // where the geometry is the same. The caller's is taken by an animated scene (the
+            // frames of a sequence); a still without `--set`s hashes no geometry.
+            let own = match (&animation, &opts.reuse) {
+                (Some(_), Some(r)) => Some(r.clone()),
+                _ => (!sets.is_empty()).then(Reuse::default),
+            };
             let at = TomlContext { base, files: &files, reuse: own.as_ref() };
             // The file alone first, so that its own errors point into it.
             let (mut scene, mut report) = build_toml(def, &src, Lines::new(text), t0, &at)?;
@@ -237,11 +268,14 @@ pub fn load(input: Input, opts: &LoadOptions) -> Result<(Scene, LoadReport), Sce
                 if let Some(r) = at.reuse {
                     r.keep(scene);
                 }
-                let alone = report.times;
-                (scene, report) = apply_overrides(text, &label, &sets, &at)?;
+                let (alone, alone_reused) = (report.times, report.bvh_reused);
+                (scene, report) = apply_overrides(text, &label, &sets, &at, &blame)?;
                 // Both builds are the load's time (the BVH is usually the first's).
                 report.times.parse += alone.parse;
                 report.times.build += alone.build;
+                // The second build takes the first's BVH: that is an earlier load's (a previous
+                // frame's) only where the first took it from there.
+                report.bvh_reused &= alone_reused;
             }
             report.frames = animation.map(|a| a.frames);
             Ok((scene, report))
@@ -313,13 +347,12 @@ fn load_toml_placed(
 ) -> Result<(Scene, LoadReport), SceneError> {
     let src = Source { file: label, text };
     let t0 = Instant::now();
-    let def = build::parse(&src)?;
-    build_toml(def, &src, lines, t0, at)
+    build_toml(build::read(&src)?, &src, lines, t0, at)
 }
 
 /// Builds a parsed TOML file model whose parse began at `t0`.
 fn build_toml(
-    def: super::toml::file::SceneFile,
+    def: super::toml::recover::Read,
     src: &Source,
     lines: Lines,
     t0: Instant,
@@ -331,12 +364,14 @@ fn build_toml(
     Ok((scene, LoadReport::new(notes, parse, t1.elapsed())))
 }
 
-/// Applies overrides to a TOML scene text that already loads, checking after each one.
+/// Applies overrides to a TOML scene text that already loads, checking after each one; the
+/// error of the first that breaks the scene is `blame`'s for its index, where it gives one.
 fn apply_overrides(
     text: &str,
     label: &str,
     sets: &[String],
     at: &TomlContext,
+    blame: &dyn Fn(usize, &SceneError) -> Option<SceneError>,
 ) -> Result<(Scene, LoadReport), SceneError> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::whole(label, format!("cannot read scene file: {e}")))?;
@@ -359,17 +394,32 @@ fn apply_overrides(
     if first.is_ok() || parsed.is_empty() {
         return first;
     }
-    for o in &parsed {
-        overrides::apply(&mut doc, o)?;
-        load_toml(&text_of(&doc)?, label, at).map_err(|e| {
-            // An unknown key is the path's fault: the caret goes under its last part.
-            let (col, len) = if e.message.starts_with("unknown key") {
-                (o.key_col, o.path.last().map_or(1, |k| k.chars().count()))
-            } else {
-                (o.value_col, o.text.chars().count().saturating_sub(o.value_col - 1))
-            };
-            SceneError::at("--set", 1, col, format!("{} (in {})", e.message, o.text), &o.text, len)
-        })?;
+    // Each override that breaks the scene is reported and left out, so that the ones after it
+    // are still checked: every independent error in one run.
+    let mut errors = Vec::new();
+    for (i, o) in parsed.iter().enumerate() {
+        let mut next = doc.clone();
+        if let Err(e) = overrides::apply(&mut next, o) {
+            errors.push(blame(i, &e).unwrap_or(e));
+            continue;
+        }
+        match load_toml(&text_of(&next)?, label, at) {
+            Ok(_) => doc = next,
+            Err(e) => {
+                // An unknown key is the path's fault: the caret goes under its last part.
+                let (col, len) = if e.message.starts_with("unknown key") {
+                    (o.key_col, o.path.last().map_or(1, |k| k.chars().count()))
+                } else {
+                    (o.value_col, o.text.chars().count().saturating_sub(o.value_col - 1))
+                };
+                errors.push(blame(i, &e).unwrap_or_else(|| {
+                    SceneError::at("--set", 1, col, format!("{} (in {})", e.message, o.text), &o.text, len)
+                }));
+            }
+        }
+    }
+    if let Some(e) = SceneError::collect_in_order(errors) {
+        return Err(e);
     }
     first
 }

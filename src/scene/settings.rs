@@ -74,6 +74,9 @@ pub struct ImageSettings {
     pub crop: Option<Window>,
     /// The settings of adaptive sampling (used with [`Sampling::Adaptive`] only).
     pub adaptive: Adaptive,
+    /// The shape (width / height) the scene's camera was made for, where the file says one (a
+    /// glTF camera's `aspectRatio`): an image size given by one side takes the other from it.
+    pub aspect: Option<f32>,
 }
 
 /// How adaptive sampling refines.
@@ -138,6 +141,7 @@ impl Default for ImageSettings {
             aov: AovSet::default(),
             crop: None,
             adaptive: Adaptive::default(),
+            aspect: None,
         }
     }
 }
@@ -160,6 +164,19 @@ impl ImageSettings {
             self.max_depth = MAX_DEPTH;
             w
         })
+    }
+
+    /// The image `width` pixels wide (`height` high, where only that is given) at the camera's
+    /// aspect ratio, the other side rounded and kept inside the limits; `None` where the camera
+    /// has no aspect ratio or both sides or neither are given.
+    pub fn one_side(&self, width: Option<u32>, height: Option<u32>) -> Option<(u32, u32)> {
+        let a = self.aspect.filter(|a| a.is_finite() && *a > 0.0)?;
+        let side = |v: f32| (v.round() as u32).clamp(1, MAX_IMAGE_SIDE);
+        match (width, height) {
+            (Some(w), None) => Some((w, side(w as f32 / a))),
+            (None, Some(h)) => Some((side(h as f32 * a), h)),
+            _ => None,
+        }
     }
 
     /// Checks the limits; the message says which value is wrong and why.

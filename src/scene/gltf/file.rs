@@ -81,6 +81,13 @@ pub fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>]) -> Result<(), Str
     let view_end =
         view_end.ok_or_else(|| format!("bufferViews[{}]: runs past the end of its buffer", view.index()))?;
     let stride = view.stride().unwrap_or(a.size());
+    if stride < a.size() {
+        return Err(format!(
+            "bufferViews[{}].byteStride: {stride} is smaller than an element of {at}, {} bytes",
+            view.index(),
+            a.size()
+        ));
+    }
     let need = match a.count() {
         0 => Some(0),
         n => (n - 1).checked_mul(stride).and_then(|v| v.checked_add(a.size())),

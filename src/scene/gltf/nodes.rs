@@ -198,42 +198,83 @@ fn camera_of(cam: &gltf::Camera, to_world: &Affine3A) -> Result<(Camera, Option<
     match cam.projection() {
         gltf::camera::Projection::Perspective(p) => {
             let camera = Camera::look_at(eye, eye + forward, up, p.yfov().to_degrees());
-            Ok((
-                camera.ok_or_else(|| format!("{at}: a degenerate view or yfov {}", p.yfov()))?,
-                p.aspect_ratio(),
-            ))
+            let camera = camera.ok_or_else(|| format!("{at}: a degenerate view or yfov {}", p.yfov()))?;
+            let aspect = p.aspect_ratio().map(|a| check_aspect(a, &format!("{at}.perspective.aspectRatio")));
+            Ok((camera, aspect.transpose()?))
         }
         gltf::camera::Projection::Orthographic(o) => {
             let camera = Camera::orthographic(eye, eye + forward, up, 2.0 * o.ymag());
+            let camera = camera.ok_or_else(|| format!("{at}: a degenerate view or ymag {}", o.ymag()))?;
             let aspect = (o.ymag() != 0.0).then(|| (o.xmag() / o.ymag()).abs());
-            Ok((camera.ok_or_else(|| format!("{at}: a degenerate view or ymag {}", o.ymag()))?, aspect))
+            let aspect = aspect.map(|a| check_aspect(a, &format!("{at}.orthographic.xmag / ymag")));
+            Ok((camera, aspect.transpose()?))
         }
     }
 }
 
+/// An aspect ratio (width / height) that makes an image of the default width, 640 pixels, inside
+/// the image limits.
+fn check_aspect(a: f32, at: &str) -> Result<f32, String> {
+    let side = crate::limits::MAX_IMAGE_SIDE as f32;
+    let (lo, hi) = (640.0 / side, 640.0);
+    match a.is_finite() && (lo..=hi).contains(&a) {
+        true => Ok(a),
+        false => Err(format!(
+            "{at}: {a} would make a 640-pixel-wide image {} pixels high: it must lie between {lo} and {hi}",
+            640.0 / a
+        )),
+    }
+}
+
 /// The light of a placed node: colour times intensity as `Ip`, the inverse square law as
-/// attenuation (0, 0, 1); `range` is not used (the extension lets renderers ignore it).
-fn light_of(l: &gltf::khr_lights_punctual::Light, to_world: &Affine3A) -> Light {
+/// attenuation (0, 0, 1); `range` is not used (the extension lets renderers ignore it). Negative
+/// or non-finite colours and intensities are errors; a spot whose inner cone is wider than its
+/// outer one is a warning (its edge is then hard).
+fn light_of(
+    l: &gltf::khr_lights_punctual::Light,
+    to_world: &Affine3A,
+    warnings: &mut Vec<String>,
+) -> Result<Light, String> {
     use gltf::khr_lights_punctual::Kind;
+    let at = format!("extensions.KHR_lights_punctual.lights[{}]", l.index());
     let [r, g, bl] = l.color();
+    if !(l.color().iter().all(|c| c.is_finite() && *c >= 0.0)) {
+        return Err(format!("{at}.color: must be finite and not negative, not {:?}", l.color()));
+    }
+    if !(l.intensity().is_finite() && l.intensity() >= 0.0) {
+        return Err(format!("{at}.intensity: must be finite and not negative, not {}", l.intensity()));
+    }
     let intensity = Rgb::new(r, g, bl) * l.intensity();
     let position = to_world.transform_point3a(Vec3A::ZERO);
     let direction = to_world.transform_vector3a(-Vec3A::Z).normalize_or_zero();
-    match l.kind() {
+    Ok(match l.kind() {
         Kind::Directional => Light::Directional { direction, intensity },
         Kind::Point => Light::Point { position, intensity, kc: 0.0, kl: 0.0, kq: 1.0 },
-        Kind::Spot { inner_cone_angle, outer_cone_angle } => Light::Spot {
-            position,
-            direction,
-            cos_cutoff: outer_cone_angle.cos(),
-            exponent: 0.0,
-            cos_inner: Some(inner_cone_angle.cos()),
-            intensity,
-            kc: 0.0,
-            kl: 0.0,
-            kq: 1.0,
-        },
-    }
+        Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+            let right = std::f32::consts::FRAC_PI_2;
+            if !(0.0..=right).contains(&outer_cone_angle) || !(0.0..=right).contains(&inner_cone_angle) {
+                return Err(format!(
+                    "{at}.spot: the cone angles must lie between 0 and π/2, not inner {inner_cone_angle}, outer {outer_cone_angle}"
+                ));
+            }
+            if inner_cone_angle > outer_cone_angle {
+                warnings.push(format!(
+                    "{at}.spot: innerConeAngle {inner_cone_angle} is wider than outerConeAngle {outer_cone_angle}: the cone's edge is hard, at the outer angle"
+                ));
+            }
+            Light::Spot {
+                position,
+                direction,
+                cos_cutoff: outer_cone_angle.cos(),
+                exponent: 0.0,
+                cos_inner: Some(inner_cone_angle.cos()),
+                intensity,
+                kc: 0.0,
+                kl: 0.0,
+                kq: 1.0,
+            }
+        }
+    })
 }
 
 /// Reads the glTF file at `path` into `b`, every node placed by `place` first; materials whose
@@ -331,8 +372,12 @@ fn read_unguarded(
         Some(p) => Some(camera_of(&p.node.camera().ok_or("a camera node lost its camera")?, &p.to_world)?),
         None => None,
     };
-    let lights: Vec<Light> =
-        placed.iter().filter_map(|p| Some(light_of(&p.node.light()?, &p.to_world))).collect();
+    let mut lights = Vec::new();
+    for p in &placed {
+        if let Some(l) = p.node.light() {
+            lights.push(light_of(&l, &p.to_world, &mut b.warnings)?);
+        }
+    }
     let summary = vec![
         format!("glTF: scene {} of {count}, {} node(s)", scene.index(), placed.len()),
         format!(
@@ -390,8 +435,8 @@ pub fn bare(
         None => None,
     };
     if let Some(a) = aspect.filter(|a| a.is_finite() && *a > 0.0) {
-        b.image.width = 640;
-        b.image.height = ((640.0 / a).round() as u32).clamp(1, 65_536);
+        b.image.aspect = Some(a);
+        (b.image.width, b.image.height) = b.image.one_side(Some(640), None).unwrap_or((640, 480));
     }
     if !had_camera {
         let (lo, hi) = b

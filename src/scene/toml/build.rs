@@ -20,21 +20,20 @@ use std::collections::HashMap;
 use std::path::Path;
 use toml::Spanned;
 
-/// Parses the text into the file model; syntax errors, unknown keys and wrong types stop here.
-/// Every unknown key is reported at once (serde's own check stops at the first).
+/// Parses the text into the file model; syntax errors, unknown keys, wrong types and missing
+/// keys stop here, every one of them reported at once (serde's own check stops at the first).
 pub fn parse(src: &Source) -> Result<SceneFile, SceneError> {
-    toml::from_str::<SceneFile>(src.text).map_err(|e| {
-        if e.message().starts_with("unknown field") {
-            if let Some(all) = SceneError::collect(super::schema::unknown_keys(src)) {
-                return all;
-            }
-        }
-        let span = e.span().unwrap_or(0..0);
-        // toml's message can run to several lines ("invalid string" / "expected ..."): one line.
-        let parts: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-        let msg = if parts.is_empty() { "invalid scene".to_string() } else { parts.join("; ") };
-        src.error(span, msg)
-    })
+    let read = super::recover::read(src)?;
+    match SceneError::collect(read.errors) {
+        Some(e) => Err(e),
+        None => Ok(read.file),
+    }
+}
+
+/// [`parse`], but what can be read is kept: the file model of the rest of the file, and the
+/// errors of what was taken out, for the build to report with its own.
+pub fn read(src: &Source) -> Result<super::recover::Read, SceneError> {
+    super::recover::read(src)
 }
 
 fn material(
@@ -134,12 +133,13 @@ fn material(
     Ok(m)
 }
 
-/// Builds the render model from the file model. `base` is the folder relative mesh paths start in.
-/// Every item is checked even after one fails, and all the errors come back together.
+/// Builds the render model from the file model (of what of the file could be read, and the
+/// errors of the rest). `base` is the folder relative mesh paths start in. Every item is checked
+/// even after one fails, and all the errors come back together, in file order.
 /// Referenced files are read through `files`; the places of primitives are told by `lines` (of
 /// `src`'s text, or of the file before `--set` was written into it).
 pub fn build<'a>(
-    def: SceneFile,
+    read: super::recover::Read,
     src: &'a Source<'a>,
     lines: Lines<'a>,
     base: &'a Path,
@@ -147,9 +147,13 @@ pub fn build<'a>(
     reuse: Option<&Reuse>,
 ) -> Result<(Scene, BuildNotes), SceneError> {
     let check = Check { src };
+    let super::recover::Read { file: def, errors: read_errors, camera_removed, taken } = read;
     let mut errors = Vec::new();
     let camera = camera(&def, &check).unwrap_or_else(|e| {
-        errors.push(e);
+        // Where the reader took `[camera]` out, it said why.
+        if !camera_removed {
+            errors.push(e);
+        }
         // A stand-in, so that the rest of the file is still checked.
         Camera {
             eye: Vec3A::Z,
@@ -225,6 +229,10 @@ pub fn build<'a>(
     // The OBJ files as read are not needed any more: freed before the BVH build allocates (peak
     // memory for a 1M-triangle OBJ 7% lower).
     drop(cache);
+    // What a table lacks once the reader took a key out of it follows from the reader's error.
+    let taken: Vec<(usize, usize)> = taken.iter().map(|&at| src.line_col(at)).collect();
+    t.errors.retain(|e| !e.position.is_some_and(|p| taken.contains(&p)));
+    t.errors.extend(read_errors);
     match SceneError::collect(t.errors) {
         Some(e) => Err(e),
         None => Ok(t.b.finish()),

@@ -9,6 +9,7 @@ mod context;
 pub mod controls;
 pub mod file;
 pub mod overrides;
+pub mod recover;
 mod schema;
 mod shapes;
 mod view;

@@ -133,14 +133,14 @@ static SCENE: Schema = Schema {
 };
 
 /// Every key of the text that its table does not know, each an error at the key with the closest
-/// valid key; in the order of the file. Empty for a text TOML itself cannot parse (its syntax
-/// error is reported elsewhere).
-pub(super) fn unknown_keys(src: &Source) -> Vec<SceneError> {
+/// valid key, with the byte offset of the key; in the order of the file. Empty for a text TOML
+/// itself cannot parse (its syntax error is reported elsewhere).
+pub(super) fn unknown_keys(src: &Source) -> Vec<(usize, SceneError)> {
     let Ok(doc) = ImDocument::parse(src.text) else { return Vec::new() };
     let mut errors = Vec::new();
     walk(doc.as_table(), &SCENE, "", src, &mut errors);
     errors.sort_by_key(|(at, _)| *at);
-    errors.into_iter().map(|(_, e)| e).collect()
+    errors
 }
 
 fn walk(
@@ -248,7 +248,7 @@ mod tests {
         let src = Source { file: "t.toml", text };
         let errors = unknown_keys(&src);
         let found: Vec<String> =
-            errors.iter().map(|e| e.to_string().lines().next().unwrap().to_string()).collect();
+            errors.iter().map(|(_, e)| e.to_string().lines().next().unwrap().to_string()).collect();
         assert_eq!(found.len(), 5, "{found:#?}");
         assert!(found[0].starts_with("t.toml:2:1: unknown key `fvo` (did you mean `fov`?)"), "{}", found[0]);
         assert!(

@@ -6,8 +6,11 @@
 //! path: the call stack stays flat whatever `max_depth` is, and the pending list never holds more
 //! than `max_depth + 1` rays (depth first, at most one sibling waiting per level).
 
+mod record;
+
+pub use record::{HitEvent, LightEvent, NoRecord, RayEvent, Recorder, TermRecorder};
+
 use crate::accel::{Hit, Occluder, Visit};
-use crate::aov::Terms;
 use crate::color::{is_black, Rgb};
 use crate::geometry::{offset_ray_origin, Ray};
 use crate::light::{AreaLight, Incident, Light};
@@ -81,24 +84,29 @@ impl Pending {
     fn ray(&self) -> Ray {
         Ray { origin: self.origin, dir: self.dir, tmin: self.tmin, tmax: self.tmax }
     }
+
+    fn lineage(&self) -> Lineage {
+        Lineage { depth: self.depth, kind: self.kind, branch: self.branch }
+    }
 }
 
 /// What a ray is: the eye's, or spawned by reflection or refraction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(u16)]
-enum RayKind {
+pub enum RayKind {
+    #[default]
     Primary,
     Reflected,
     Refracted,
 }
 
-/// Where a spawned ray stands in the ray tree: its depth, its kind, and the branch of the primary
-/// hit it descends from.
-#[derive(Clone, Copy, Debug)]
-struct Lineage {
-    depth: u32,
-    kind: RayKind,
-    branch: RayKind,
+/// Where a ray stands in the ray tree: its depth, its kind, and the branch of the primary hit it
+/// descends from (`Primary` for the eye ray itself).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Lineage {
+    pub depth: u32,
+    pub kind: RayKind,
+    pub branch: RayKind,
 }
 
 /// The secondary ray from `p` (moved off the surface to the side `side`) along `dir` with path
@@ -106,7 +114,7 @@ struct Lineage {
 /// contributes nothing), or one whose weight has underflowed to zero (it cannot add anything, and
 /// without this a ray trapped inside a glass sphere, 10% reflected at each hit, would bounce on
 /// to max_depth).
-pub(crate) fn spawned_ray(p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb) -> Option<Ray> {
+fn spawned_ray(p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb) -> Option<Ray> {
     let ray = Ray::new(offset_ray_origin(p, side), dir);
     (ray.is_valid() && weight.is_finite() && !is_black(weight)).then_some(ray)
 }
@@ -115,7 +123,7 @@ pub(crate) fn spawned_ray(p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb) -> Opt
 /// `l` to the light `distance` away, or, where none is traced, the `S` to use instead: 1 when
 /// the light sits closer than the offset (nothing can lie between), 0 for a non-finite ray,
 /// which carries no light at all.
-pub(crate) fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Result<Ray, Rgb> {
+fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Result<Ray, Rgb> {
     let side = if ng.dot(l) >= 0.0 { ng } else { -ng };
     let origin = offset_ray_origin(p, side);
     let tmax = if distance.is_finite() { distance - (origin - p).length() } else { f32::INFINITY };
@@ -130,7 +138,7 @@ pub(crate) fn shadow_segment(p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Re
 /// A hit as the local model sees it: the point, `N` and `Ng` facing the ray, `V`, `μ`, the
 /// material and its coefficients there (the tracer's and `explain`'s).
 #[derive(Clone, Copy)]
-pub(crate) struct At<'m> {
+pub struct At<'m> {
     pub p: Vec3A,
     pub n: Vec3A,
     pub ng: Vec3A,
@@ -181,32 +189,35 @@ impl<'a> Tracer<'a> {
 
     /// The intensity arriving along a primary ray, with its whole ray tree.
     pub fn trace_primary(&mut self, ray: Ray) -> Sample {
+        self.trace_primary_recorded(ray, &mut NoRecord)
+    }
+
+    /// `trace_primary`, every step told to `rec`.
+    pub fn trace_primary_recorded<R: Recorder>(&mut self, ray: Ray, rec: &mut R) -> Sample {
         let hit = if ray.is_valid() { self.scene.accel.closest_hit(&ray) } else { None };
-        self.trace_primary_hit(ray, hit, None)
+        self.trace_primary_hit(ray, hit, rec)
     }
 
     /// As `trace_primary`, the eye ray's nearest hit found already: `hit` must be what
     /// `scene.accel.closest_hit(&ray)` gives (found with other eye rays in a packet,
-    /// [`crate::accel::Accel::closest_hits`]); with `terms`, the terms of the model at the primary
-    /// hit are recorded there.
+    /// [`crate::accel::Accel::closest_hits`]); every step is told to `rec` ([`NoRecord`]: none).
     #[inline]
-    pub fn trace_primary_hit(&mut self, ray: Ray, hit: Option<Hit>, terms: Option<&mut Terms>) -> Sample {
-        // An eye ray that missed, without terms to record (most eye rays of many scenes), is
+    pub fn trace_primary_hit<R: Recorder>(&mut self, ray: Ray, hit: Option<Hit>, rec: &mut R) -> Sample {
+        // An eye ray that missed, with no one recording (most eye rays of many scenes), is
         // answered here, inlined into the pixel loop: the call into the whole shading function
         // cost 21 instructions of prologue and epilogue alone.
-        if hit.is_none() && terms.is_none() && ray.is_valid() {
+        if hit.is_none() && !R::ACTIVE && ray.is_valid() {
             self.counts.primary += 1;
             return missed(self.scene.image.background);
         }
-        self.trace_primary_shaded(ray, hit, terms)
+        self.trace_primary_shaded(ray, hit, rec)
     }
 
     /// `trace_primary_hit` but for its fast miss.
     #[inline(never)]
-    fn trace_primary_shaded(&mut self, ray: Ray, hit: Option<Hit>, mut terms: Option<&mut Terms>) -> Sample {
-        if let Some(t) = terms.as_deref_mut() {
-            t.reset(self.scene.lights.len());
-        }
+    fn trace_primary_shaded<R: Recorder>(&mut self, ray: Ray, hit: Option<Hit>, rec: &mut R) -> Sample {
+        let primary = Lineage { depth: 0, kind: RayKind::Primary, branch: RayKind::Primary };
+        rec.ray(&RayEvent { ray: &ray, lineage: primary, weight: Rgb::ONE });
         // A non-finite eye ray (only degenerate input makes one) is never traced: it sees nothing.
         if !ray.is_valid() {
             return Sample { color: Rgb::ZERO, hit: false };
@@ -217,51 +228,44 @@ impl<'a> Tracer<'a> {
         // pushed stalled on the store (a quarter of this function's time in a render without
         // secondary rays), and an eye ray that misses is done without the loop.
         self.counts.primary += 1;
-        let eye = Pending::new(
-            ray,
-            Rgb::ONE,
-            Lineage { depth: 0, kind: RayKind::Primary, branch: RayKind::Primary },
-        );
-        let Some(local) = hit.map(|hit| self.shade_hit(&eye, &hit, terms.as_deref_mut())) else {
-            if let Some(t) = terms {
-                t.background = background;
-            }
-            return missed(background);
+        let eye = Pending::new(ray, Rgb::ONE, primary);
+        let Some(local) = hit.map(|hit| self.shade_hit(&eye, &hit, rec)) else {
+            rec.missed(background);
+            let sample = missed(background);
+            rec.added(sample.color);
+            return sample;
         };
         self.counts.primary_hits += 1;
         let mut color = Rgb::ZERO + eye.weight * local;
-        let mut branches = [Rgb::ZERO; 2];
+        rec.added(color);
         while let Some(p) = self.stack.pop() {
             match p.kind {
                 RayKind::Reflected => self.counts.reflected += 1,
                 RayKind::Refracted => self.counts.refracted += 1,
                 RayKind::Primary => unreachable!("eye rays are never pushed"),
             }
-            let c = p.weight * self.shade(&p, None).unwrap_or(background);
-            color += c;
-            match p.branch {
-                RayKind::Primary => {}
-                RayKind::Reflected => branches[0] += c,
-                RayKind::Refracted => branches[1] += c,
+            rec.ray(&RayEvent { ray: &p.ray(), lineage: p.lineage(), weight: p.weight });
+            let shaded = self.shade(&p, rec);
+            if shaded.is_none() {
+                rec.missed(background);
             }
-        }
-        if let Some(t) = terms {
-            t.reflected = branches[0];
-            t.refracted = branches[1];
+            let c = p.weight * shaded.unwrap_or(background);
+            color += c;
+            rec.added(c);
         }
         Sample { color, hit: true }
     }
 
     /// The local intensity at the ray's hit (ambient + every light), pushing the secondary rays it
     /// spawns; `None` when the ray hits nothing.
-    fn shade(&mut self, p: &Pending, terms: Option<&mut Terms>) -> Option<Rgb> {
+    fn shade<R: Recorder>(&mut self, p: &Pending, rec: &mut R) -> Option<Rgb> {
         let hit = self.scene.accel.closest_hit(&p.ray())?;
-        Some(self.shade_hit(p, &hit, terms))
+        Some(self.shade_hit(p, &hit, rec))
     }
 
     /// `shade` at the ray's nearest hit `hit`.
     #[inline(always)]
-    fn shade_hit(&mut self, p: &Pending, hit: &Hit, mut terms: Option<&mut Terms>) -> Rgb {
+    fn shade_hit<R: Recorder>(&mut self, p: &Pending, hit: &Hit, rec: &mut R) -> Rgb {
         let scene = self.scene;
         let ray = &p.ray();
         let hit = *hit;
@@ -271,48 +275,39 @@ impl<'a> Tracer<'a> {
         let (n, ng, mu) = shade::facing(ray.dir, s.ns, s.ng, m.ior);
         let v = -ray.dir;
         let (ka, kd, ks_tex) = m.coefficients_at(s.uv, &scene.textures);
+        let at = At { p: s.p, n, ng, v, mu, m, kd, ks_tex };
         if m.unlit {
             // MTL's illum 0: the colour is kd, no lighting, no rays.
-            if let Some(t) = terms {
-                t.ambient = kd;
-                t.z = hit.t;
-                t.n = n;
-                t.albedo = kd;
-            }
+            rec.hit(&HitEvent { hit: &hit, surface: &s, at: &at, ambient: kd });
+            rec.shaded(kd);
             return kd;
         }
 
         let mut local = m.ambient_term(ka, scene.ambient);
-        if let Some(t) = terms.as_deref_mut() {
-            t.ambient = local;
-            t.z = hit.t;
-            t.n = n;
-            t.albedo = kd;
-        }
-        let at = At { p: s.p, n, ng, v, mu, m, kd, ks_tex };
+        rec.hit(&HitEvent { hit: &hit, surface: &s, at: &at, ambient: local });
         for (i, light) in scene.lights.iter().enumerate() {
             // An area light's points in a loop of their own, apart from the other lights' one
             // incident: through one closure for both, mount's render took 6% longer.
             if let Light::Area(a) = light {
-                local += self.area_light(i, a, &at, terms.as_deref_mut());
+                local += self.area_light(i, a, &at, rec);
                 continue;
             }
             if let Some(inc) = light.illuminate(s.p) {
-                local += self.incident(i, &inc, 1.0, &at, terms.as_deref_mut());
+                local += self.incident(i, (0, 1), &inc, &at, rec);
             }
         }
-        if let Some(t) = terms {
-            t.shadow /= scene.lights.len().max(1) as f32;
-        }
+        rec.shaded(local);
 
         if p.depth < self.max_depth {
-            let shade::Secondary { kr, kt, refracted, .. } =
+            let shade::Secondary { kr, kt, refracted, fresnel } =
                 shade::secondary(m.kr, m.kt, m.fresnel, ray.dir, n, mu);
+            rec.secondary(kr, kt, fresnel);
             if let Some(t) = refracted {
-                self.spawn(s.p, -ng, t, p.weight * kt, p.child(RayKind::Refracted));
+                self.spawn(s.p, -ng, t, p.weight * kt, p.child(RayKind::Refracted), rec);
             }
             if !is_black(kr) {
-                self.spawn(s.p, ng, shade::reflect(ray.dir, n), p.weight * kr, p.child(RayKind::Reflected));
+                let dir = shade::reflect(ray.dir, n);
+                self.spawn(s.p, ng, dir, p.weight * kr, p.child(RayKind::Reflected), rec);
             }
         }
         local
@@ -320,52 +315,94 @@ impl<'a> Tracer<'a> {
 
     /// What one incident adds to the local intensity at `at`: `S·Ip/d'·(kd (N·L) + ks (R·V)^n)`,
     /// nothing (and no shadow ray) where `N·L ≤ 0` or no light arrives (outside a spot's cone).
-    /// Its terms go to `terms`, `S` by `share`, the incident's share of its light.
+    /// `point` is its place among its light's incidents (an area light's points), and their
+    /// number.
     #[inline(always)]
-    fn incident(&mut self, i: usize, inc: &Incident, share: f32, at: &At, terms: Option<&mut Terms>) -> Rgb {
+    fn incident<R: Recorder>(
+        &mut self,
+        i: usize,
+        point: (u32, u32),
+        inc: &Incident,
+        at: &At,
+        rec: &mut R,
+    ) -> Rgb {
         let At { p, n, ng, v, mu, m, kd, ks_tex } = *at;
         let n_dot_l = n.dot(inc.l);
+        let ks = || if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
+        let event = |shadow, terms: (Rgb, Rgb)| LightEvent {
+            light: i,
+            point,
+            incident: inc,
+            at,
+            n_dot_l,
+            ks_eff: ks(),
+            shadow,
+            diffuse: terms.0,
+            specular: terms.1,
+        };
         if n_dot_l <= 0.0 || is_black(inc.ip_over_d) {
+            if R::ACTIVE {
+                rec.light(&event(None, (Rgb::ZERO, Rgb::ZERO)));
+            }
             return Rgb::ZERO;
         }
-        let sv = self.transmission(i, p, ng, inc.l, inc.distance);
+        let sv = self.transmission(i, p, ng, inc.l, inc.distance, rec);
         if is_black(sv) {
+            if R::ACTIVE {
+                rec.light(&event(Some(sv), (Rgb::ZERO, Rgb::ZERO)));
+            }
             return Rgb::ZERO;
         }
-        let ks = if m.fresnel { Rgb::splat(shade::fresnel(n_dot_l, mu)) } else { ks_tex };
-        let lobe = shade::Lobe { kd, ks_eff: ks, n: m.n, highlight: m.highlight };
-        let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Frame { n, l: inc.l, v });
-        if let Some(t) = terms {
-            t.diffuse += d;
-            t.specular += sp;
-            // An area light's points add up to its one layer, and their mean `S` to its `S`.
-            t.lights[i] += d + sp;
-            t.shadow += sv * share;
+        let lobe = shade::Lobe { kd, ks_eff: ks(), n: m.n, highlight: m.highlight };
+        let (d, sp) = shade::local(sv, inc.ip_over_d, &lobe, &shade::Vectors { n, l: inc.l, v });
+        if R::ACTIVE {
+            rec.light(&event(Some(sv), (d, sp)));
         }
         d + sp
     }
 
     /// The sum of an area light's points' [`Tracer::incident`]s at `at`.
     #[inline(never)]
-    fn area_light(&mut self, i: usize, a: &AreaLight, at: &At, mut terms: Option<&mut Terms>) -> Rgb {
+    fn area_light<R: Recorder>(&mut self, i: usize, a: &AreaLight, at: &At, rec: &mut R) -> Rgb {
         let mut sum = Rgb::ZERO;
-        a.for_each_point(at.p, i, |inc, share| {
-            sum += self.incident(i, &inc, share, at, terms.as_deref_mut())
+        let mut j = 0;
+        a.for_each_point(at.p, i, |inc, _| {
+            sum += self.incident(i, (j, a.samples), &inc, at, rec);
+            j += 1;
         });
         sum
     }
 
     /// A ray from `p` (moved off the surface to the side `side`) along `dir`, pending with its
     /// weight and lineage.
-    fn spawn(&mut self, p: Vec3A, side: Vec3A, dir: Vec3A, weight: Rgb, lineage: Lineage) {
+    fn spawn<R: Recorder>(
+        &mut self,
+        p: Vec3A,
+        side: Vec3A,
+        dir: Vec3A,
+        weight: Rgb,
+        lineage: Lineage,
+        rec: &mut R,
+    ) {
         if let Some(ray) = spawned_ray(p, side, dir, weight) {
             self.stack.push(Pending::new(ray, weight, lineage));
+            rec.spawned(lineage);
         }
     }
 
     /// `S`: the product of `kt` over every surface between `p` and the light (`distance` away along
-    /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray.
-    fn transmission(&mut self, light: usize, p: Vec3A, ng: Vec3A, l: Vec3A, distance: f32) -> Rgb {
+    /// `l`); 1 when the path is clear, 0 at an opaque blocker. `ng` faces the incoming ray. Each
+    /// surface crossed is told to `rec`, which then sees every one up to the first that makes `S`
+    /// black (the last blocker's short cut, which gives the same `S`, is not taken for it).
+    fn transmission<R: Recorder>(
+        &mut self,
+        light: usize,
+        p: Vec3A,
+        ng: Vec3A,
+        l: Vec3A,
+        distance: f32,
+        rec: &mut R,
+    ) -> Rgb {
         let ray = match shadow_segment(p, ng, l, distance) {
             Ok(ray) => ray,
             Err(s) => return s,
@@ -373,7 +410,7 @@ impl<'a> Tracer<'a> {
         self.counts.shadow += 1;
         let scene = self.scene;
         let cached = self.occluders[light];
-        if cached != Occluder::NONE {
+        if cached != Occluder::NONE && !R::BLOCKERS {
             if scene.accel.blocks(cached, &ray) {
                 return Rgb::ZERO;
             }
@@ -386,6 +423,7 @@ impl<'a> Tracer<'a> {
         let mut opaque = Occluder::NONE;
         let blocked = scene.accel.occluded_by_at(&ray, |prim, sub, at| {
             let kt = scene.materials[scene.material_of(prim, sub) as usize].kt;
+            rec.blocker(prim, sub, kt);
             s *= kt;
             if is_black(kt) {
                 opaque = at;
