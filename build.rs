@@ -1,5 +1,6 @@
-//! The commit glint is built from, for `glint bench` to report (`GLINT_COMMIT`; unset outside a
-//! git checkout or without git).
+//! The commit glint is built from, for `glint bench` and `glint --version` to report
+//! (`GLINT_COMMIT`, unset outside a git checkout or without git; `GLINT_VERSION`, the version with
+//! the commit where it is known).
 
 use std::process::Command;
 
@@ -11,7 +12,13 @@ fn main() {
         }
     }
     let out = Command::new("git").args(["rev-parse", "--short=12", "HEAD"]).output();
-    if let Some(o) = out.ok().filter(|o| o.status.success()) {
-        println!("cargo:rustc-env=GLINT_COMMIT={}", String::from_utf8_lossy(&o.stdout).trim());
+    let version = env!("CARGO_PKG_VERSION");
+    match out.ok().filter(|o| o.status.success()) {
+        Some(o) => {
+            let commit = String::from_utf8_lossy(&o.stdout).trim().to_string();
+            println!("cargo:rustc-env=GLINT_COMMIT={commit}");
+            println!("cargo:rustc-env=GLINT_VERSION={version} (commit {commit})");
+        }
+        None => println!("cargo:rustc-env=GLINT_VERSION={version}"),
     }
 }

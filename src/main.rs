@@ -10,7 +10,23 @@ use cli::args::{Cli, Command};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let result = match Cli::parse().command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // clap's own message, but a value it quotes back is cut and escaped as glint's are.
+        Err(e) => {
+            let text = e.render().to_string();
+            let shown = match e.use_stderr() {
+                true => glint::names::shortened(&text),
+                false => text,
+            };
+            match e.use_stderr() {
+                true => eprint!("{shown}"),
+                false => print!("{shown}"),
+            }
+            return ExitCode::from(e.exit_code() as u8);
+        }
+    };
+    let result = match cli.command {
         Command::Render(args) => cli::render::run(*args),
         Command::Check(args) => cli::check::run(*args),
         Command::Merge(args) => cli::merge::run(args),

@@ -14,6 +14,31 @@ pub fn quote(value: &str) -> String {
     }
 }
 
+/// `text` as a message shows it: every run of more than twice [`QUOTE_MAX`] characters without a
+/// space (a value, a path, a name from a file) cut as [`quote`] cuts, and control characters
+/// escaped ([`printable`]). The last guard of what reaches a terminal or a page.
+pub fn shortened(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4096));
+    let mut run = String::new();
+    let flush = |run: &mut String, out: &mut String| {
+        match run.chars().count() > 2 * QUOTE_MAX {
+            true => out.push_str(&quote(run)),
+            false => out.push_str(&printable(run)),
+        }
+        run.clear();
+    };
+    for c in text.chars() {
+        if c.is_whitespace() {
+            flush(&mut run, &mut out);
+            out.push_str(&printable(&c.to_string()));
+        } else {
+            run.push(c);
+        }
+    }
+    flush(&mut run, &mut out);
+    out
+}
+
 /// `text` with every control character but the line break escaped as Rust writes it (`\u{1b}`,
 /// `\t`): an escape sequence in a file name or a value (a terminal title, a screen clear, a NUL)
 /// is shown, not obeyed.

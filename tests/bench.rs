@@ -98,7 +98,7 @@ fn bad_flags_exit_2_and_bad_outputs_are_refused_before_the_runs() {
     let d = dir.path();
     for args in [
         &["bench", "--runs", "0"][..],
-        &["bench", "--scenes", "balls"],
+        &["bench", "--scenes", "ball"],
         &["bench", "--threads", "0"],
         &["bench", "--nonsense"],
     ] {
@@ -111,18 +111,18 @@ fn bad_flags_exit_2_and_bad_outputs_are_refused_before_the_runs() {
     assert!(o.stdout.is_empty(), "nothing measured before the outputs are known to be writable");
 }
 
-/// With POV-Ray and Tachyon on the PATH (CI installs them and sets GLINT_REQUIRE_PEERS), each is
-/// timed on the scene, in the JSON and the table.
+/// With POV-Ray and Tachyon on the PATH (`.ci/run` installs them and runs this ignored test),
+/// each is timed on the scene, in the JSON and the table.
 #[test]
+#[ignore = "times POV-Ray and Tachyon: needs povray and tachyon (.ci/run installs them and runs it)"]
 fn peers_are_timed_where_installed() {
     let have = |p: &str| {
         Command::new("sh").args(["-c", &format!("command -v {p}")]).output().is_ok_and(|o| o.status.success())
     };
-    if !(have("povray") && have("tachyon")) {
-        assert!(std::env::var_os("GLINT_REQUIRE_PEERS").is_none(), "POV-Ray and Tachyon are required here");
-        eprintln!("skipped: POV-Ray or Tachyon is not installed");
-        return;
-    }
+    assert!(
+        have("povray") && have("tachyon"),
+        "POV-Ray or Tachyon is not installed (Debian: povray, tachyon)"
+    );
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let o = glint(

@@ -2,9 +2,9 @@
 //! WebDriver protocol): the image appears, a click on a pixel shows its explanation with the
 //! colour the render gives that pixel, and changing a control yields a new frame.
 //!
-//! Without `chromedriver` on the PATH the test says so and passes, unless
-//! `GLINT_REQUIRE_BROWSER=1` (as `.ci/run` sets, after installing Debian's `chromium` and
-//! `chromium-driver`). `GLINT_SCREENSHOT=FILE` keeps a screenshot of the page.
+//! An ignored test, for what it needs: `--ignored` runs it where `chromedriver` is on the PATH
+//! (`.ci/run` installs Debian's `chromium` and `chromium-driver` and runs it).
+//! `GLINT_SCREENSHOT=FILE` keeps a screenshot of the page.
 
 #[path = "support/server.rs"]
 mod server;
@@ -137,14 +137,10 @@ fn base64(text: &str) -> Vec<u8> {
 }
 
 #[test]
+#[ignore = "drives Chromium: needs chromium and chromium-driver (.ci/run installs them and runs it)"]
 fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
-    let required = std::env::var("GLINT_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
     let found = Command::new("chromedriver").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !found {
-        assert!(!required, "GLINT_REQUIRE_BROWSER=1 but there is no chromedriver on the PATH");
-        eprintln!("skipped: no chromedriver on the PATH (Debian: apt-get install chromium chromium-driver)");
-        return;
-    }
+    assert!(found, "no chromedriver on the PATH (Debian: apt-get install chromium chromium-driver)");
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string("scenes/whitted.toml").unwrap();
     let text = text.replace("width = 640", "width = 320").replace("height = 480", "height = 240");

@@ -356,10 +356,9 @@ fn long_values_are_quoted_short_and_cost_little() {
 
 #[test]
 fn the_terminal_bar_starts_from_nothing_done() {
-    let Ok(s) = Command::new("script").arg("--version").output() else { return };
-    if !s.status.success() {
-        return;
-    }
+    // `script` (util-linux) gives the render a terminal.
+    let s = Command::new("script").arg("--version").output().expect("script (util-linux) is on the PATH");
+    assert!(s.status.success());
     let dir = tempfile::tempdir().unwrap();
     let cmd =
         format!("{} render --width 1200 --height 900 --samples 4 -o p.png", env!("CARGO_BIN_EXE_glint"));
@@ -378,6 +377,14 @@ fn the_terminal_bar_starts_from_nothing_done() {
     }
     assert!(shown[0] < 100, "the first frame reads {}%: {shown:?}", shown[0]);
     assert!(shown.windows(2).all(|w| w[0] <= w[1]), "{shown:?}");
+    // The rate is of the work done since the render began, from the first frame on: rays counted
+    // before the display first looked, over the time since, read thousands of Mrays/s. A 2-core
+    // machine traces far fewer than 1000 million rays a second.
+    let rates: Vec<f64> = text
+        .split(['\r', '\n'])
+        .filter_map(|frame| frame.split_once(" Mrays/s")?.0.rsplit(' ').next()?.parse().ok())
+        .collect();
+    assert!(rates.iter().all(|&r| r < 1000.0), "{rates:?}");
 }
 
 #[test]
@@ -493,9 +500,7 @@ fn the_reference_says_what_the_reader_does() {
 fn merge_refuses_a_part_that_is_not_a_regular_file() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("part.exr");
-    if !Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
-        return;
-    }
+    assert!(Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()), "mkfifo");
     let o = glint_within(&["merge", "part.exr", "-o", "full.exr"], dir.path(), Duration::from_secs(10));
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("part.exr: not a regular file"), "{}", stderr(&o));

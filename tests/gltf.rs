@@ -67,6 +67,11 @@ fn load_file(path: &Path) -> Result<(glint::Scene, glint::scene::LoadReport), St
 /// The scene of the hand-worked pixel: a camera at (0, 0, 5), a point light at (0.5, 0.5, 3), a
 /// 2 × 2 square at z = 0 in material "Clay".
 fn hand_scene(dir: &Path) -> std::path::PathBuf {
+    hand_scene_with(dir, |_| {})
+}
+
+/// [`hand_scene`] with its document changed by `change` first.
+fn hand_scene_with(dir: &Path, change: impl Fn(&mut serde_json::Value)) -> std::path::PathBuf {
     let (bin, views, accessors) = square(1.0);
     let doc = json!({
         "asset": {"version": "2.0"},
@@ -86,9 +91,84 @@ fn hand_scene(dir: &Path) -> std::path::PathBuf {
         "bufferViews": views,
         "accessors": accessors
     });
+    let mut doc = doc;
+    change(&mut doc);
     let path = dir.join("one.glb");
     std::fs::write(&path, glb(&doc, &bin)).unwrap();
     path
+}
+
+#[test]
+fn bad_lights_strides_and_aspect_ratios_are_errors_at_their_json_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let light = "extensions.KHR_lights_punctual.lights[0]";
+    type Change = fn(&mut serde_json::Value);
+    let cases: [(Change, String); 5] = [
+        (
+            |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = json!(-2.0),
+            format!("{light}.intensity: must be finite and not negative, not -2"),
+        ),
+        (
+            |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = json!([1.0, -0.5, 0.0]),
+            format!("{light}.color: must be finite and not negative"),
+        ),
+        (
+            |d| d["cameras"][0]["perspective"]["aspectRatio"] = json!(1e-30),
+            "cameras[0].perspective.aspectRatio: 1e-30 would make a 640-pixel-wide image 6.4e32 pixels high"
+                .into(),
+        ),
+        (
+            |d| d["bufferViews"][0]["byteStride"] = json!(4),
+            "bufferViews[0].byteStride: 4 is smaller than an element of accessors[0], 12 bytes".into(),
+        ),
+        (
+            |d| {
+                d["extensions"]["KHR_lights_punctual"]["lights"][0] =
+                    json!({"type": "spot", "spot": {"innerConeAngle": 0.2, "outerConeAngle": 2.0}})
+            },
+            format!("{light}.spot: the cone angles must lie between 0 and π/2"),
+        ),
+    ];
+    for (change, want) in cases {
+        let path = hand_scene_with(dir.path(), change);
+        let e = load_file(&path).err().unwrap_or_else(|| panic!("loaded: {want}"));
+        assert!(e.starts_with(&format!("{}: ", path.display())) && e.contains(&want), "{want}: {e}");
+    }
+    // A spot whose inner cone is wider than its outer: rendered with a hard edge, and said.
+    let path = hand_scene_with(dir.path(), |d| {
+        d["extensions"]["KHR_lights_punctual"]["lights"][0] =
+            json!({"type": "spot", "spot": {"innerConeAngle": 0.7, "outerConeAngle": 0.5}})
+    });
+    let (_, report) = load_file(&path).unwrap();
+    assert!(
+        report.warnings.iter().any(
+            |w| w.contains(&format!("{light}.spot: innerConeAngle 0.7 is wider than outerConeAngle 0.5"))
+        ),
+        "{:?}",
+        report.warnings
+    );
+}
+
+#[test]
+fn one_side_given_takes_the_other_from_the_camera_aspect() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = hand_scene_with(dir.path(), |d| d["cameras"][0]["perspective"]["aspectRatio"] = json!(2.0));
+    let size = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
+            .args(["check", path.to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out.lines()
+            .find_map(|l| l.trim().strip_prefix("image: ")?.split(',').next().map(str::to_string))
+            .unwrap()
+    };
+    assert_eq!(size(&[]), "640x320");
+    assert_eq!(size(&["--width", "1920"]), "1920x960");
+    assert_eq!(size(&["--height", "100"]), "200x100");
+    assert_eq!(size(&["--width", "50", "--height", "60"]), "50x60");
 }
 
 /// Pixel (40, 20) of a 64 × 64 render of the hand scene, by hand, for a diffuse `kd` and

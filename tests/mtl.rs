@@ -53,6 +53,8 @@ Ks 0.2
 illum 10
 map_Kd -s 2 3 1 -o 0.5 0.25 0 -clamp on tex.png
 Pr 0.5
+Pm 0
+Ke 0 0 0
 ";
 
 fn setup(dir: &Path) {
@@ -125,6 +127,8 @@ fn every_illum_row_by_hand() {
     ] {
         assert!(w.contains(want), "no `{want}` in:\n{w}");
     }
+    // Statements of zeros lose nothing by being ignored: no warning.
+    assert!(!w.contains("`Ke`") && !w.contains("`Pm`"), "{w}");
 }
 
 #[test]

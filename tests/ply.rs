@@ -194,10 +194,13 @@ fn broken_files_are_located_errors() {
         assert!(!d.join("x.png").exists());
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
-    // A binary body cut short.
+    // A binary body cut short: one sentence, with the byte offset where it ends.
     let full = ply_binary(&m, true);
-    let e = fail("cut.ply", &full[..full.len() - 40]);
-    assert!(e.contains("cut.ply") && e.contains("element \"face\""), "{e}");
+    let cut = full.len() - 40;
+    let e = fail("cut.ply", &full[..cut]);
+    let want = format!("cut.ply: cannot load mesh: the binary body ends at byte {cut}, in record ");
+    assert!(e.contains(&want) && e.contains(" of element \"face\", which needs byte "), "{want}\n{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
     // A binary face naming a vertex that is not there: the face by its number.
     let mut far = ply_face_extras(&m, false);
     let body = far.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;

@@ -88,13 +88,10 @@ fn collinear_vertices_and_duplicates_are_harmless() {
 }
 
 #[test]
+#[ignore = "needs the SPD's gears_1 and gears_2 beside the repository, in ../shared/scenes/spd"]
 fn every_spd_gears_polygon_is_covered_exactly() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/spd");
     let files = ["gears_1.nff", "gears_2.nff"];
-    if !dir.join(files[0]).exists() {
-        eprintln!("skipped: ../shared/scenes/spd is not here");
-        return;
-    }
     let mut polygons = 0;
     for f in files {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();

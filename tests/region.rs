@@ -179,15 +179,13 @@ fn the_slurm_task_script_farms_tiles_that_merge_to_the_full_render() {
     assert_eq!(std::fs::read(d.join("merged.exr")).unwrap(), std::fs::read(d.join("full.exr")).unwrap());
 }
 
-/// A real Slurm job array through scenes/farm/slurm/run.sh, where a cluster answers (for example
-/// one started with ../shared/tools/slurm-lab and its env sourced); skipped elsewhere.
+/// A real Slurm job array through scenes/farm/slurm/run.sh, where a cluster answers (run it with
+/// `--ignored` where `sinfo` answers).
 #[test]
+#[ignore = "needs a Slurm cluster that answers sinfo"]
 fn a_real_slurm_job_array_when_a_cluster_is_there() {
     let up = Command::new("sinfo").arg("-h").output().map(|o| o.status.success() && !o.stdout.is_empty());
-    if !matches!(up, Ok(true)) {
-        eprintln!("skipped: no Slurm cluster answers sinfo");
-        return;
-    }
+    assert!(matches!(up, Ok(true)), "no Slurm cluster answers sinfo");
     let dir = tempfile::tempdir().unwrap();
     let run = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/farm/slurm/run.sh");
     let o = Command::new("bash")

@@ -1,6 +1,6 @@
-//! Every scene of the Standard Procedural Databases in ../shared/scenes/spd renders at its own
-//! resolution under the SPD procedure (skipped where ../shared is absent; scenes/spd_mini.nff,
-//! inside the repo, always runs).
+//! Every scene of the Standard Procedural Databases renders at its own resolution under the SPD
+//! procedure: all 47 files where they lie beside the repository, in ../shared/scenes/spd (an
+//! ignored test: `--ignored` runs it there); scenes/spd_mini.nff, inside the repo, always.
 
 use std::path::{Path, PathBuf};
 
@@ -22,12 +22,10 @@ fn the_mini_nff_scene_renders() {
 }
 
 #[test]
+#[ignore = "needs all 47 files of the SPD beside the repository, in ../shared/scenes/spd"]
 fn every_spd_scene_renders() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/spd");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("skipped: {} is not here", dir.display());
-        return;
-    };
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let mut files: Vec<PathBuf> =
         entries.map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "nff")).collect();
     files.sort();

@@ -104,3 +104,34 @@ fn a_missing_texture_is_a_located_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_texture_inside_the_limits_decodes_past_the_image_crates_own_cap() {
+    // 8200 x 8200 texels of 16-bit RGBA: 538 MB decoded, past the decoder's default 512 MiB, yet
+    // inside glint's side limit and its memory check.
+    use image::ImageEncoder;
+    let (w, h) = (8200u32, 8200u32);
+    let mut raw = vec![0u8; w as usize * h as usize * 8];
+    for (i, px) in raw.chunks_exact_mut(8).enumerate() {
+        let v = if (i / w as usize + i % w as usize).is_multiple_of(2) { 0xffffu16 } else { 128 * 257 };
+        for c in 0..3 {
+            px[2 * c..2 * c + 2].copy_from_slice(&v.to_ne_bytes());
+        }
+        px[6..8].copy_from_slice(&0xffffu16.to_ne_bytes());
+    }
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut png,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::NoFilter,
+    )
+    .write_image(&raw, w, h, image::ExtendedColorType::Rgba16)
+    .unwrap();
+    drop(raw);
+    let t = glint::texture::Texture::decode(&png).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((t.width, t.height), (w, h));
+    // Texels (0, 0) and (1, 0): the 16-bit codes to 8 bits, then sRGB to linear.
+    assert_eq!(t.texels[0], glam::Vec3::ONE);
+    let half = glint::color::srgb_decode(128.0 / 255.0);
+    assert!((t.texels[1].x - half).abs() < 1e-6, "{:?}", t.texels[1]);
+}

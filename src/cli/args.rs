@@ -7,7 +7,7 @@ use glint::scene::Sampling;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "glint", version, about = "A fast Whitted-style ray tracer")]
+#[command(name = "glint", version = env!("GLINT_VERSION"), about = "A fast Whitted-style ray tracer")]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -36,10 +36,25 @@ pub enum Command {
 pub const BENCH_SCENES: [&str; 7] =
     ["balls_std", "gears_std", "mount_std", "rings_std", "teapot_12", "tetra_std", "tree_std"];
 
+/// A scene of `glint bench` by its file's stem (`teapot_12`) or its short name (`teapot`, as the
+/// tables say): the stem.
+fn bench_scene(s: &str) -> Result<String, String> {
+    let s = s.trim();
+    BENCH_SCENES
+        .iter()
+        .find(|b| **b == s || b.split('_').next() == Some(s))
+        .map(|b| b.to_string())
+        .ok_or_else(|| {
+            let short: Vec<&str> = BENCH_SCENES.iter().filter_map(|b| b.split('_').next()).collect();
+            format!("unknown scene \"{}\" (the scenes: {})", glint::names::quote(s), short.join(", "))
+        })
+}
+
 #[derive(Args)]
 pub struct BenchArgs {
-    /// The scenes to run, comma-separated [default: all seven].
-    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(BENCH_SCENES))]
+    /// The scenes to run, comma-separated, by short name (balls, gears, mount, rings, teapot,
+    /// tetra, tree) or file stem (teapot_12) [default: all seven].
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = bench_scene)]
     pub scenes: Vec<String>,
     /// Worker threads [default: all cores].
     #[arg(long, value_name = "T", value_parser = clap::value_parser!(u32).range(1..=4096))]

@@ -10,6 +10,15 @@ pub fn run(args: ExplainArgs) -> Result<(), String> {
     if args.render.frames.is_some() {
         return Err("glint: --frames is for glint render; explain one frame with --frame K".into());
     }
+    for (given, flag) in [
+        (!args.render.outputs.is_empty(), "-o/--output"),
+        (args.render.stats_json.is_some(), "--stats-json"),
+        (args.render.no_overwrite, "--no-overwrite"),
+    ] {
+        if given {
+            return Err(format!("glint: {flag} is for glint render; explain writes no files"));
+        }
+    }
     let out = outputs(&args.render)?;
     let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None, None)?;
     let [x, y] = args.pixel;

@@ -17,7 +17,7 @@ pub mod stats;
 /// the rest behind one prefix, `glint: `; control characters escaped, so that what a file or a
 /// value holds is shown, never obeyed by the terminal.
 pub fn message(msg: &str) -> String {
-    let msg = glint::names::printable(msg);
+    let msg = glint::names::shortened(msg);
     let first = msg.lines().next().unwrap_or("");
     if first.starts_with("glint: ") || located(first) {
         msg
@@ -29,7 +29,7 @@ pub fn message(msg: &str) -> String {
 /// A warning as the command prints it, on stderr: `warning: ` and the warning, its control
 /// characters escaped.
 pub fn warn(msg: &str) {
-    eprintln!("warning: {}", glint::names::printable(msg));
+    eprintln!("warning: {}", glint::names::shortened(msg));
 }
 
 /// Whether a message's first line begins with a place, `FILE:LINE:` or `FILE:LINE:COL:`.

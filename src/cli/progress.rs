@@ -35,14 +35,17 @@ impl Reporter {
                 }
                 std::thread::park_timeout(Duration::from_millis(20));
             }
-            let t0 = Instant::now();
+            // From the render's start, not this thread's first look: rays counted before that
+            // look over the time since it made rates of thousands of Mrays/s.
+            let t0 = *progress.started.get_or_init(Instant::now);
             let total = progress.total.load(Ordering::Relaxed);
             let rate = |p: &Progress| {
                 p.rays.load(Ordering::Relaxed) as f64 / t0.elapsed().as_secs_f64().max(1e-9) / 1e6
             };
-            // The time left from the share of rows done so far at the pace so far; indicatif's
-            // own estimate follows the last few steps, which run fast where rows are cheap (the
-            // sky) and so ran short.
+            // The time left from the share of rows done so far at the pace so far: the render
+            // takes its rows spread over the image, so that share is a fair sample of the work
+            // (taken top to bottom, the cheap sky made the estimate run short). indicatif's own
+            // estimate follows the last few steps, with the same fault.
             let eta = |done: u64| {
                 let frac = done as f64 / total as f64;
                 (frac > 0.0).then(|| t0.elapsed().as_secs_f64() * (1.0 - frac) / frac)

@@ -343,9 +343,7 @@ fn refine(
     let step = 1u32 << settings.depth;
     // One unit of progress per row of corners at level 0, as many again for each level after.
     let units = h as u64 + 1;
-    if let Some(p) = progress {
-        p.total.store(units * (settings.depth as u64 + 1), Ordering::Relaxed);
-    }
+    Progress::begin(progress, units * (settings.depth as u64 + 1));
     let tracing = Tracing { scene, layout, display: settings.display, progress };
     let base_eye = |p: usize| {
         let (x, y) = ((win.x0 as usize + p % cw) as f32, (win.y0 as usize + p / cw) as f32);

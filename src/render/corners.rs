@@ -1,7 +1,9 @@
 //! The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the
 //! mean of its four corners.
 
-use super::worker::{finish_mean, finish_pixel, map_runs, trace_points, Corner, Progress, Worker};
+use super::worker::{
+    finish_mean, finish_pixel, in_spread_order, map_runs, spread, trace_points, Corner, Progress, Worker,
+};
 use crate::aov::{self, LayerSpec};
 use crate::camera::Raster;
 use crate::color::Rgb;
@@ -10,7 +12,6 @@ use crate::scene::{Sampling, Scene, Window};
 use crate::trace::RayCounts;
 use glam::Vec4;
 use rayon::prelude::*;
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 /// Pixel row `pixels` from its rows of corners `top` and `bottom` (one longer), without layers:
@@ -122,36 +123,33 @@ pub(super) fn render(
 ) -> (Film, RayCounts) {
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let (cw, lw) = (w as usize + 1, aov::width(layout));
-    if let Some(p) = progress {
-        p.total.store(h as u64 + 1, Ordering::Relaxed);
-    }
+    Progress::begin(progress, h as u64 + 1);
     // The rows of corners in one buffer, one row per task (as `map_runs`, for the same reason);
     // a row's layer values come back with its counts.
     let mut corners: Vec<Corner> = vec![[0.0; 4]; cw * (h as usize + 1)];
-    let rows: Vec<(Vec<f32>, RayCounts)> = corners
-        .par_chunks_mut(cw)
-        .with_max_len(1)
-        .enumerate()
-        .map_init(
-            || Worker::new(scene, layout),
-            |worker, (y, row)| {
-                worker.tracer.counts = RayCounts::default();
-                worker.samples.clear();
-                worker.hits.clear();
-                if Progress::cancelled(progress) {
-                    return (vec![0.0; cw * lw], RayCounts::default()); // misses, black
-                }
-                let (y, x0) = (win.y0 + y as u32, win.x0);
-                let eye = |x: usize| {
-                    let [px, py] = super::pixel::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
-                    scene.camera.primary_ray(raster, px, py)
-                };
-                trace_points(scene, worker, eye, row);
-                Progress::finished(progress, &worker.tracer.counts);
-                (std::mem::take(&mut worker.samples), worker.tracer.counts)
-            },
-        )
-        .collect();
+    let mut order: Vec<(usize, &mut [Corner])> = corners.chunks_mut(cw).enumerate().collect();
+    order.sort_unstable_by_key(|r| spread(r.0));
+    let rows: Vec<(Vec<f32>, RayCounts)> = in_spread_order(
+        order,
+        |r| r.0,
+        || Worker::new(scene, layout),
+        |worker, (y, row)| {
+            worker.tracer.counts = RayCounts::default();
+            worker.samples.clear();
+            worker.hits.clear();
+            if Progress::cancelled(progress) {
+                return (vec![0.0; cw * lw], RayCounts::default()); // misses, black
+            }
+            let (y, x0) = (win.y0 + y as u32, win.x0);
+            let eye = |x: usize| {
+                let [px, py] = super::pixel::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
+                scene.camera.primary_ray(raster, px, py)
+            };
+            trace_points(scene, worker, eye, row);
+            Progress::finished(progress, &worker.tracer.counts);
+            (std::mem::take(&mut worker.samples), worker.tracer.counts)
+        },
+    );
     let mut counts = RayCounts::default();
     for (_, c) in &rows {
         counts.add(c);

@@ -9,7 +9,6 @@ use crate::color::Rgb;
 use crate::film::Film;
 use crate::scene::{Sampling, Scene, Window};
 use crate::trace::RayCounts;
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
@@ -67,9 +66,7 @@ pub(super) fn render_rows(
     // for bit the same window of a full render.
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let lw = aov::width(layout);
-    if let Some(p) = progress {
-        p.total.store(h as u64, Ordering::Relaxed);
-    }
+    Progress::begin(progress, h as u64);
     let mut film = Film::new(w, h);
     film.layer_data = vec![0.0; w as usize * h as usize * lw];
     // Rows rather than tiles: a tile would go to a buffer of its own and then be copied into the

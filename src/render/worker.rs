@@ -22,9 +22,20 @@ pub struct Progress {
     pub total: AtomicU64,
     pub rays: AtomicU64,
     pub cancel: AtomicBool,
+    /// When the render said how much work there is: the rate and the time left are of the work
+    /// done since.
+    pub started: std::sync::OnceLock<std::time::Instant>,
 }
 
 impl Progress {
+    /// The render begins `total` items of work.
+    pub(super) fn begin(p: &Option<Arc<Progress>>, total: u64) {
+        if let Some(p) = p {
+            let _ = p.started.set(std::time::Instant::now());
+            p.total.store(total, Ordering::Relaxed);
+        }
+    }
+
     pub(super) fn cancelled(p: &Option<Arc<Progress>>) -> bool {
         p.as_ref().is_some_and(|p| p.cancel.load(Ordering::Relaxed))
     }
@@ -164,11 +175,28 @@ pub(super) fn trace_points(
     }
 }
 
+/// The order work items are taken in: blocks of [`BLOCK`] items, item `k` in block `k / BLOCK`,
+/// the blocks in the van der Corput order (their numbers' bits reversed), the items of a block in
+/// turn. The items done at any moment are then spread over the image, so that the share done is
+/// a fair sample of the work (the progress display's ETA rests on it), not the cheap sky above
+/// the costly ground; within a block neighbours follow each other, as the caches like (rows
+/// taken one by one in that order cost the SPD scenes 5%).
+#[inline]
+pub(super) fn spread(k: usize) -> (u64, usize) {
+    (((k / BLOCK) as u64).reverse_bits(), k % BLOCK)
+}
+
+/// The items of a block of [`spread`].
+const BLOCK: usize = 16;
+
+/// A run of the film: its number, its pixels and their layer values.
+type Run<'a> = (usize, &'a mut [[f32; 4]], &'a mut [f32]);
+
 /// `f(state, k, pixels, layers)` for each run `k` of `n` pixels of the film (the last may be
-/// shorter) with its `lw` layer values a pixel, one task a run, the runs in parallel, `state`
-/// made by `init` for each task and reused where rayon runs tasks in one job; the results in run
-/// order. Without layers each run gets an empty slice (chunks of an empty layer buffer would be
-/// none at all).
+/// shorter) with its `lw` layer values a pixel, one task a run, the runs in parallel in the
+/// [`spread`] order, `state` made by `init` for each task and reused where rayon runs tasks in
+/// one job; the results in run order. Without layers each run gets an empty slice (chunks of an
+/// empty layer buffer would be none at all).
 pub(super) fn map_runs<T, R: Send>(
     film: &mut Film,
     n: usize,
@@ -179,12 +207,65 @@ pub(super) fn map_runs<T, R: Send>(
     // One run per task: rayon's adaptive splitting of a range gave long runs of rows to each
     // thread, and the rows of a scene differ in cost (sky above, mountains below): 2 threads
     // scaled 1.68x on the SPD mount with it.
-    let runs = film.pixels.par_chunks_mut(n).with_max_len(1).enumerate();
-    if lw == 0 {
-        runs.map_init(init, |t, (k, pixels)| f(t, k, pixels, &mut [])).collect()
-    } else {
-        runs.zip(film.layer_data.par_chunks_mut(n * lw))
-            .map_init(init, |t, ((k, pixels), layers)| f(t, k, pixels, layers))
-            .collect()
+    let mut layers: Vec<&mut [f32]> = match lw {
+        0 => Vec::new(),
+        _ => film.layer_data.chunks_mut(n * lw).collect(),
+    };
+    let mut runs: Vec<Run> = film
+        .pixels
+        .chunks_mut(n)
+        .enumerate()
+        .map(|(k, p)| (k, p, if lw == 0 { &mut [][..] } else { std::mem::take(&mut layers[k]) }))
+        .collect();
+    runs.sort_unstable_by_key(|r| spread(r.0));
+    in_spread_order(runs, |r| r.0, init, |t, (k, pixels, layers)| f(t, k, pixels, layers))
+}
+
+/// `f(state, item)` for each of `items` (already in [`spread`] order) in parallel, one task an
+/// item, `state` made by `init` for each task; the results in the order of `index(item)`.
+pub(super) fn in_spread_order<I: Send, T, R: Send>(
+    items: Vec<I>,
+    index: impl Fn(&I) -> usize + Sync + Send,
+    init: impl Fn() -> T + Sync + Send,
+    f: impl Fn(&mut T, I) -> R + Sync + Send,
+) -> Vec<R> {
+    let mut out: Vec<(usize, R)> =
+        items.into_par_iter().with_max_len(1).map_init(init, |t, item| (index(&item), f(t, item))).collect();
+    out.sort_unstable_by_key(|r| r.0);
+    out.into_iter().map(|r| r.1).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows are taken spread over the image: any first part of them done is a fair sample of it,
+    /// top and bottom alike; every row once, and the results in row order.
+    #[test]
+    fn rows_are_taken_spread_over_the_image() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let mut film = Film::new(1, 256);
+        let taken = std::sync::Mutex::new(Vec::new());
+        let out = pool.install(|| {
+            map_runs(
+                &mut film,
+                1,
+                0,
+                || (),
+                |_, k, _, _| {
+                    taken.lock().unwrap().push(k);
+                    k
+                },
+            )
+        });
+        assert_eq!(out, (0..256).collect::<Vec<_>>(), "results in row order");
+        let taken = taken.into_inner().unwrap();
+        let mut sorted = taken.clone();
+        sorted.sort();
+        assert_eq!(sorted, (0..256).collect::<Vec<_>>(), "every row once");
+        // The first quarter taken reaches every quarter of the image.
+        for q in 0..4 {
+            assert!(taken[..64].iter().any(|&k| k / 64 == q), "quarter {q}: {:?}", &taken[..64]);
+        }
     }
 }

@@ -413,7 +413,14 @@ fn apply_overrides(
                     (o.value_col, o.text.chars().count().saturating_sub(o.value_col - 1))
                 };
                 errors.push(blame(i, &e).unwrap_or_else(|| {
-                    SceneError::at("--set", 1, col, format!("{} (in {})", e.message, o.text), &o.text, len)
+                    SceneError::at(
+                        "--set",
+                        1,
+                        col,
+                        format!("{} (in {})", e.message, crate::names::quote(&o.text)),
+                        &o.text,
+                        len,
+                    )
                 }));
             }
         }

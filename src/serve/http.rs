@@ -40,8 +40,11 @@ impl Reply {
     }
 
     /// Plain text, ending in a newline.
+    /// A plain-text reply; an error's text cut and escaped as every message is
+    /// ([`crate::names::shortened`]), however much of a request it quotes.
     pub fn text(status: u16, body: impl Into<String>) -> Reply {
-        let mut body = body.into();
+        let body = body.into();
+        let mut body = if status >= 400 { crate::names::shortened(&body) } else { body };
         if !body.ends_with('\n') {
             body.push('\n');
         }

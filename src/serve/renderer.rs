@@ -61,6 +61,7 @@ impl Renderer {
             let scene = match loaded {
                 Ok(s) => s,
                 Err(msg) => {
+                    let msg = crate::names::shortened(&msg);
                     let mut state = self.live.lock();
                     if state.wanted == generation {
                         if !self.quiet {

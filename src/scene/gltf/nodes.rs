@@ -220,7 +220,7 @@ fn check_aspect(a: f32, at: &str) -> Result<f32, String> {
     match a.is_finite() && (lo..=hi).contains(&a) {
         true => Ok(a),
         false => Err(format!(
-            "{at}: {a} would make a 640-pixel-wide image {} pixels high: it must lie between {lo} and {hi}",
+            "{at}: {a:e} would make a 640-pixel-wide image {:e} pixels high: it must lie between {lo} and {hi}",
             640.0 / a
         )),
     }

@@ -85,7 +85,12 @@ pub fn parse(path: &Path, files: &Files) -> Result<Parsed, String> {
             map_lines.insert((current.clone(), key.to_string()), i + 1);
         }
         if !USED.contains(&key) {
-            warnings.push(format!("{label}:{}: `{key}` is not used by glint (ignored)", i + 1));
+            // A statement of zeros (`Ke 0 0 0`, as exporters write for every material) loses
+            // nothing by being ignored.
+            let zeros = !rest.is_empty() && rest.iter().all(|w| w.parse::<f32>().is_ok_and(|v| v == 0.0));
+            if !zeros {
+                warnings.push(format!("{label}:{}: `{key}` is not used by glint (ignored)", i + 1));
+            }
             fixed.push('\n');
             continue;
         }

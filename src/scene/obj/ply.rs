@@ -90,7 +90,10 @@ pub fn read(bytes: &[u8]) -> Result<PlyMesh, String> {
     let fast = body_start(bytes).and_then(|body| super::ply_binary::read(bytes, body, &header));
     let (vertices, faces, seen_vertex) = match fast {
         Some((v, f)) => (v, f, true),
-        None => read_elements(&mut reader, &header)?,
+        // A binary body that stops short is said in one sentence, with the byte offset.
+        None => read_elements(&mut reader, &header).map_err(|e| {
+            body_start(bytes).and_then(|body| super::ply_binary::shortfall(bytes, body, &header)).unwrap_or(e)
+        })?,
     };
     if !seen_vertex {
         return Err("no \"vertex\" element".into());

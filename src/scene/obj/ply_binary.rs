@@ -184,3 +184,45 @@ fn read_faces(e: &ElementDef, bytes: &[u8], mut at: usize, big: bool, faces: &mu
     }
     Some(at)
 }
+
+/// Where a binary body starting at `body` stops short of what the header says, in one sentence
+/// with the byte offset: the element, the record and the byte it would need. `None` where the
+/// body holds every record (or the file is ASCII).
+pub fn shortfall(bytes: &[u8], body: usize, header: &Header) -> Option<String> {
+    let big = match header.encoding {
+        Encoding::BinaryLittleEndian => false,
+        Encoding::BinaryBigEndian => true,
+        Encoding::Ascii => return None,
+    };
+    let len = bytes.len();
+    let short = |e: &ElementDef, k: usize, need: usize| {
+        Some(format!(
+            "the binary body ends at byte {len}, in record {} of {} of element \"{}\", which needs byte {need}",
+            k + 1,
+            e.count,
+            e.name
+        ))
+    };
+    let mut at = body;
+    for e in header.elements.values() {
+        for k in 0..e.count {
+            for p in e.properties.values() {
+                match &p.data_type {
+                    PropertyType::Scalar(t) => at = at.saturating_add(size(t)),
+                    PropertyType::List(c, i) => {
+                        let cs = size(c);
+                        let Some(b) = bytes.get(at..at.saturating_add(cs)) else {
+                            return short(e, k, at.saturating_add(cs));
+                        };
+                        let n = value(c, b, big).max(0.0) as usize;
+                        at = at.saturating_add(cs).saturating_add(n.saturating_mul(size(i)));
+                    }
+                }
+                if at > len {
+                    return short(e, k, at);
+                }
+            }
+        }
+    }
+    None
+}

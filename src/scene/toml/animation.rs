@@ -288,8 +288,8 @@ impl Animation {
         for t in &self.tracks {
             let (v, k) = value_at(&t.keys, frame);
             let key = t.keys[k].span.clone();
-            if let Some(bad) = v.iter().find(|x| !(**x as f32).is_finite()) {
-                let msg = format!("frame {frame}: `{}` comes out {bad}, which is not a finite f32", t.path);
+            if v.iter().any(|x| !(*x as f32).is_finite()) {
+                let msg = format!("frame {frame}: `{}` comes out past the largest number, 3.4e38", t.path);
                 errors.push(src.error(key, msg));
                 continue;
             }

@@ -145,6 +145,18 @@ pub fn apply(doc: &mut Table, o: &Override) -> Result<(), SceneError> {
         }
     }
     table.insert(last.clone(), o.value.clone());
+    // Switching the camera's projection drops the other projection's extent, so that a scene's
+    // camera can be switched from the command line (the file's `fov` would conflict).
+    if o.path == ["camera", "projection"] {
+        let drop: &[&str] = match o.value.as_str() {
+            Some("orthographic") => &["fov", "angle"],
+            Some("perspective") => &["ortho_height"],
+            _ => &[],
+        };
+        for k in drop {
+            table.remove(*k);
+        }
+    }
     Ok(())
 }
 
@@ -156,6 +168,10 @@ pub fn apply(doc: &mut Table, o: &Override) -> Result<(), SceneError> {
 pub fn splice(text: &str, sets: &[Override]) -> Option<(String, Vec<Splice>)> {
     let mut text = text.to_string();
     let mut splices = Vec::with_capacity(sets.len());
+    // A switch of projection takes keys out as well ([`apply`]): not an edit in place.
+    if sets.iter().any(|o| o.path == ["camera", "projection"]) {
+        return None;
+    }
     for o in sets {
         let (start, end, insert) = {
             let doc = toml_edit::ImDocument::parse(text.as_str()).ok()?;
