@@ -11,8 +11,7 @@ use glint::geometry::{offset_ray_origin, Cone, Ray, Shape, Sphere, Triangle, Wat
 use glint::scene::SceneBuilder;
 use proptest::prelude::*;
 
-#[path = "common/rng.rs"]
-mod rng;
+use crate::rng;
 use rng::Rng;
 
 /// Cases per property. CI runs a fixed seed (reproducible); `GLINT_PROPTEST_RANDOM=1` explores

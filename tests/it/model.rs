@@ -1,7 +1,7 @@
 //! Each term of the local illumination model against values worked out by hand, then whole renders
 //! against hand-computed pixels and against the independent f64 reference in `common`.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::{vec3, vec3a};

@@ -2,17 +2,15 @@
 //! every sampling mode, its terms against the layers and against the independent reference
 //! model, its sources, its errors.
 
-mod common;
+use crate::run::root;
+
+use crate::common;
 
 use common::{Light, Mat, Prim, RefScene};
 use glint::explain::{explain, LightEntry, RayNode};
 use glint::scene::{Input, LoadOptions, Sampling, Scene};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn load_toml(text: &str, dir: &Path) -> Scene {
     glint::scene::load(Input::toml(text, "t.toml", dir), &LoadOptions::default())

@@ -6,12 +6,10 @@ use glint::accel::{Accel, Width};
 use glint::geometry::{offset_ray_origin, Ray, Shape, Sphere, Triangle};
 use glint::scene::SceneBuilder;
 
-#[path = "common/rng.rs"]
-mod rng;
+use crate::rng;
 use rng::Rng;
 
-#[path = "common/brute.rs"]
-mod brute;
+use crate::brute;
 use brute::brute_force_closest;
 
 fn random_shapes(rng: &mut Rng, n: usize) -> Vec<Shape> {

@@ -1,18 +1,12 @@
 //! The command line as users (and tests outside the repo) drive it: bad scenes, outputs, defaults.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use crate::run::{glint, stderr};
 
-fn glint(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
-}
+use std::path::PathBuf;
+use std::process::Command;
 
 fn manifest() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]

@@ -6,8 +6,7 @@ use glam::{vec3a, DVec3, Vec3A};
 use glint::accel::Accel;
 use glint::geometry::{offset_ray_origin, Cone, Ray, Shape};
 
-#[path = "common/brute.rs"]
-mod brute;
+use crate::brute;
 
 fn cyl() -> Cone {
     Cone::new(Vec3A::ZERO, 1.0, vec3a(0.0, 2.0, 0.0), 1.0, false).unwrap()

@@ -1,24 +1,14 @@
 //! The rough edges a new user hits: malformed arguments, late or silent errors, surprising
 //! outputs, files that are not what they claim. Each test fails on the behaviour it replaced.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use crate::run::{glint, glint_within, root, stderr};
 
-fn glint(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
-}
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
 
 fn glint_env(args: &[&str], cwd: &Path, env: (&str, &str)) -> Output {
     Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).env(env.0, env.1).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 const CAMERA: &str = "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n";
@@ -287,26 +277,6 @@ fn the_memory_refusal_states_its_rule_and_a_bad_cap_is_an_error() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("GLINT_MAX_MEMORY is \"lots\""), "{}", stderr(&o));
     assert!(!dir.path().join("a.png").exists());
-}
-
-/// Runs glint and waits at most `limit`; a run still going then is killed and fails the test.
-fn glint_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(args)
-        .current_dir(cwd)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if t0.elapsed() > limit {
-            child.kill().unwrap();
-            panic!("glint {args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
 }
 
 #[test]

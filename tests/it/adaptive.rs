@@ -2,16 +2,13 @@
 //! pixel itself (no sharing), against a coverage worked out by hand, against corner sampling at
 //! depth 0; its layers, its display transform, its limits and its errors.
 
+use crate::run::{glint, root};
+
 use glint::render::{render, RenderOptions};
 use glint::scene::{Input, LoadOptions, Sampling, Scene};
 use glint::trace::Tracer;
 use std::collections::HashSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use std::path::Path;
 
 fn load(path: &str) -> Scene {
     glint::scene::load(Input::Path(&root().join(path)), &LoadOptions::default()).unwrap().0
@@ -21,10 +18,6 @@ fn load_toml(text: &str) -> Scene {
     glint::scene::load(Input::toml(text, "test.toml", Path::new(".")), &LoadOptions::default())
         .unwrap_or_else(|e| panic!("{e}"))
         .0
-}
-
-fn glint(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
 }
 
 /// The display value of a linear value at exposure 0 with the clamp tone map, from IEC

@@ -181,7 +181,7 @@ fn mesh_beyond_available_memory_is_refused() {
 /// panic; a byte-order mark and CRLF line ends change nothing.
 #[test]
 fn truncated_bom_and_crlf_scenes() {
-    let text = include_str!("../scenes/whitted.toml");
+    let text = include_str!("../../scenes/whitted.toml");
     let mut cut = 0;
     for i in (0..text.len()).filter(|&i| text.is_char_boundary(i)) {
         if load(&text[..i]).is_err() {
@@ -202,7 +202,7 @@ fn truncated_bom_and_crlf_scenes() {
     let fb = render(&b, &RenderOptions::default()).unwrap().0;
     assert!(fa.pixels == fb.pixels);
 
-    let nff = include_str!("../scenes/spd_mini.nff");
+    let nff = include_str!("../../scenes/spd_mini.nff");
     for i in (0..nff.len()).filter(|&i| nff.is_char_boundary(i)) {
         let _ = glint::scene::load(glint::scene::Input::nff(&nff[..i], "cut.nff"), &Default::default());
     }

@@ -1,8 +1,7 @@
 //! Replays the fuzz corpus and the crashing inputs the fuzzer found (kept in the repository) through
 //! the same target bodies, so that CI covers them without the fuzzer (tests/fuzz/README.md).
 
-#[path = "fuzz/targets.rs"]
-mod targets;
+use crate::targets;
 
 use std::path::Path;
 

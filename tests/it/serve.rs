@@ -3,8 +3,7 @@
 //! the old image, `/set` and `/explain` answer as `--set` and `glint explain` do, bad requests
 //! get 4xx while everything else keeps being served, Ctrl-C exits 0.
 
-#[path = "support/server.rs"]
-mod server;
+use crate::server;
 
 use server::{frame_after, frame_now, glint, next_event, raw, render_png, Server};
 use std::path::Path;

@@ -6,8 +6,7 @@
 //! (`.ci/run` installs Debian's `chromium` and `chromium-driver` and runs it).
 //! `GLINT_SCREENSHOT=FILE` keeps a screenshot of the page.
 
-#[path = "support/server.rs"]
-mod server;
+use crate::server;
 
 use serde_json::{json, Value};
 use server::{frame_now, render_png, Server};

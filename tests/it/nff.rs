@@ -1,7 +1,7 @@
 //! Reading NFF: each directive and layout on small inline texts, the mapping onto the model, the
 //! camera's angle and hither, and errors with file:line:col.
 
-mod common;
+use crate::common;
 
 use glam::{vec3a, Vec3A};
 use glint::geometry::Shape;

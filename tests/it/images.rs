@@ -3,17 +3,15 @@
 //! and compared byte for byte with the committed file (`scenes/images/render.sh` renders them
 //! all into place). Pictures of SPD scenes are skipped where the SPD directory is absent.
 
-use std::path::{Path, PathBuf};
+use crate::run::root;
+
+use std::path::Path;
 use std::process::Command;
 
 struct Picture {
     path: String,
     scene: String,
     options: Vec<String>,
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn pictures() -> Vec<Picture> {

@@ -1,12 +1,10 @@
 //! Region renders and farming out: a crop is the same window of the full render, bit for bit;
 //! tiles merged are the full render; merge refuses other images and reports gaps and overlaps.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use crate::run::glint;
 
-fn glint(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(cwd).output().expect("run glint")
-}
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 fn scene(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name).to_str().unwrap().to_string()
