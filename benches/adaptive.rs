@@ -9,8 +9,8 @@
 //! `-- --scenes whitted,adaptive` for some of them).
 
 use glint::output::{png_bytes, PngOptions};
-use glint::render::{render, RenderOptions};
-use glint::scene::{Input, LoadOptions, Sampling, Scene};
+use glint::render::render;
+use glint::scene::{Input, LoadOptions, RenderSettings, Sampling, Scene};
 use glint::trace::RayCounts;
 use std::time::Instant;
 
@@ -34,11 +34,15 @@ const CASES: [Case; 5] = [
 ];
 
 /// One render: its PNG's bytes, its ray counts, its render time in seconds.
-fn run(scene: &mut Scene, sampling: Sampling, samples: u32) -> (Vec<u8>, RayCounts, f64) {
-    scene.image.sampling = sampling;
-    scene.image.samples = samples;
+fn run(
+    scene: &Scene,
+    settings: &RenderSettings,
+    sampling: Sampling,
+    samples: u32,
+) -> (Vec<u8>, RayCounts, f64) {
+    let settings = RenderSettings { sampling, samples, ..*settings };
     let t = Instant::now();
-    let (film, counts) = render(scene, &RenderOptions::default()).expect("render");
+    let (film, counts) = render(scene, &settings, None).expect("render");
     let secs = t.elapsed().as_secs_f64();
     (png_bytes(&film, &PngOptions::default()).expect("png"), counts, secs)
 }
@@ -66,21 +70,22 @@ fn main() {
             continue;
         }
         let path = repo(case.path);
-        let Ok((mut scene, _)) = glint::scene::load(Input::Path(&path), &LoadOptions::default()) else {
+        let Ok((scene, mut settings, _)) = glint::scene::load(Input::Path(&path), &LoadOptions::default())
+        else {
             eprintln!("skipped {}: {} not found", case.name, path.display());
             continue;
         };
-        scene.image.width = case.width;
-        scene.image.height = case.height;
-        scene.image.adaptive = Default::default();
-        let (reference, _, _) = run(&mut scene, Sampling::Stratified, 256);
+        settings.width = case.width;
+        settings.height = case.height;
+        settings.adaptive = Default::default();
+        let (reference, _, _) = run(&scene, &settings, Sampling::Stratified, 256);
         let (mut t16, mut ta) = (Vec::new(), Vec::new());
         let (mut e16, mut ea, mut r16, mut ra, mut primary) = (0.0, 0.0, 0, 0, 0.0);
         for _ in 0..rounds {
-            let (png, counts, secs) = run(&mut scene, Sampling::Stratified, 16);
+            let (png, counts, secs) = run(&scene, &settings, Sampling::Stratified, 16);
             (e16, r16) = (rms(&png, &reference), counts.total());
             t16.push(secs);
-            let (png, counts, secs) = run(&mut scene, Sampling::Adaptive, 1);
+            let (png, counts, secs) = run(&scene, &settings, Sampling::Adaptive, 1);
             (ea, ra) = (rms(&png, &reference), counts.total());
             ta.push(secs);
             primary = counts.primary as f64 / (case.width as f64 * case.height as f64);

@@ -9,7 +9,7 @@
 //! `cargo bench --bench area` (`-- --rounds N`, default 3; `-- --scenes balls,rings`).
 
 use glint::light::{AreaLight, AreaShape, Light};
-use glint::render::{render, RenderOptions};
+use glint::render::render;
 use glint::scene::{Input, LoadOptions, Scene};
 use std::time::Instant;
 
@@ -61,7 +61,8 @@ fn main() {
             continue;
         }
         let path = repo(path);
-        let Ok((mut scene, _)) = glint::scene::load(Input::Path(&path), &LoadOptions::default()) else {
+        let Ok((mut scene, settings, _)) = glint::scene::load(Input::Path(&path), &LoadOptions::default())
+        else {
             eprintln!("skipped {name}: {} not found", path.display());
             continue;
         };
@@ -77,7 +78,7 @@ fn main() {
             for (i, (_, lights)) in variants.iter().enumerate() {
                 scene.lights = lights.clone();
                 let t = Instant::now();
-                let (_, counts) = render(&scene, &RenderOptions::default()).expect("render");
+                let (_, counts) = render(&scene, &settings, None).expect("render");
                 times[i].push(t.elapsed().as_secs_f64());
                 shadow[i] = counts.shadow;
             }

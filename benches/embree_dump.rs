@@ -81,7 +81,7 @@ fn main() {
     let mut scenes: Vec<(String, Scene)> = Vec::new();
     for s in ["tetra_std", "teapot_12", "gears_std", "balls_std"].into_iter().filter(|s| wanted(s)) {
         match load_file(&common::repo(&format!("scenes/spd/{s}.nff"))) {
-            Ok((scene, _)) => scenes.push((s.to_string(), scene)),
+            Ok((scene, _, _)) => scenes.push((s.to_string(), scene)),
             Err(e) => eprintln!("skipped {s}: {e}"),
         }
     }

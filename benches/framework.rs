@@ -22,7 +22,8 @@
 //! the traversal's (the median also over `packets`').
 
 use common::load as load_file;
-use glint::render::{render, render_pixel, RenderOptions, Worker};
+use glint::render::{render, render_pixel, View, Worker};
+use glint::scene::RenderSettings;
 use glint::scene::{Sampling, Scene};
 use glint::trace::Tracer;
 use std::time::Instant;
@@ -39,21 +40,25 @@ const SIDE: u32 = 512;
 
 /// The scene as the framework target measures it: 512 × 512 centre rays, one light, no
 /// secondary rays.
-fn direct(mut s: Scene) -> Scene {
-    s.image.sampling = Sampling::Centre;
-    s.image.samples = 1;
-    (s.image.width, s.image.height) = (SIDE, SIDE);
-    s.image.max_depth = 0;
+fn direct(mut s: Scene) -> (Scene, RenderSettings) {
     s.lights.truncate(1);
-    s
+    let settings = RenderSettings {
+        sampling: Sampling::Centre,
+        samples: 1,
+        width: SIDE,
+        height: SIDE,
+        max_depth: 0,
+        ..Default::default()
+    };
+    (s, settings)
 }
 
-fn measure(name: &str, s: &Scene) {
+fn measure(name: &str, (s, settings): &(Scene, RenderSettings)) {
     let primary = primary_rays(s, SIDE, SIDE);
     let shadow = shadow_rays(s, &primary);
-    let raster = s.camera.raster(SIDE, SIDE, false);
-    let one = RenderOptions { threads: Some(1), ..Default::default() };
-    let eye = |x: u32, y: u32| s.camera.primary_ray(&raster, x as f32 + 0.5, y as f32 + 0.5);
+    let view = View::new(s, settings);
+    let one = RenderSettings { threads: Some(1), ..*settings };
+    let eye = |x: u32, y: u32| view.eye_ray(x as f32 + 0.5, y as f32 + 0.5);
     let pixels = (0..SIDE).flat_map(|y| (0..SIDE).map(move |x| (x, y)));
     let steps: [Step; 6] = [
         (
@@ -85,11 +90,14 @@ fn measure(name: &str, s: &Scene) {
         (
             "pixels",
             Box::new(|| {
-                let mut w = Worker::new(s, &[]);
-                pixels.clone().map(|(x, y)| render_pixel(s, &raster, &mut w, x, y, &mut [])[0]).sum()
+                let mut w = Worker::new(s, settings, &[]);
+                pixels
+                    .clone()
+                    .map(|(x, y)| render_pixel((s, settings, &view), &mut w, x, y, &mut [])[0])
+                    .sum()
             }),
         ),
-        ("render", Box::new(|| render(s, &one).map_or(f32::NAN, |(film, _)| film.pixels[0][0]))),
+        ("render", Box::new(|| render(s, &one, None).map_or(f32::NAN, |(film, _)| film.pixels[0][0]))),
     ];
     let mut times = vec![Vec::with_capacity(ROUNDS); steps.len()];
     for _ in 0..ROUNDS {
@@ -126,7 +134,7 @@ fn main() {
     }
     for (name, path) in scenes.iter().filter(|(n, _)| wanted(n)) {
         match load_file(path) {
-            Ok((s, _)) => measure(name, &direct(s)),
+            Ok((s, _, _)) => measure(name, &direct(s)),
             Err(e) => eprintln!("skipped {name}: {e}"),
         }
     }

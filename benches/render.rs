@@ -9,7 +9,7 @@
 
 use common::load as load_file;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use glint::render::{render, RenderOptions};
+use glint::render::render;
 use glint::scene::Scene;
 use std::time::Duration;
 
@@ -23,6 +23,7 @@ const SPD: [&str; 7] = ["balls", "gears", "mount", "rings", "teapot", "tetra", "
 struct Case {
     name: String,
     scene: Scene,
+    settings: glint::scene::RenderSettings,
     /// How long reading and building took.
     times: glint::scene::LoadTimes,
     /// Whether the SPD procedure applies (512 × 512 corner rays, depth 5).
@@ -31,32 +32,33 @@ struct Case {
 
 fn cases() -> Vec<Case> {
     let mut out = Vec::new();
-    let (scene, report) = glint::scene::load(glint::scene::Input::Default, &Default::default()).unwrap();
+    let (scene, settings, report) =
+        glint::scene::load(glint::scene::Input::Default, &Default::default()).unwrap();
     let times = report.times;
-    out.push(Case { name: "whitted".into(), scene, times, spd: false });
-    let (scene, times) = load_file(&repo("scenes/bunny.toml")).unwrap();
-    out.push(Case { name: "bunny".into(), scene, times, spd: false });
+    out.push(Case { name: "whitted".into(), scene, settings, times, spd: false });
+    let (scene, settings, times) = load_file(&repo("scenes/bunny.toml")).unwrap();
+    out.push(Case { name: "bunny".into(), scene, settings, times, spd: false });
     for s in SPD.iter().map(|s| format!("{s}_std")).chain(["teapot_12".to_string()]) {
         let p = repo(&format!("scenes/spd/{s}.nff"));
         match load_file(&p) {
-            Ok((scene, times)) => out.push(Case { name: s, scene, times, spd: true }),
+            Ok((scene, settings, times)) => out.push(Case { name: s, scene, settings, times, spd: true }),
             Err(_) => eprintln!("skipped {s}: {} not found", p.display()),
         }
     }
     if let Some(p) = largest_shared_mesh() {
-        if let Ok((scene, times)) = load_file(&p) {
+        if let Ok((scene, settings, times)) = load_file(&p) {
             let name = p.file_stem().map_or("mesh".into(), |s| s.to_string_lossy().into_owned());
-            out.push(Case { name, scene, times, spd: false });
+            out.push(Case { name, scene, settings, times, spd: false });
         }
     }
     let t = std::time::Instant::now();
     let scene = million();
     let times = glint::scene::LoadTimes { parse: Duration::ZERO, build: t.elapsed() };
-    out.push(Case { name: "grid_1m".into(), scene, times, spd: false });
+    out.push(Case { name: "grid_1m".into(), scene, settings: Default::default(), times, spd: false });
     // Renders of the scenes that are not SPD files: 640 × 480, the scene's own sampling.
     for c in out.iter_mut().filter(|c| !c.spd) {
-        c.scene.image.width = 640;
-        c.scene.image.height = 480;
+        c.settings.width = 640;
+        c.settings.height = 480;
     }
     out
 }
@@ -126,21 +128,24 @@ fn suite(c: &mut Criterion) {
     for case in cases.iter_mut().filter(|c| c.scene.lights.len() == 1 || c.name == "bunny") {
         // The case's own scene, one eye ray per pixel centre, one light, no secondary rays; its
         // settings are put back for the render group below.
-        let saved = (case.scene.image, case.scene.lights.clone());
-        let s = &mut case.scene;
-        s.image.sampling = glint::scene::Sampling::Centre;
-        s.image.samples = 1;
-        (s.image.width, s.image.height) = (512, 512);
-        s.image.max_depth = 0;
-        s.lights.truncate(1);
+        let saved = case.scene.lights.clone();
+        case.scene.lights.truncate(1);
+        let direct = glint::scene::RenderSettings {
+            sampling: glint::scene::Sampling::Centre,
+            samples: 1,
+            width: 512,
+            height: 512,
+            max_depth: 0,
+            threads: Some(1),
+            ..case.settings
+        };
         let s = &case.scene;
-        let primary = primary_rays(s, s.image.width, s.image.height);
+        let primary = primary_rays(s, direct.width, direct.height);
         let shadow = shadow_rays(s, &primary);
         let rays = (primary.len() + shadow.len()) as u64;
         g.throughput(Throughput::Elements(rays));
-        let one = RenderOptions { threads: Some(1), ..Default::default() };
         g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| {
-            b.iter(|| render(s, &one).unwrap())
+            b.iter(|| render(s, &direct, None).unwrap())
         });
         g.bench_function(BenchmarkId::new("traversal_same_rays", &case.name), |b| {
             b.iter(|| {
@@ -152,7 +157,7 @@ fn suite(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("traversal_packets_same_rays", &case.name), |b| {
             b.iter(|| hits_in_packets(s, &primary) + shadow.iter().filter(|r| s.accel.occluded(r)).count())
         });
-        (case.scene.image, case.scene.lights) = saved;
+        case.scene.lights = saved;
     }
     g.finish();
 
@@ -160,17 +165,17 @@ fn suite(c: &mut Criterion) {
     quick(&mut g);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     for case in &cases {
-        let s = &case.scene;
+        let (s, settings) = (&case.scene, &case.settings);
         let t = std::time::Instant::now();
-        let (_, counts) = render(s, &RenderOptions::default()).unwrap();
+        let (_, counts) = render(s, settings, None).unwrap();
         eprintln!(
             "{}: load {:.3} s + build {:.3} s; render {}x{} ({:?}): {} rays in {:.3} s on {all} threads",
             case.name,
             case.times.parse.as_secs_f64(),
             case.times.build.as_secs_f64(),
-            s.image.width,
-            s.image.height,
-            s.image.sampling,
+            settings.width,
+            settings.height,
+            settings.sampling,
             counts.total(),
             t.elapsed().as_secs_f64()
         );
@@ -181,7 +186,9 @@ fn suite(c: &mut Criterion) {
         }
         for n in threads {
             g.bench_function(BenchmarkId::new(format!("{}_threads", case.name), n), |b| {
-                b.iter(|| render(s, &RenderOptions { threads: Some(n), ..Default::default() }).unwrap())
+                b.iter(|| {
+                    render(s, &glint::scene::RenderSettings { threads: Some(n), ..*settings }, None).unwrap()
+                })
             });
         }
     }

@@ -22,7 +22,9 @@ check() { # name, then glint arguments after the scene
   rm -f "$a" "$b"
 }
 for s in scenes/*.toml scenes/*.nff scenes/models/*.obj; do
-  check "$(basename "$s")" "$s" --width 128 --height 96 --aov all
+  frame=()
+  grep -q '^\[animation\]' "$s" 2>/dev/null && frame=(--frame 0) # one image: the first frame
+  check "$(basename "$s")" "$s" --width 128 --height 96 --aov all "${frame[@]}"
 done
 check default-scene --width 128 --height 96 --aov all
 if [ -d "$spd" ]; then

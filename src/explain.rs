@@ -10,8 +10,8 @@ use crate::accel::NO_SUB;
 use crate::color::{is_black, Rgb};
 use crate::geometry::{Ray, Shape};
 use crate::light::{AreaShape, Light};
-use crate::render::{self, PixelSamples, RenderOptions};
-use crate::scene::{Scene, Window};
+use crate::render::{self, PixelSamples, View};
+use crate::scene::{RenderSettings, Scene, Window};
 use crate::shade;
 use crate::trace::{HitEvent, LightEvent, Lineage, RayEvent, RayKind, Recorder, Tracer};
 use glam::Vec3A;
@@ -173,23 +173,23 @@ fn a3(v: Vec3A) -> [f32; 3] {
     v.to_array()
 }
 
-/// Explains pixel `(x, y)` of the scene as `render` renders it (its sampling, depth and every
-/// setting of `scene.image`, including a crop, which must hold the pixel).
-pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String> {
-    let img = scene.image;
+/// Explains pixel `(x, y)` of the scene as `render` renders it with `settings` (its sampling,
+/// depth and every other setting, including a window, which must hold the pixel).
+pub fn explain(scene: &Scene, settings: &RenderSettings, x: u32, y: u32) -> Result<PixelExplanation, String> {
+    let img = *settings;
     let inside = |w: Window| (w.x0..w.x1).contains(&x) && (w.y0..w.y1).contains(&y);
     if x >= img.width || y >= img.height {
         return Err(format!("pixel {x},{y} is outside the {}x{} image", img.width, img.height));
     }
-    if let Some(w) = img.crop.filter(|&w| !inside(w)) {
+    if let Some(w) = img.window.filter(|&w| !inside(w)) {
         return Err(format!(
             "pixel {x},{y} is outside the window rendered (--crop or --tile): columns {}..{}, rows {}..{}",
             w.x0, w.x1, w.y0, w.y1
         ));
     }
-    let color = pixel_color(scene, x, y)?;
-    let raster = render::raster_for(scene, &img);
-    let PixelSamples { samples: eye, sum, divisor } = render::pixel_samples(scene, &raster, x, y)?;
+    let color = pixel_color(scene, &img, x, y)?;
+    let view = View::new(scene, &img);
+    let PixelSamples { samples: eye, sum, divisor } = render::pixel_samples(scene, &img, &view, x, y)?;
     let mut tracer = Tracer::new(scene, img.max_depth.min(crate::limits::MAX_DEPTH));
     let mut tree = Tree {
         scene,
@@ -202,7 +202,7 @@ pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String
     let samples = eye
         .into_iter()
         .map(|e| {
-            let ray = scene.camera.primary_ray(&raster, e.position[0], e.position[1]);
+            let ray = view.eye_ray(e.position[0], e.position[1]);
             let sample = tracer.trace_primary_recorded(ray, &mut tree);
             SampleExplanation {
                 position: e.position,
@@ -216,14 +216,14 @@ pub fn explain(scene: &Scene, x: u32, y: u32) -> Result<PixelExplanation, String
 }
 
 /// The render's value of pixel `(x, y)`: a window of that one pixel, rendered.
-fn pixel_color(scene: &Scene, x: u32, y: u32) -> Result<[f32; 3], String> {
-    let opts = RenderOptions {
+fn pixel_color(scene: &Scene, settings: &RenderSettings, x: u32, y: u32) -> Result<[f32; 3], String> {
+    let one = RenderSettings {
         threads: Some(1),
         window: Some(Window { x0: x, x1: x + 1, y0: y, y1: y + 1 }),
-        layers: Some(Default::default()),
-        ..Default::default()
+        layers: Default::default(),
+        ..*settings
     };
-    let p = render::render(scene, &opts)?.0.get(0, 0);
+    let p = render::render(scene, &one, None)?.0.get(0, 0);
     Ok([p[0], p[1], p[2]])
 }
 

@@ -17,8 +17,11 @@
 //! use glint::{output, render, scene};
 //! fn main() -> Result<(), Box<dyn std::error::Error>> {
 //!     let input = scene::Input::Path("scenes/whitted.toml".as_ref());
-//!     let (scene, _report) = scene::load(input, &scene::LoadOptions::default())?;
-//!     let (film, counts) = render::render(&scene, &render::RenderOptions::default())?;
+//!     // What is rendered, how the file says to render it, and what loading it did.
+//!     let (scene, settings, _report) = scene::load(input, &scene::LoadOptions::default())?;
+//!     // How is the caller's to change: a smaller image, say.
+//!     let settings = scene::RenderSettings { width: 320, height: 240, ..settings };
+//!     let (film, counts) = render::render(&scene, &settings, None)?;
 //!     output::write(&film, "whitted.exr".as_ref(), output::Format::Exr)?;
 //!     println!("{} rays", counts.total());
 //!     Ok(())

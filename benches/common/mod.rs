@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use glint::geometry::{offset_ray_origin, Ray};
-use glint::scene::{Input, LoadOptions, LoadTimes, Scene, SceneError};
+use glint::scene::{Input, LoadOptions, LoadTimes, RenderSettings, Scene, SceneError};
 use std::path::{Path, PathBuf};
 
 pub fn repo(p: &str) -> PathBuf {
@@ -31,7 +31,7 @@ pub fn million() -> Scene {
         Vec3A::new(x, h(x, z), z)
     };
     let cam = glint::camera::Camera::look_at(Vec3A::new(0.0, 0.9, 1.1), Vec3A::ZERO, Vec3A::Y, 50.0).unwrap();
-    let mut b = glint::scene::SceneBuilder::new(cam);
+    let mut b = glint::scene::SceneBuilder::new(cam, Default::default());
     let m = b.default_material();
     for j in 0..nz {
         for i in 0..nx {
@@ -40,11 +40,11 @@ pub fn million() -> Scene {
             b.add_triangle(glint::geometry::Triangle::new(a, c, d), None, None, m);
         }
     }
-    b.lights.push(glint::light::Light::Directional {
+    b.add_light(glint::light::Light::Directional {
         direction: Vec3A::new(-0.3, -1.0, -0.4).normalize(),
         intensity: glint::color::Rgb::ONE,
     });
-    b.ambient = glint::color::Rgb::splat(0.1);
+    b.set_ambient(glint::color::Rgb::splat(0.1));
     b.finish().0
 }
 
@@ -77,8 +77,9 @@ pub fn shadow_rays(scene: &Scene, primary: &[Ray]) -> Vec<Ray> {
 }
 
 /// The scene file at `path`, through the library's one loader, with its load times.
-pub fn load(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
-    glint::scene::load(Input::Path(path), &LoadOptions::default()).map(|(s, r)| (s, r.times))
+pub fn load(path: &Path) -> Result<(Scene, RenderSettings, LoadTimes), SceneError> {
+    glint::scene::load(Input::Path(path), &LoadOptions::default())
+        .map(|(s, settings, r)| (s, settings, r.times))
 }
 
 /// How many of `rays` hit something, their nearest hits found [`PACKET`] consecutive rays at a

@@ -131,8 +131,8 @@ pub struct GltfArgs {
 }
 
 impl GltfArgs {
-    pub fn options(&self) -> glint::scene::gltf::GltfOptions {
-        glint::scene::gltf::GltfOptions { scene: self.scene_index, camera: self.camera.clone() }
+    pub fn options(&self) -> glint::scene::formats::gltf::GltfOptions {
+        glint::scene::formats::gltf::GltfOptions { scene: self.scene_index, camera: self.camera.clone() }
     }
 }
 

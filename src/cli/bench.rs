@@ -6,7 +6,6 @@
 
 use super::args::{BenchArgs, BENCH_SCENES};
 use glint::output::chart::{bench_svg, ChartRow};
-use glint::render::RenderOptions;
 use glint::scene::{Format, Input, LoadOptions};
 use glint::trace::RayCounts;
 use serde::Deserialize;
@@ -168,11 +167,11 @@ fn measure(
     for _ in 0..runs {
         let t0 = Instant::now();
         let input = Input::Text { text: nff, label: &label, format: Format::Nff, base: Path::new(".") };
-        let (scene, report) =
+        let (scene, settings, report) =
             glint::scene::load(input, &LoadOptions::default()).map_err(|e| e.to_string())?;
         let t1 = Instant::now();
-        let opts = RenderOptions { threads: Some(threads), ..Default::default() };
-        let (_, c) = glint::render::render(&scene, &opts)?;
+        let settings = glint::scene::RenderSettings { threads: Some(threads), ..settings };
+        let (_, c) = glint::render::render(&scene, &settings, None)?;
         render.push(t1.elapsed().as_secs_f64());
         total.push(t0.elapsed().as_secs_f64());
         parse.push(report.times.parse.as_secs_f64());

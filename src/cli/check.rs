@@ -45,7 +45,7 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     let first = super::frames::first_frame(&args)?;
     let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| Frame(Some(f))), ..args.clone() };
     let reuse = Reuse::default();
-    let (scene, report) = load_quietly(&at(first), display, out.aov, None, Some(&reuse))?;
+    let (scene, img, report) = load_quietly(&at(first), display, out.aov, None, Some(&reuse))?;
     // The other frames of an animated scene: each loaded as it would be rendered, every frame's
     // keyed values checked.
     let mut failures: Vec<Failure> = Vec::new();
@@ -77,7 +77,6 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     }
     let name = args.scene.as_ref().map_or(scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
     let (spheres, triangles, cones) = scene.primitive_counts();
-    let img = &scene.image;
     println!("{name}: ok");
     println!(
         "  image: {}x{}, {}, {} sampling{}, max_depth {}",

@@ -20,9 +20,10 @@ pub fn run(args: ExplainArgs) -> Result<(), String> {
         }
     }
     let out = outputs(&args.render)?;
-    let (scene, _) = load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None, None)?;
+    let (scene, settings, _) =
+        load_for(&args.render, display_for(&out.targets, &out.png), out.aov, None, None)?;
     let [x, y] = args.pixel;
-    let e = explain(&scene, x, y).map_err(|e| format!("glint: --pixel {x},{y}: {e}"))?;
+    let e = explain(&scene, &settings, x, y).map_err(|e| format!("glint: --pixel {x},{y}: {e}"))?;
     if args.json {
         // Plain numbers and strings: serialising cannot fail.
         println!("{}", serde_json::to_string_pretty(&e).unwrap_or_default());

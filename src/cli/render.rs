@@ -8,8 +8,8 @@ use super::stats::Stats;
 use glint::aov::AovSet;
 use glint::color::Display;
 use glint::output::{self, Format, PngOptions};
-use glint::render::{self, Progress, RenderOptions};
-use glint::scene::{self, Files, LoadOptions, Reuse, Scene};
+use glint::render::{self, Progress};
+use glint::scene::{self, Files, LoadOptions, Loaded, RenderSettings, Reuse};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -73,30 +73,23 @@ fn tile_window(t: Tile, width: u32, height: u32) -> Result<scene::Window, String
     scene::Window::band(i, t.count, width, height)
 }
 
-/// The command line's image settings over the scene's own, checked.
+/// The command line's render settings over the file's `img`, checked: the scene is not touched.
 fn apply_image_args(
-    scene: &mut Scene,
+    mut img: RenderSettings,
+    lights: usize,
     args: &RenderArgs,
     aov: AovSet,
     report: &mut scene::LoadReport,
     display: Display,
-) -> Result<(), String> {
+) -> Result<RenderSettings, String> {
     let sampling_given = report.sampling_given;
-    let img = &mut scene.image;
-    // One side alone takes the other from the camera's aspect ratio, where it has one.
+    // One side alone takes the other from the camera's aspect ratio, where it has one (a camera
+    // that frames the scene automatically is made for the image's shape when it is rendered).
     (img.width, img.height) = img
         .one_side(args.width, args.height)
         .unwrap_or((args.width.unwrap_or(img.width), args.height.unwrap_or(img.height)));
-    // A bare OBJ's automatic camera frames the model for the image's shape: again for a new one.
-    let bare_obj = args.scene.as_deref().and_then(scene::Format::of).is_some_and(scene::Format::is_mesh);
-    if bare_obj && (args.width.is_some() || args.height.is_some()) {
-        let aspect = img.width as f32 / img.height as f32;
-        if let Some(c) = scene.accel.bounds().and_then(|(lo, hi)| scene::auto_camera(lo, hi, aspect)) {
-            scene.camera = c;
-        }
-    }
-    let img = &mut scene.image;
-    img.aov = img.aov.union(aov);
+    img.layers = img.layers.union(aov);
+    img.threads = args.threads.map(|t| t as usize);
     if let Some(n) = args.samples {
         img.samples = n;
         if !sampling_given && args.sampling.is_none() {
@@ -137,14 +130,13 @@ fn apply_image_args(
     if let Some([x0, x1, y0, y1]) = args.crop {
         let w = scene::Window { x0, x1, y0, y1 };
         w.check(img.width, img.height).map_err(|e| format!("glint: --crop: {e}"))?;
-        img.crop = Some(w);
+        img.window = Some(w);
     }
     if let Some(t) = args.tile {
-        img.crop = Some(tile_window(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
+        img.window = Some(tile_window(t, img.width, img.height).map_err(|e| format!("glint: --tile: {e}"))?);
     }
-    let lights = scene.lights.len();
-    img.aov.check_lights(lights).map_err(|e| format!("glint: {e}"))?;
-    Ok(())
+    img.layers.check_lights(lights).map_err(|e| format!("glint: {e}"))?;
+    Ok(img)
 }
 
 /// The display transform adaptive sampling compares colours under: the PNG's among `targets`,
@@ -165,12 +157,12 @@ pub(super) fn load_for(
     aov: AovSet,
     files: Option<Files>,
     reuse: Option<&Reuse>,
-) -> Result<(Scene, scene::LoadReport), String> {
-    let (scene, report) = load_quietly(args, display, aov, files, reuse)?;
-    for w in &report.warnings {
+) -> Result<Loaded, String> {
+    let loaded = load_quietly(args, display, aov, files, reuse)?;
+    for w in &loaded.2.warnings {
         super::warn(w);
     }
-    Ok((scene, report))
+    Ok(loaded)
 }
 
 /// [`load_for`], its warnings left in the report.
@@ -180,7 +172,7 @@ pub(super) fn load_quietly(
     aov: AovSet,
     files: Option<Files>,
     reuse: Option<&Reuse>,
-) -> Result<(Scene, scene::LoadReport), String> {
+) -> Result<Loaded, String> {
     glint::limits::memory_cap().map_err(|e| format!("glint: {e}"))?;
     let opts = LoadOptions {
         sets: args.sets.clone(),
@@ -196,9 +188,9 @@ pub(super) fn load_quietly(
         // run in a pool of that size of their own, started below).
         render::use_threads(t as usize).map_err(|e| format!("glint: {e}"))?;
     }
-    let (mut scene, mut report) = load(&args.scene, &opts)?;
-    apply_image_args(&mut scene, args, aov, &mut report, display)?;
-    Ok((scene, report))
+    let (scene, file, mut report) = load(&args.scene, &opts)?;
+    let settings = apply_image_args(file, scene.lights.len(), args, aov, &mut report, display)?;
+    Ok((scene, settings, report))
 }
 
 pub fn run(args: RenderArgs) -> Result<(), String> {
@@ -228,7 +220,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         Some(_) => e.replacen("--frame:", "--frames:", 1),
         None => e,
     })?;
-    let Some(frames) = super::frames::plan(&args, loaded.1.frames)? else {
+    let Some(frames) = super::frames::plan(&args, loaded.2.frames)? else {
         if skip(&targets) {
             return skipped(&args);
         }
@@ -287,13 +279,13 @@ fn skipped(args: &RenderArgs) -> Result<(), String> {
 /// handed back to `reuse`, where given, for the next frame.
 fn render_one(
     args: &RenderArgs,
-    (scene, report): (Scene, scene::LoadReport),
+    (scene, settings, report): Loaded,
     targets: &[(PathBuf, Format)],
     mut png: PngOptions,
     reuse: Option<&Reuse>,
 ) -> Result<(), String> {
     if args.alpha {
-        png.alpha_background = Some(scene.image.background);
+        png.alpha_background = Some(scene.background);
     }
 
     let t_render = Instant::now();
@@ -303,14 +295,9 @@ fn render_one(
     let cancel = progress.clone();
     let _ = ctrlc::set_handler(move || cancel.cancel.store(true, Ordering::Relaxed));
     let reporter = (!args.quiet).then(|| Reporter::start(progress.clone()));
-    let opts = RenderOptions {
-        threads: args.threads.map(|t| t as usize),
-        progress: Some(progress.clone()),
-        ..Default::default()
-    };
     // The render's workers convert the PNG's rows too, while they are awake (`render::pool`).
-    let pool = render::pool(opts.threads).map_err(|e| format!("glint: {e}"))?;
-    let result = pool.install(|| render::render(&scene, &opts));
+    let pool = render::pool(settings.threads).map_err(|e| format!("glint: {e}"))?;
+    let result = pool.install(|| render::render(&scene, &settings, Some(&progress)));
     let render_time = t_render.elapsed();
     if let Some(r) = reporter {
         r.finish();
@@ -323,8 +310,9 @@ fn render_one(
     let write_time = t_write.elapsed();
 
     // The stats only where they are shown: they read /proc/self/status and walk the scene.
-    let stats = (args.stats_json.is_some() || !args.quiet)
-        .then(|| Stats::new(&scene, &counts, &report, render_time, write_time, pool.current_num_threads()));
+    let stats = (args.stats_json.is_some() || !args.quiet).then(|| {
+        Stats::new((&scene, &settings, &report), &counts, render_time, write_time, pool.current_num_threads())
+    });
     if let (Some(path), Some(stats)) = (&args.stats_json, &stats) {
         // The statistics are an output too: written with the images, or none of them is.
         staged.add_bytes(path, stats.to_json().as_bytes())?;

@@ -49,7 +49,8 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             Err(e) => return Attempt { scene: Err(format!("glint: {e}")), files: Vec::new() },
         };
         // The page's images are PNGs: adaptive sampling compares what they show.
-        let scene = load_for(&args, png.display, aov, Some(files.clone()), None).map(|(s, _)| s);
+        let scene = load_for(&args, png.display, aov, Some(files.clone()), None)
+            .map(|(s, settings, _)| (s, settings));
         Attempt { scene, files: files.asked() }
     };
     serve::run(Config {

@@ -1,6 +1,6 @@
 //! What a render did, as `--stats-json` writes it and the end-of-render summary prints it.
 
-use glint::scene::{LoadReport, Scene};
+use glint::scene::{LoadReport, RenderSettings, Scene};
 use glint::trace::RayCounts;
 use serde::Serialize;
 use std::time::Duration;
@@ -78,15 +78,13 @@ pub struct Image {
 
 impl Stats {
     pub fn new(
-        scene: &Scene,
+        (scene, img, report): (&Scene, &RenderSettings, &LoadReport),
         counts: &RayCounts,
-        report: &LoadReport,
         render: Duration,
         write: Duration,
         threads: usize,
     ) -> Self {
         let (spheres, triangles, cones) = scene.primitive_counts();
-        let img = &scene.image;
         let adaptive = img.sampling == glint::scene::Sampling::Adaptive;
         Stats {
             rays: Rays {

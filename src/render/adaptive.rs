@@ -11,13 +11,13 @@
 //! alone, and those on their full-image coordinates, so the image and the ray counts are the same
 //! for any thread count, and a window of the image (a crop, a tile) is that window of the whole.
 
+use super::run::{Job, View};
 use super::worker::{finish_mean, map_runs, trace_points, Corner, Progress, Worker};
 use crate::aov::{self, LayerSpec};
-use crate::camera::Raster;
 use crate::color::{Display, SRGB_NEAR};
 use crate::film::Film;
 use crate::geometry::Ray;
-use crate::scene::{Scene, Window};
+use crate::scene::{RenderSettings, Scene, Window};
 use crate::trace::RayCounts;
 use glam::Vec4;
 use rayon::prelude::*;
@@ -285,15 +285,9 @@ struct Scratch {
 }
 
 /// Renders the window with adaptive sampling.
-pub(super) fn render(
-    scene: &Scene,
-    raster: &Raster,
-    layout: &[LayerSpec],
-    progress: &Option<Arc<Progress>>,
-    win: Window,
-) -> Result<(Film, RayCounts), String> {
-    let (grid, mut counts) = refine(scene, raster, layout, progress, win)?;
-    let film = pixels(&grid, layout, &mut counts);
+pub(super) fn render(job: &Job) -> Result<(Film, RayCounts), String> {
+    let (grid, mut counts) = refine(job)?;
+    let film = pixels(&grid, job.layout, &mut counts);
     Ok((film, counts))
 }
 
@@ -302,9 +296,13 @@ pub(super) fn render(
 /// weight in the order the render adds them (a point shared by several squares once for each).
 /// From its refinement alone (a window of one pixel, which the whole image's refinement equals
 /// there).
-pub(super) fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<AdaptivePixel, String> {
+pub(super) fn pixel_points(
+    (scene, settings, view): (&Scene, &RenderSettings, &View),
+    x: u32,
+    y: u32,
+) -> Result<AdaptivePixel, String> {
     let win = Window { x0: x, x1: x + 1, y0: y, y1: y + 1 };
-    let (grid, _) = refine(scene, raster, &[], &None, win)?;
+    let (grid, _) = refine(&Job { scene, settings, view: *view, layout: &[], progress: &None, win })?;
     let mut gathered = Vec::new();
     grid.gather(&grid.pixel(0, 0), &mut vec![0; grid.levels.len()], &mut gathered);
     let mut points = gathered.clone();
@@ -313,8 +311,7 @@ pub(super) fn pixel_points(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Re
     let place = |r: Ref| match r.level {
         0 => [(x + r.at % 2) as f32, (y + r.at / 2) as f32],
         k => {
-            let (i, j) =
-                Key::point(grid.levels[k as usize - 1].keys[r.at as usize], scene.image.adaptive.depth);
+            let (i, j) = Key::point(grid.levels[k as usize - 1].keys[r.at as usize], settings.adaptive.depth);
             [i as f32 / step, j as f32 / step]
         }
     };
@@ -330,24 +327,20 @@ pub(super) struct AdaptivePixel {
 }
 
 /// Traces the points of the window's refinement, level by level.
-fn refine(
-    scene: &Scene,
-    raster: &Raster,
-    layout: &[LayerSpec],
-    progress: &Option<Arc<Progress>>,
-    win: Window,
-) -> Result<(Grid, RayCounts), String> {
-    let settings = scene.image.adaptive;
+fn refine(job: &Job) -> Result<(Grid, RayCounts), String> {
+    let Job { scene, settings: all, view, layout, progress, win } = *job;
+    let settings = all.adaptive;
     let (w, h) = ((win.x1 - win.x0) as usize, (win.y1 - win.y0) as usize);
     let (cw, lw) = (w + 1, aov::width(layout));
     let step = 1u32 << settings.depth;
     // One unit of progress per row of corners at level 0, as many again for each level after.
     let units = h as u64 + 1;
     Progress::begin(progress, units * (settings.depth as u64 + 1));
-    let tracing = Tracing { scene, layout, display: settings.display, progress };
+    let tracing = Tracing { scene, settings: all, layout, display: settings.display, progress };
     let base_eye = |p: usize| {
-        let (x, y) = ((win.x0 as usize + p % cw) as f32, (win.y0 as usize + p / cw) as f32);
-        scene.camera.primary_ray(raster, x, y)
+        let (x, y) = (win.x0 + (p % cw) as u32, win.y0 + (p / cw) as u32);
+        let [px, py] = super::pixel::eye_point(crate::scene::Sampling::Adaptive, x, y, 0, 4);
+        view.eye_ray(px, py)
     };
     let (base, mut counts, base_done) = tracing.trace(cw * (h + 1), cw, base_eye);
     let mut grid = Grid {
@@ -383,7 +376,7 @@ fn refine(
         let chunk = keys.len().div_ceil(units as usize).max(1);
         let eye = |p: usize| {
             let (i, j) = Key::point(keys[p], settings.depth);
-            scene.camera.primary_ray(raster, i as f32 / step as f32, j as f32 / step as f32)
+            view.eye_ray(i as f32 / step as f32, j as f32 / step as f32)
         };
         let (points, c, done) = tracing.trace(keys.len(), chunk, eye);
         counts.add(&c);
@@ -489,6 +482,7 @@ fn pixel_layers(grid: &Grid, layout: &[LayerSpec], s: &mut Scratch, out: &mut [f
 /// What tracing a set of points needs.
 struct Tracing<'a> {
     scene: &'a Scene,
+    settings: &'a RenderSettings,
     layout: &'a [LayerSpec],
     display: Display,
     progress: &'a Option<Arc<Progress>>,
@@ -504,7 +498,7 @@ impl Tracing<'_> {
         chunk: usize,
         eye: impl Fn(usize) -> Ray + Sync,
     ) -> (Points, RayCounts, Vec<bool>) {
-        let (scene, layout, progress) = (self.scene, self.layout, self.progress);
+        let (scene, settings, layout, progress) = (self.scene, self.settings, self.layout, self.progress);
         let mut values = vec![[0.0f32; 4]; n];
         let mut display = vec![Vec4::ZERO; n];
         let tasks: Vec<(Vec<f32>, RayCounts, bool)> = values
@@ -513,7 +507,7 @@ impl Tracing<'_> {
             .with_max_len(1)
             .enumerate()
             .map_init(
-                || Worker::new(scene, layout),
+                || Worker::new(scene, settings, layout),
                 |worker, (t, (values, display))| {
                     worker.tracer.counts = RayCounts::default();
                     worker.samples.clear();

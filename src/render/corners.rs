@@ -1,18 +1,17 @@
 //! The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the
 //! mean of its four corners.
 
+use super::run::Job;
 use super::worker::{
     finish_mean, finish_pixel, in_spread_order, map_runs, spread, trace_points, Corner, Progress, Worker,
 };
-use crate::aov::{self, LayerSpec};
-use crate::camera::Raster;
+use crate::aov;
 use crate::color::Rgb;
 use crate::film::Film;
-use crate::scene::{Sampling, Scene, Window};
+use crate::scene::Sampling;
 use crate::trace::RayCounts;
 use glam::Vec4;
 use rayon::prelude::*;
-use std::sync::Arc;
 
 /// Pixel row `pixels` from its rows of corners `top` and `bottom` (one longer), without layers:
 /// the four corners summed as four lanes, the colour and the hit flag (1 or 0, so that its sum is
@@ -114,13 +113,8 @@ fn mean_band(b: Band<'_>, w: usize, h: usize) -> RayCounts {
 
 /// Renders the window: every pixel corner traced once, in rows of corners, then each pixel the
 /// mean of its four corners.
-pub(super) fn render(
-    scene: &Scene,
-    raster: &Raster,
-    layout: &[LayerSpec],
-    progress: &Option<Arc<Progress>>,
-    win: Window,
-) -> (Film, RayCounts) {
+pub(super) fn render(job: &Job) -> (Film, RayCounts) {
+    let Job { scene, settings, view, layout, progress, win } = *job;
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
     let (cw, lw) = (w as usize + 1, aov::width(layout));
     Progress::begin(progress, h as u64 + 1);
@@ -132,7 +126,7 @@ pub(super) fn render(
     let rows: Vec<(Vec<f32>, RayCounts)> = in_spread_order(
         order,
         |r| r.0,
-        || Worker::new(scene, layout),
+        || Worker::new(scene, settings, layout),
         |worker, (y, row)| {
             worker.tracer.counts = RayCounts::default();
             worker.samples.clear();
@@ -143,7 +137,7 @@ pub(super) fn render(
             let (y, x0) = (win.y0 + y as u32, win.x0);
             let eye = |x: usize| {
                 let [px, py] = super::pixel::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
-                scene.camera.primary_ray(raster, px, py)
+                view.eye_ray(px, py)
             };
             trace_points(scene, worker, eye, row);
             Progress::finished(progress, &worker.tracer.counts);

@@ -2,9 +2,9 @@
 //! render's loops and `glint explain` take them from here.
 
 use super::adaptive;
-use crate::camera::Raster;
+use super::run::View;
 use crate::sampling::sample_offset;
-use crate::scene::{Sampling, Scene};
+use crate::scene::{RenderSettings, Sampling, Scene};
 
 /// The image point of eye ray `s` of the `n` of pixel `(x, y)` under `mode`: the pixel centre, a
 /// stratified sample, or (corner sampling) its corner `s` (top left, top right, bottom left,
@@ -40,9 +40,15 @@ pub struct PixelSamples {
     pub divisor: f32,
 }
 
-/// Pixel `(x, y)`'s eye rays under the scene's sampling (the raster of `raster_for`).
-pub fn pixel_samples(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<PixelSamples, String> {
-    let img = &scene.image;
+/// Pixel `(x, y)`'s eye rays under `settings`' sampling, seen through `view`.
+pub fn pixel_samples(
+    scene: &Scene,
+    settings: &RenderSettings,
+    view: &View,
+    x: u32,
+    y: u32,
+) -> Result<PixelSamples, String> {
+    let img = settings;
     let even = |n: u32| {
         let samples = (0..n)
             .map(|s| EyeSample { position: eye_point(img.sampling, x, y, s, n), weight: 1.0 / n as f32 });
@@ -57,7 +63,7 @@ pub fn pixel_samples(scene: &Scene, raster: &Raster, x: u32, y: u32) -> Result<P
         Sampling::Stratified => even(img.samples),
         Sampling::Corners => even(4),
         Sampling::Adaptive => {
-            let p = adaptive::pixel_points(scene, raster, x, y)?;
+            let p = adaptive::pixel_points((scene, settings, view), x, y)?;
             let samples = p.points.into_iter().map(|(position, weight)| EyeSample { position, weight });
             PixelSamples { samples: samples.collect(), sum: p.sum, divisor: 1.0 }
         }

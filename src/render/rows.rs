@@ -1,32 +1,29 @@
 //! Centre and stratified sampling: one row of pixels per task, rendered straight into its row of
 //! the film.
 
+use super::run::{Job, View};
 use super::worker::{finish_pixel, map_runs, packet, Progress, Worker, NO_RAY};
 use crate::accel::PACKET;
-use crate::aov::{self, LayerSpec};
-use crate::camera::Raster;
+use crate::aov;
 use crate::color::Rgb;
 use crate::film::Film;
-use crate::scene::{Sampling, Scene, Window};
+use crate::scene::{RenderSettings, Sampling, Scene};
 use crate::trace::RayCounts;
-use std::sync::Arc;
 
 /// Renders one pixel with centre or stratified sampling; its layer values go to `layers`.
 pub fn render_pixel(
-    scene: &Scene,
-    raster: &Raster,
+    (scene, settings, view): (&Scene, &RenderSettings, &View),
     worker: &mut Worker,
     x: u32,
     y: u32,
     layers: &mut [f32],
 ) -> [f32; 4] {
-    let img = &scene.image;
-    let n = img.samples;
+    let n = settings.samples;
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
     let eye = |s: u32| {
-        let [px, py] = super::pixel::eye_point(img.sampling, x, y, s, n);
-        scene.camera.primary_ray(raster, px, py)
+        let [px, py] = super::pixel::eye_point(settings.sampling, x, y, s, n);
+        view.eye_ray(px, py)
     };
     if n == 1 {
         // Alone, not through `packet`: making and handing back eight lanes of rays and hits for
@@ -55,13 +52,8 @@ pub fn render_pixel(
 
 /// Centre or stratified sampling: one row of pixels per task, rendered straight into its row of
 /// the film.
-pub(super) fn render_rows(
-    scene: &Scene,
-    raster: &Raster,
-    layout: &[LayerSpec],
-    progress: &Option<Arc<Progress>>,
-    win: Window,
-) -> (Film, RayCounts) {
+pub(super) fn render_rows(job: &Job) -> (Film, RayCounts) {
+    let Job { scene, settings, view, layout, progress, win } = *job;
     // Every pixel is computed from its full-image coordinates alone, so a region render is bit
     // for bit the same window of a full render.
     let (w, h) = (win.x1 - win.x0, win.y1 - win.y0);
@@ -72,18 +64,18 @@ pub(super) fn render_rows(
     // Rows rather than tiles: a tile would go to a buffer of its own and then be copied into the
     // film, so every pixel's memory would be touched (and page-faulted in) twice. Rows
     // cost-balance as well.
-    let init = || Worker::new(scene, layout);
+    let init = || Worker::new(scene, settings, layout);
     let rows = map_runs(&mut film, w as usize, lw, init, |worker, y, pixels, layers| {
         worker.tracer.counts = RayCounts::default();
         if Progress::cancelled(progress) {
             return RayCounts::default(); // left black, alpha 0
         }
         let y = win.y0 + y as u32;
-        if matches!(scene.image.sampling, Sampling::Centre) && scene.image.samples == 1 {
+        if matches!(settings.sampling, Sampling::Centre) && settings.samples == 1 {
             // One sample a pixel: the eye rays of neighbouring pixels make the packets.
             let eye = |x: usize| {
                 let [px, py] = super::pixel::eye_point(Sampling::Centre, win.x0 + x as u32, y, 0, 1);
-                scene.camera.primary_ray(raster, px, py)
+                view.eye_ray(px, py)
             };
             let (mut rays, mut found) = ([NO_RAY; PACKET], [None; PACKET]);
             for (k, run) in pixels.chunks_mut(PACKET).enumerate() {
@@ -96,7 +88,8 @@ pub(super) fn render_rows(
         } else {
             for (x, pixel) in pixels.iter_mut().enumerate() {
                 let at = x * lw;
-                *pixel = render_pixel(scene, raster, worker, win.x0 + x as u32, y, &mut layers[at..at + lw]);
+                let (x, layers) = (win.x0 + x as u32, &mut layers[at..at + lw]);
+                *pixel = render_pixel((scene, settings, &view), worker, x, y, layers);
             }
         }
         Progress::finished(progress, &worker.tracer.counts);

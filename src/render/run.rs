@@ -2,24 +2,54 @@
 
 use super::worker::Progress;
 use super::{adaptive, corners, rows};
-use crate::aov::{self, AovSet};
+use crate::aov::{self, LayerSpec};
+use crate::camera::{Camera, Raster};
 use crate::film::Film;
-use crate::scene::{Sampling, Scene, Window};
+use crate::geometry::Ray;
+use crate::scene::{RenderSettings, Sampling, Scene, Window};
 use crate::trace::RayCounts;
 use std::sync::Arc;
 
-/// How to render: the image settings come from the scene; these are the run's own.
-#[derive(Clone, Debug, Default)]
-pub struct RenderOptions {
-    /// Worker threads; `None` for every core.
-    pub threads: Option<usize>,
-    /// Shared with whoever reports progress or may cancel the render.
-    pub progress: Option<Arc<Progress>>,
-    /// The window to render instead of the image's own crop (a pixel alone, for `explain`):
-    /// the scene is read, never changed, so others may trace it meanwhile.
-    pub window: Option<Window>,
-    /// The layers to render instead of the image's own (`None`: `scene.image.aov`).
-    pub layers: Option<AovSet>,
+/// The camera a render sees through and its raster map for the image: the scene's camera (made
+/// for the image's shape where it frames automatically), the SPD's corner framing for corner
+/// sampling, and the stratified grid of a pixel (which a thin lens stratifies over).
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    pub camera: Camera,
+    pub raster: Raster,
+}
+
+impl View {
+    pub fn new(scene: &Scene, settings: &RenderSettings) -> View {
+        let camera = scene.camera_for(settings);
+        // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
+        // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
+        let mut raster =
+            camera.raster(settings.width, settings.height, settings.sampling == Sampling::Corners);
+        if settings.sampling == Sampling::Stratified {
+            let cols = (settings.samples as f64).sqrt().ceil() as u32;
+            raster.strata = (cols, settings.samples.div_ceil(cols.max(1)));
+        }
+        View { camera, raster }
+    }
+
+    /// The eye ray through image point `(px, py)`.
+    #[inline]
+    pub fn eye_ray(&self, px: f32, py: f32) -> Ray {
+        self.camera.primary_ray(&self.raster, px, py)
+    }
+}
+
+/// What every sampling mode's loop works from: the scene, how it is rendered, the view, the
+/// layers' layout, the window and whoever watches the progress.
+#[derive(Clone, Copy)]
+pub(super) struct Job<'a> {
+    pub scene: &'a Scene,
+    pub settings: &'a RenderSettings,
+    pub view: View,
+    pub layout: &'a [LayerSpec],
+    pub progress: &'a Option<Arc<Progress>>,
+    pub win: Window,
 }
 
 /// Makes rayon's global pool `threads` workers, for a process that keeps to that many
@@ -59,46 +89,36 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
 
 /// The pool `render` starts, or `None` where it runs in the pool it is called in: a worker's
 /// pool of the asked-for size (the caller's own [`pool`]).
-fn own_pool(opts: &RenderOptions) -> Result<Option<rayon::ThreadPool>, String> {
+fn own_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, String> {
     let in_pool = rayon::current_thread_index().is_some();
-    if in_pool && opts.threads.is_none_or(|t| t == rayon::current_num_threads()) {
+    if in_pool && threads.is_none_or(|t| t == rayon::current_num_threads()) {
         return Ok(None);
     }
-    pool(opts.threads).map(Some)
+    pool(threads).map(Some)
 }
 
-/// The raster map of the scene's camera for the image settings `img`: the SPD's corner framing
-/// for corner sampling, and the stratified grid of a pixel (which a thin lens stratifies over).
-pub fn raster_for(scene: &Scene, img: &crate::scene::ImageSettings) -> crate::camera::Raster {
-    // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
-    // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
-    let mut raster = scene.camera.raster(img.width, img.height, img.sampling == Sampling::Corners);
-    if img.sampling == Sampling::Stratified {
-        let cols = (img.samples as f64).sqrt().ceil() as u32;
-        raster.strata = (cols, img.samples.div_ceil(cols.max(1)));
-    }
-    raster
-}
-
-/// Renders the scene at its `[image]` settings, with the layers `scene.image.aov` asks for
-/// (or the window and layers of `opts`).
-pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), String> {
-    let pool = own_pool(opts)?;
-    let img = &scene.image;
-    let raster = raster_for(scene, img);
-    let layout = aov::layout(opts.layers.unwrap_or(img.aov), scene.lights.len());
-    let progress = &opts.progress;
-    let win = opts.window.or(img.crop).unwrap_or(Window { x0: 0, x1: img.width, y0: 0, y1: img.height });
-    win.check(img.width, img.height)?;
+/// Renders the scene as `settings` say (its window, its layers, its threads), `progress` told of
+/// each row done (and, set to cancel, stopping the render).
+pub fn render(
+    scene: &Scene,
+    settings: &RenderSettings,
+    progress: Option<&Arc<Progress>>,
+) -> Result<(Film, RayCounts), String> {
+    let pool = own_pool(settings.threads)?;
+    let layout = aov::layout(settings.layers, scene.lights.len());
+    let progress = progress.cloned();
+    let (width, height) = (settings.width, settings.height);
+    let win = settings.window.unwrap_or(Window { x0: 0, x1: width, y0: 0, y1: height });
+    win.check(width, height)?;
     // The film's memory is known before a ray is cast: refuse what cannot fit.
     let floats = 4 + aov::width(&layout) as u64;
     let pixels = (win.x1 - win.x0) as u64 * (win.y1 - win.y0) as u64;
     let film_bytes = pixels.saturating_mul(floats).saturating_mul(4 * crate::limits::FILM_COPIES);
     // With layers, each worker holds one row of layer values per sample of the pixel in hand.
-    let per_worker = (img.samples as u64).saturating_mul(aov::width(&layout) as u64).saturating_mul(4);
+    let per_worker = (settings.samples as u64).saturating_mul(aov::width(&layout) as u64).saturating_mul(4);
     let workers = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads()) as u64;
     let mut bytes = film_bytes.saturating_add(per_worker.saturating_mul(workers));
-    if img.sampling == Sampling::Adaptive {
+    if settings.sampling == Sampling::Adaptive {
         // The corners' display values besides them; each level of refinement is checked itself.
         bytes = bytes.saturating_add(pixels.saturating_mul(12));
     }
@@ -107,16 +127,16 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
             "a film of {} x {} pixels with {floats} values each, {} sample(s) a pixel",
             win.x1 - win.x0,
             win.y1 - win.y0,
-            img.samples
+            settings.samples
         ),
         bytes,
     )?;
-    let run = || match img.sampling {
-        Sampling::Corners => Ok(corners::render(scene, &raster, &layout, progress, win)),
-        Sampling::Adaptive => adaptive::render(scene, &raster, &layout, progress, win),
-        Sampling::Centre | Sampling::Stratified => {
-            Ok(rows::render_rows(scene, &raster, &layout, progress, win))
-        }
+    let job =
+        Job { scene, settings, view: View::new(scene, settings), layout: &layout, progress: &progress, win };
+    let run = || match settings.sampling {
+        Sampling::Corners => Ok(corners::render(&job)),
+        Sampling::Adaptive => adaptive::render(&job),
+        Sampling::Centre | Sampling::Stratified => Ok(rows::render_rows(&job)),
     };
     let (mut film, counts) = match &pool {
         Some(p) => p.install(run),
@@ -124,6 +144,6 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RayCounts), 
     }?;
     film.layers = layout;
     film.origin = (win.x0, win.y0);
-    film.display = (img.width, img.height);
+    film.display = (width, height);
     Ok((film, counts))
 }

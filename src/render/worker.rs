@@ -6,7 +6,7 @@ use crate::aov::{self, LayerSpec};
 use crate::color::Rgb;
 use crate::film::Film;
 use crate::geometry::Ray;
-use crate::scene::Scene;
+use crate::scene::{RenderSettings, Scene};
 use crate::trace::{NoRecord, RayCounts, Sample, TermRecorder, Tracer};
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
@@ -77,9 +77,9 @@ pub struct Worker<'a> {
 }
 
 impl<'a> Worker<'a> {
-    pub fn new(scene: &'a Scene, layout: &'a [LayerSpec]) -> Self {
+    pub fn new(scene: &'a Scene, settings: &RenderSettings, layout: &'a [LayerSpec]) -> Self {
         Worker {
-            tracer: Tracer::new(scene, scene.image.max_depth.min(crate::limits::MAX_DEPTH)),
+            tracer: Tracer::new(scene, settings.max_depth.min(crate::limits::MAX_DEPTH)),
             layout,
             terms: TermRecorder::default(),
             lights: scene.lights.len(),

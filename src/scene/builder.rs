@@ -3,7 +3,8 @@
 
 use super::files::Files;
 use super::model::{InstanceInfo, MeshGeom, PrimInfo, Scene, NONE};
-use super::settings::ImageSettings;
+use super::report::LoadReport;
+use super::settings::RenderSettings;
 use super::sources::{Place, Sources};
 use crate::accel::{Accel, Instance};
 use crate::camera::Camera;
@@ -88,85 +89,163 @@ pub enum PolygonOutcome {
     Degenerate,
 }
 
-/// Assembles a `Scene` from already-checked values; readers of every format share it.
+/// Assembles a `Scene` from already-checked values; readers of every format share it, through
+/// its methods.
 pub struct SceneBuilder {
-    pub image: ImageSettings,
-    pub camera: Camera,
-    pub ambient: Rgb,
-    pub materials: Vec<Material>,
-    pub lights: Vec<Light>,
+    settings: RenderSettings,
+    camera: Camera,
+    /// The box an automatic camera frames, made again for the image's shape at render time.
+    framing: Option<(Vec3A, Vec3A)>,
+    background: Rgb,
+    ambient: Rgb,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
     /// Where a BVH of the same geometry may be kept from an earlier load.
-    pub reuse: Option<super::reuse::Reuse>,
+    reuse: Option<super::reuse::Reuse>,
     /// The scene's own primitives (a mesh used once is flattened in here).
-    pub(crate) top: MeshGeom,
-    pub warnings: Vec<String>,
-    /// What the file holds, in words, for `glint check` (glTF's nodes, instances, cameras).
-    pub summary: Vec<String>,
+    top: MeshGeom,
     default_material: Option<u32>,
     textures: Vec<Texture>,
     texture_ids: HashMap<PathBuf, u32>,
-    /// How many OBJ files were read (each once, however many entries use it).
-    pub meshes_read: usize,
-    /// The time spent reading mesh files, which the statistics count as parsing.
-    pub read_time: std::time::Duration,
-    pub meshes: Vec<MeshGeom>,
-    pub instances: Vec<InstanceInfo>,
-    /// Whether the scene named its sampling (see [`BuildNotes::sampling_given`]).
-    pub sampling_given: bool,
+    meshes: Vec<MeshGeom>,
+    instances: Vec<InstanceInfo>,
     /// The gate every referenced file is read through.
-    pub(crate) files: Files,
+    files: Files,
     /// Referenced files the gate refused, with their locations: these fail the load.
-    pub(crate) denied: Vec<String>,
+    denied: Vec<String>,
     /// Where the primitives were defined.
-    pub sources: Sources,
+    sources: Sources,
     /// Each material's name, as `glint explain` shows it.
-    pub material_names: Vec<String>,
-}
-
-/// What a reader had to say beside the scene it built.
-#[derive(Clone, Debug, Default)]
-pub struct BuildNotes {
-    /// Things the reader accepted but the user should hear about.
-    pub warnings: Vec<String>,
-    /// What the file holds, in words (see [`SceneBuilder::summary`]).
-    pub summary: Vec<String>,
-    /// How many mesh files were read (each once, however many entries use it).
-    pub meshes_read: usize,
-    /// The time spent reading them.
-    pub read_time: std::time::Duration,
-    /// The scene names its sampling (the `sampling` key): `--samples` then keeps it, and is held
-    /// to the same rule as the file's own `samples`. Otherwise `--samples` picks the sampling
-    /// (the pixel centre for 1, stratified for more), replacing a default such as NFF's corners.
-    pub sampling_given: bool,
-    /// The BVH was one kept from an earlier load of the same geometry ([`super::Reuse`]).
-    pub bvh_reused: bool,
+    material_names: Vec<String>,
+    /// What the readers had to say, handed over with the scene.
+    report: LoadReport,
 }
 
 impl SceneBuilder {
-    pub fn new(camera: Camera) -> Self {
+    /// A builder for a scene seen through `camera`, its referenced files read through `files`.
+    pub fn new(camera: Camera, files: Files) -> Self {
         SceneBuilder {
-            image: ImageSettings::default(),
+            settings: RenderSettings::default(),
             camera,
+            framing: None,
+            background: Rgb::ZERO,
             ambient: Rgb::ZERO,
             materials: Vec::new(),
             lights: Vec::new(),
             reuse: None,
             top: MeshGeom::default(),
-            warnings: Vec::new(),
-            summary: Vec::new(),
             default_material: None,
             textures: Vec::new(),
             texture_ids: HashMap::new(),
-            meshes_read: 0,
-            read_time: std::time::Duration::ZERO,
             meshes: Vec::new(),
             instances: Vec::new(),
-            sampling_given: false,
-            files: Files::default(),
+            files,
             denied: Vec::new(),
             sources: Sources::default(),
             material_names: Vec::new(),
+            report: LoadReport::default(),
         }
+    }
+
+    /// The file's render settings.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    pub fn settings_mut(&mut self) -> &mut RenderSettings {
+        &mut self.settings
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// The camera frames the box `lo..hi` automatically: made for the image's shape when it is
+    /// rendered (a bare mesh, a glTF file without a camera).
+    pub fn frame(&mut self, lo: Vec3A, hi: Vec3A) -> Result<(), String> {
+        let aspect = self.settings.width as f32 / self.settings.height as f32;
+        self.camera = Camera::framing(lo, hi, aspect).ok_or("the scene's bounds are not finite")?;
+        self.framing = Some((lo, hi));
+        Ok(())
+    }
+
+    pub fn set_background(&mut self, c: Rgb) {
+        self.background = c;
+    }
+
+    pub fn set_ambient(&mut self, ia: Rgb) {
+        self.ambient = ia;
+    }
+
+    pub fn add_light(&mut self, l: Light) {
+        self.lights.push(l);
+    }
+
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+
+    pub fn set_reuse(&mut self, reuse: Option<super::reuse::Reuse>) {
+        self.reuse = reuse;
+    }
+
+    /// The gate the scene's files are read through.
+    pub fn files(&self) -> &Files {
+        &self.files
+    }
+
+    /// A warning for the user.
+    pub fn warn(&mut self, w: impl Into<String>) {
+        self.report.warnings.push(w.into());
+    }
+
+    /// A line of what the file holds, for `glint check`.
+    pub fn note(&mut self, line: impl Into<String>) {
+        self.report.summary.push(line.into());
+    }
+
+    /// The scene names its sampling ([`LoadReport::sampling_given`]).
+    pub fn sampling_given(&mut self, given: bool) {
+        self.report.sampling_given = given;
+    }
+
+    /// A mesh file read, in `took`.
+    pub fn mesh_read(&mut self, took: std::time::Duration) {
+        self.report.read_time += took;
+        self.report.meshes_read += 1;
+    }
+
+    /// A referenced file the gate refused; the load fails with it.
+    pub fn deny(&mut self, why: String) {
+        self.denied.push(why);
+    }
+
+    /// The refusals so far, taken.
+    pub fn take_denied(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.denied)
+    }
+
+    /// The id of source file `name`, added on first use.
+    pub fn source_file(&mut self, name: &str) -> u32 {
+        self.sources.file(name)
+    }
+
+    /// Some triangles of source file `file` were dropped: its faces are not one a triangle any
+    /// more (explain then names the file alone).
+    pub fn inexact(&mut self, file: u32) {
+        self.sources.inexact.push(file);
+    }
+
+    /// Adds a mesh for instances to place, defined in source file `file`; its id.
+    pub fn add_mesh(&mut self, geom: MeshGeom, file: u32) -> u32 {
+        self.meshes.push(geom);
+        let id = (self.meshes.len() - 1) as u32;
+        self.sources.mesh(id, file);
+        id
     }
 
     /// The primitives added from now on were defined at `place` (of file `file`, 1-based `line`
@@ -313,8 +392,9 @@ impl SceneBuilder {
         all.into_iter().reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
     }
 
-    /// Builds the BVH and hands over the finished scene, with what the reader had to say.
-    pub fn finish(self) -> (Scene, BuildNotes) {
+    /// Builds the BVH and hands over the finished scene, the file's render settings and what the
+    /// readers had to say.
+    pub fn finish(self) -> (Scene, RenderSettings, LoadReport) {
         let mesh_shapes: Vec<&[Shape]> = self.meshes.iter().map(|m| &m.shapes[..]).collect();
         let placed: Vec<Instance> =
             self.instances.iter().map(|i| Instance { mesh: i.mesh, to_world: i.to_world }).collect();
@@ -323,17 +403,12 @@ impl SceneBuilder {
             Some(r) => r.accel(super::reuse::geometry_key(&self.top.shapes, &mesh_shapes, &placed), build),
             None => (build(), false),
         };
-        let notes = BuildNotes {
-            warnings: self.warnings,
-            summary: self.summary,
-            meshes_read: self.meshes_read,
-            read_time: self.read_time,
-            sampling_given: self.sampling_given,
-            bvh_reused,
-        };
+        let mut report = self.report;
+        report.bvh_reused = bvh_reused;
         let scene = Scene {
-            image: self.image,
             camera: self.camera,
+            framing: self.framing,
+            background: self.background,
             ambient: self.ambient,
             materials: self.materials,
             lights: self.lights,
@@ -348,6 +423,6 @@ impl SceneBuilder {
             sources: self.sources,
             material_names: self.material_names,
         };
-        (scene, notes)
+        (scene, self.settings, report)
     }
 }

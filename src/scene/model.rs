@@ -1,7 +1,7 @@
 //! The render model: everything a render needs, resolved (ids, not names; coefficients, not
 //! optional keys) and the BVH built. What a reader had to say about its file is not part of it.
 
-use super::settings::ImageSettings;
+use super::settings::RenderSettings;
 use crate::accel::{Accel, Hit, NO_SUB};
 use crate::camera::Camera;
 use crate::color::Rgb;
@@ -56,10 +56,15 @@ pub struct InstanceInfo {
     pub material: Option<u32>,
 }
 
-/// The render model: everything resolved, the BVH built.
+/// The render model, what is rendered: geometry, materials, lights, camera, background;
+/// everything resolved, the BVH built. How it is rendered is a [`RenderSettings`] beside it.
 pub struct Scene {
-    pub image: ImageSettings,
     pub camera: Camera,
+    /// The box an automatic camera frames (a bare mesh's, a glTF file's without a camera): the
+    /// camera is made again for the image's shape ([`Scene::camera_for`]).
+    pub framing: Option<(Vec3A, Vec3A)>,
+    /// What rays that hit nothing see.
+    pub background: Rgb,
     /// `Ia`.
     pub ambient: Rgb,
     pub materials: Vec<Material>,
@@ -119,6 +124,13 @@ fn triangle_surface(
 }
 
 impl Scene {
+    /// The camera for an image of `settings`' shape: the scene's, or where it frames its box
+    /// automatically, that camera made for the shape.
+    pub fn camera_for(&self, settings: &RenderSettings) -> Camera {
+        let aspect = settings.width as f32 / settings.height as f32;
+        self.framing.and_then(|(lo, hi)| Camera::framing(lo, hi, aspect)).unwrap_or(self.camera)
+    }
+
     /// The surface geometry at a hit of `ray`.
     pub fn surface(&self, hit: &Hit, ray: &Ray) -> Surface {
         if hit.sub != NO_SUB {

@@ -1,8 +1,10 @@
-//! The image settings of a scene (`[image]`, NFF's `v`, the command line's overrides), resolved
-//! and checked against the limits, and the windows of region renders.
+//! How a scene is rendered, apart from what is rendered: the image and its sampling, the depth of
+//! the ray tree, the layers, the window, the threads ([`RenderSettings`]). A reader gives the
+//! file's (`[image]`, NFF's `v`); the command line, `glint serve`, explain, benches and tests
+//! override that value, never the scene.
 
 use crate::aov::AovSet;
-use crate::color::{Display, Rgb};
+use crate::color::Display;
 use crate::limits::{MAX_ADAPTIVE_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_PIXELS, MAX_SAMPLES};
 
 /// Where eye rays go through the image.
@@ -56,9 +58,9 @@ impl Sampling {
     }
 }
 
-/// The `[image]` settings, resolved.
+/// How to render a scene, resolved.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ImageSettings {
+pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
     /// Rays per pixel; 1 is one ray through the pixel centre.
@@ -66,17 +68,17 @@ pub struct ImageSettings {
     pub sampling: Sampling,
     /// Secondary rays spawned at depth k are traced only while k < max_depth.
     pub max_depth: u32,
-    /// The colour of rays that hit nothing.
-    pub background: Rgb,
     /// The layers to render besides the beauty.
-    pub aov: AovSet,
+    pub layers: AovSet,
     /// Render only this window of the image (a region render); `None` for all of it.
-    pub crop: Option<Window>,
+    pub window: Option<Window>,
     /// The settings of adaptive sampling (used with [`Sampling::Adaptive`] only).
     pub adaptive: Adaptive,
     /// The shape (width / height) the scene's camera was made for, where the file says one (a
     /// glTF camera's `aspectRatio`): an image size given by one side takes the other from it.
     pub aspect: Option<f32>,
+    /// Worker threads; `None` for every core.
+    pub threads: Option<usize>,
 }
 
 /// How adaptive sampling refines.
@@ -129,24 +131,24 @@ impl Window {
     }
 }
 
-impl Default for ImageSettings {
+impl Default for RenderSettings {
     fn default() -> Self {
-        ImageSettings {
+        RenderSettings {
             width: 640,
             height: 480,
             samples: 1,
             sampling: Sampling::Centre,
             max_depth: 5,
-            background: Rgb::ZERO,
-            aov: AovSet::default(),
-            crop: None,
+            layers: AovSet::default(),
+            window: None,
             adaptive: Adaptive::default(),
             aspect: None,
+            threads: None,
         }
     }
 }
 
-/// The `[image]` value that a failed check is about.
+/// The setting that a failed check is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageField {
     Width,
@@ -156,7 +158,7 @@ pub enum ImageField {
     AdaptiveDepth,
 }
 
-impl ImageSettings {
+impl RenderSettings {
     /// Caps `max_depth` at [`MAX_DEPTH`]; the warning says so.
     pub fn cap_depth(&mut self) -> Option<String> {
         (self.max_depth > MAX_DEPTH).then(|| {

@@ -3,7 +3,7 @@
 
 use crate::film::Film;
 use crate::render::Progress;
-use crate::scene::Scene;
+use crate::scene::{RenderSettings, Scene};
 use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
@@ -17,9 +17,12 @@ pub struct Frame {
     pub pngs: Mutex<HashMap<Option<String>, Arc<Vec<u8>>>>,
 }
 
+/// A scene ready to render, and how: the command line's settings over the file's.
+pub type Ready = (Scene, RenderSettings);
+
 /// A scene read with the overrides: the scene ready to render, or why it does not load.
 pub struct Attempt {
-    pub scene: Result<Scene, String>,
+    pub scene: Result<Ready, String>,
     /// Every file it read or looked for (found or not): a change to one of them is a change of
     /// the scene, or may mend it.
     pub files: Vec<PathBuf>,
@@ -47,7 +50,7 @@ pub struct State {
     /// Bumped by every change (a file, `/set`); the renderer works towards the latest.
     pub wanted: u64,
     /// A scene `/set` loaded already for generation `wanted`, so the renderer need not.
-    pub handed: Option<(u64, Scene)>,
+    pub handed: Option<(u64, Ready)>,
     /// The render in flight, to cancel when something changes.
     pub progress: Option<Arc<Progress>>,
     pub frame: Option<Arc<Frame>>,
@@ -55,7 +58,7 @@ pub struct State {
     /// The preview of the render in flight (or last done), a PNG file.
     pub preview: Option<Arc<Vec<u8>>>,
     /// The latest scene that loaded (`/explain` traces it).
-    pub scene: Option<Arc<Scene>>,
+    pub scene: Option<Arc<Ready>>,
     /// Why the scene does not load now, as the CLI would print it.
     pub error: Option<String>,
     /// The files to watch (canonical): the scene file and every file any attempt asked for.

@@ -2,10 +2,11 @@
 //! changed, a coarse preview, then the full render, each frame published with its event. A
 //! change cancels the render in flight, which then starts over from the latest.
 
+use super::live::Ready;
 use super::live::{Frame, Live, Loader};
 use crate::output::{png_file, PngOptions};
-use crate::render::{self, Progress, RenderOptions};
-use crate::scene::{ImageSettings, Sampling};
+use crate::render::{self, Progress};
+use crate::scene::{RenderSettings, Sampling};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
@@ -82,7 +83,8 @@ impl Renderer {
     }
 
     /// Renders one generation: preview, then the full image; false where a change cancelled it.
-    fn frame(&self, generation: u64, mut scene: crate::scene::Scene, load_time: std::time::Duration) -> bool {
+    fn frame(&self, generation: u64, ready: Ready, load_time: std::time::Duration) -> bool {
+        let (scene, settings) = &ready;
         let progress = {
             let mut state = self.live.lock();
             if state.wanted != generation {
@@ -95,15 +97,11 @@ impl Renderer {
         };
         let mut png = self.png.clone();
         if self.alpha {
-            png.alpha_background = Some(scene.image.background);
+            png.alpha_background = Some(scene.background);
         }
         let t1 = Instant::now();
-        if let Some(preview) = preview_settings(&scene.image) {
-            let full = scene.image;
-            scene.image = preview;
-            let opts = RenderOptions { progress: Some(progress.clone()), ..Default::default() };
-            let result = render::render(&scene, &opts);
-            scene.image = full;
+        if let Some(preview) = preview_settings(settings) {
+            let result = render::render(scene, &preview, Some(&progress));
             let bytes = result
                 .ok()
                 .and_then(|(film, _)| png_file(&film, &PngOptions { layer: None, ..png.clone() }).ok());
@@ -118,17 +116,16 @@ impl Renderer {
             }
         }
         let preview_time = t1.elapsed();
-        let scene = Arc::new(scene);
+        let ready = Arc::new(ready);
         let progress = {
             let mut state = self.live.lock();
-            state.scene = Some(scene.clone());
+            state.scene = Some(ready.clone());
             let p = Arc::new(Progress::default());
             state.progress = Some(p.clone());
             p
         };
         let t2 = Instant::now();
-        let opts = RenderOptions { progress: Some(progress.clone()), ..Default::default() };
-        let result = render::render(&scene, &opts);
+        let result = render::render(&ready.0, &ready.1, Some(&progress));
         let render_time = t2.elapsed();
         let (film, counts) = match result {
             Ok(r) => r,
@@ -174,18 +171,18 @@ impl Renderer {
 
 /// The preview's image settings: a smaller image, one ray a pixel, no layers; `None` where the
 /// image is small enough to need none.
-fn preview_settings(img: &ImageSettings) -> Option<ImageSettings> {
+fn preview_settings(img: &RenderSettings) -> Option<RenderSettings> {
     if img.width as u64 * img.height as u64 <= 256 * 256 {
         return None;
     }
     let shrink = |n: u32| n.div_ceil(PREVIEW_SHRINK).max(1);
-    Some(ImageSettings {
+    Some(RenderSettings {
         width: shrink(img.width),
         height: shrink(img.height),
         samples: 1,
         sampling: Sampling::Centre,
-        aov: Default::default(),
-        crop: None,
+        layers: Default::default(),
+        window: None,
         ..*img
     })
 }

@@ -6,7 +6,7 @@ use super::http::{query, read_request, write_reply, Reply, Request};
 use super::live::{Live, Loader};
 use crate::explain::explain;
 use crate::output::{png_file, PngOptions};
-use crate::scene::toml::controls::{controls, Control};
+use crate::scene::formats::toml::controls::{controls, Control};
 use serde::Serialize;
 use std::io::Write;
 use std::net::TcpStream;
@@ -125,7 +125,7 @@ impl Routes {
             None => {
                 let mut png = PngOptions { layer: layer.clone(), ..self.png.clone() };
                 if self.alpha {
-                    png.alpha_background = self.live.lock().scene.as_ref().map(|s| s.image.background);
+                    png.alpha_background = self.live.lock().scene.as_ref().map(|s| s.0.background);
                 }
                 match png_file(&frame.film, &png) {
                     Ok(b) => {
@@ -162,7 +162,7 @@ impl Routes {
         let Some(scene) = self.live.lock().scene.clone() else {
             return text(503, "the scene has not loaded yet");
         };
-        match explain(&scene, x, y) {
+        match explain(&scene.0, &scene.1, x, y) {
             Ok(e) => json(&e),
             Err(e) => text(400, format!("pixel {x},{y}: {e}")),
         }

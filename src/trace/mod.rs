@@ -208,7 +208,7 @@ impl<'a> Tracer<'a> {
         // cost 21 instructions of prologue and epilogue alone.
         if hit.is_none() && !R::ACTIVE && ray.is_valid() {
             self.counts.primary += 1;
-            return missed(self.scene.image.background);
+            return missed(self.scene.background);
         }
         self.trace_primary_shaded(ray, hit, rec)
     }
@@ -222,7 +222,7 @@ impl<'a> Tracer<'a> {
         if !ray.is_valid() {
             return Sample { color: Rgb::ZERO, hit: false };
         }
-        let background = self.scene.image.background;
+        let background = self.scene.background;
         self.stack.clear();
         // The eye ray is shaded first and apart, not through the stack: popping the item just
         // pushed stalled on the store (a quarter of this function's time in a render without

@@ -88,8 +88,7 @@ pub fn tiny_render(data: &[u8]) {
     } else {
         glint::scene::load(glint::scene::Input::nff(text, "fuzz.nff"), &Default::default())
     };
-    let Ok((mut s, _)) = loaded else { return };
-    let img = &mut s.image;
+    let Ok((s, mut img, _)) = loaded else { return };
     img.width = img.width.clamp(1, 8);
     img.height = img.height.clamp(1, 8);
     if img.samples > 4 {
@@ -97,9 +96,9 @@ pub fn tiny_render(data: &[u8]) {
         img.sampling = scene::Sampling::for_samples(4);
     }
     img.max_depth = img.max_depth.min(3);
-    img.crop = None;
-    let opts = glint::render::RenderOptions { threads: Some(1), ..Default::default() };
-    let Ok((film, _)) = glint::render::render(&s, &opts) else { return };
+    img.window = None;
+    img.threads = Some(1);
+    let Ok((film, _)) = glint::render::render(&s, &img, None) else { return };
     for name in film.channel_names() {
         let values = film.channel(&name).unwrap_or_default();
         // Depth is +inf where the primary ray missed, by convention; nothing else may be.

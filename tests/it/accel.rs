@@ -150,7 +150,7 @@ fn sphere_distances_match_double_precision_at_every_scale() {
 /// A one-primitive scene, to get the same surface the tracer sees.
 fn scene_of(shape: Shape) -> glint::Scene {
     let cam = glint::camera::Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 40.0).unwrap();
-    let mut b = SceneBuilder::new(cam);
+    let mut b = SceneBuilder::new(cam, Default::default());
     let m = b.default_material();
     match shape {
         Shape::Sphere(s) => b.add_sphere(s.center, s.radius, false, m),

@@ -2,22 +2,26 @@
 //! pixel itself (no sharing), against a coverage worked out by hand, against corner sampling at
 //! depth 0; its layers, its display transform, its limits and its errors.
 
+use crate::run::Pair;
 use crate::run::{glint, root};
 
-use glint::render::{render, RenderOptions};
+use glint::render::render;
+use glint::scene::RenderSettings;
 use glint::scene::{Input, LoadOptions, Sampling, Scene};
 use glint::trace::Tracer;
 use std::collections::HashSet;
 use std::path::Path;
 
-fn load(path: &str) -> Scene {
-    glint::scene::load(Input::Path(&root().join(path)), &LoadOptions::default()).unwrap().0
+fn load(path: &str) -> (Scene, glint::scene::RenderSettings) {
+    glint::scene::load(Input::Path(&root().join(path)), &LoadOptions::default())
+        .map(|(s, r, _)| (s, r))
+        .unwrap()
 }
 
-fn load_toml(text: &str) -> Scene {
+fn load_toml(text: &str) -> (Scene, glint::scene::RenderSettings) {
     glint::scene::load(Input::toml(text, "test.toml", Path::new(".")), &LoadOptions::default())
         .unwrap_or_else(|e| panic!("{e}"))
-        .0
+        .into_pair()
 }
 
 /// The display value of a linear value at exposure 0 with the clamp tone map, from IEC
@@ -35,8 +39,13 @@ fn display(c: f32) -> f32 {
 /// colour and alpha (the corners of the squares that do not split, level by level, each level's
 /// squares the quarters of the last level's that split, in order top left, top right, bottom
 /// left, bottom right), and the distinct points it rests on.
-fn reference_pixel(scene: &Scene, x: u32, y: u32, threshold: f32, depth: u32) -> ([f32; 4], usize) {
-    let img = &scene.image;
+fn reference_pixel(
+    (scene, img): (&Scene, &RenderSettings),
+    x: u32,
+    y: u32,
+    threshold: f32,
+    depth: u32,
+) -> ([f32; 4], usize) {
     let raster = scene.camera.raster(img.width, img.height, false);
     let mut tracer = Tracer::new(scene, img.max_depth);
     let step = 1u32 << depth;
@@ -80,16 +89,16 @@ fn reference_pixel(scene: &Scene, x: u32, y: u32, threshold: f32, depth: u32) ->
 #[test]
 fn every_pixel_is_the_refinement_worked_out_alone() {
     for (path, w, h) in [("scenes/whitted.toml", 48, 36), ("scenes/adaptive.toml", 40, 30)] {
-        let mut scene = load(path);
-        (scene.image.width, scene.image.height) = (w, h);
-        scene.image.sampling = Sampling::Adaptive;
-        scene.image.aov = glint::aov::AovSet::parse_list("samples").unwrap();
-        let (film, counts) = render(&scene, &RenderOptions::default()).unwrap();
+        let (scene, mut settings) = load(path);
+        (settings.width, settings.height) = (w, h);
+        settings.sampling = Sampling::Adaptive;
+        settings.layers = glint::aov::AovSet::parse_list("samples").unwrap();
+        let (film, counts) = render(&scene, &settings, None).unwrap();
         let mut all_points = 0;
         let mut refined = 0;
         for y in 0..h {
             for x in 0..w {
-                let (want, points) = reference_pixel(&scene, x, y, 0.1, 3);
+                let (want, points) = reference_pixel((&scene, &settings), x, y, 0.1, 3);
                 assert_eq!(film.get(x, y), want, "{path} pixel ({x}, {y})");
                 assert_eq!(film.layer("samples", x, y), Some(&[points as f32][..]), "{path} ({x}, {y})");
                 all_points += points;
@@ -106,15 +115,15 @@ fn every_pixel_is_the_refinement_worked_out_alone() {
 
 #[test]
 fn eye_rays_are_the_distinct_points_of_the_image() {
-    let mut scene = load("scenes/whitted.toml");
-    (scene.image.width, scene.image.height, scene.image.sampling) = (32, 24, Sampling::Adaptive);
-    scene.image.adaptive.depth = 2;
-    let (_, counts) = render(&scene, &RenderOptions::default()).unwrap();
+    let (scene, mut settings) = load("scenes/whitted.toml");
+    (settings.width, settings.height, settings.sampling) = (32, 24, Sampling::Adaptive);
+    settings.adaptive.depth = 2;
+    let (_, counts) = render(&scene, &settings, None).unwrap();
     // Every point the refinement of every pixel visits, each once.
     let step = 4u32;
     let mut points = HashSet::new();
     let raster = scene.camera.raster(32, 24, false);
-    let mut tracer = Tracer::new(&scene, scene.image.max_depth);
+    let mut tracer = Tracer::new(&scene, settings.max_depth);
     let mut color = |i: u32, j: u32| {
         let ray = scene.camera.primary_ray(&raster, i as f32 / step as f32, j as f32 / step as f32);
         tracer.trace_primary(ray).color
@@ -145,7 +154,7 @@ fn eye_rays_are_the_distinct_points_of_the_image() {
 
 /// A white wall (colour exactly 1: `ka·Ia` alone) over the left of a black image, its edge at
 /// x = 10.3 pixels of a 32 × 4 image.
-fn wall() -> Scene {
+fn wall() -> (Scene, glint::scene::RenderSettings) {
     // The camera looks down -z; pixel column px maps to u = (2 px / W - 1) tan(fov/2) W / H on
     // the plane at distance 1, so the wall at z = -1 has its edge at x = u(10.3).
     let (w, h, fov) = (32.0f64, 4.0f64, 20.0f64);
@@ -162,9 +171,9 @@ fn wall() -> Scene {
 
 #[test]
 fn an_edge_is_covered_to_an_eighth_of_a_pixel_at_depth_3() {
-    let mut scene = wall();
-    scene.image.aov = glint::aov::AovSet::parse_list("samples").unwrap();
-    let (film, _) = render(&scene, &RenderOptions::default()).unwrap();
+    let (scene, mut settings) = wall();
+    settings.layers = glint::aov::AovSet::parse_list("samples").unwrap();
+    let (film, _) = render(&scene, &settings, None).unwrap();
     for y in 0..4 {
         // Left of the edge: white; right: black; both unrefined (their four corners alone).
         assert_eq!(film.get(9, y), [1.0; 4]);
@@ -183,33 +192,33 @@ fn an_edge_is_covered_to_an_eighth_of_a_pixel_at_depth_3() {
 
 #[test]
 fn depth_zero_is_corner_sampling_and_threads_do_not_matter() {
-    let mut scene = load("scenes/whitted.toml");
-    (scene.image.width, scene.image.height) = (40, 30);
-    scene.image.aov = glint::aov::AovSet::all();
-    scene.image.sampling = Sampling::Corners;
-    let corners = render(&scene, &RenderOptions::default()).unwrap().0;
-    scene.image.sampling = Sampling::Adaptive;
-    scene.image.adaptive.depth = 0;
-    let depth0 = render(&scene, &RenderOptions::default()).unwrap().0;
+    let (scene, mut settings) = load("scenes/whitted.toml");
+    (settings.width, settings.height) = (40, 30);
+    settings.layers = glint::aov::AovSet::all();
+    settings.sampling = Sampling::Corners;
+    let corners = render(&scene, &settings, None).unwrap().0;
+    settings.sampling = Sampling::Adaptive;
+    settings.adaptive.depth = 0;
+    let depth0 = render(&scene, &settings, None).unwrap().0;
     assert_eq!(depth0.pixels, corners.pixels);
     for layer in ["diffuse", "light1", "N", "Z", "shadow"] {
         for (x, y) in [(3, 4), (20, 20), (39, 29)] {
             assert_eq!(depth0.layer(layer, x, y), corners.layer(layer, x, y), "{layer} ({x}, {y})");
         }
     }
-    scene.image.adaptive.depth = 4;
-    let one = render(&scene, &RenderOptions { threads: Some(1), ..Default::default() }).unwrap();
-    let three = render(&scene, &RenderOptions { threads: Some(3), ..Default::default() }).unwrap();
+    settings.adaptive.depth = 4;
+    let one = render(&scene, &RenderSettings { threads: Some(1), ..settings }, None).unwrap();
+    let three = render(&scene, &RenderSettings { threads: Some(3), ..settings }, None).unwrap();
     assert_eq!(one.0, three.0);
     assert_eq!(one.1.total(), three.1.total());
 }
 
 #[test]
 fn term_layers_average_as_the_beauty_does() {
-    let mut scene = load("scenes/whitted.toml");
-    (scene.image.width, scene.image.height, scene.image.sampling) = (40, 30, Sampling::Adaptive);
-    scene.image.aov = glint::aov::AovSet::all();
-    let film = render(&scene, &RenderOptions::default()).unwrap().0;
+    let (scene, mut settings) = load("scenes/whitted.toml");
+    (settings.width, settings.height, settings.sampling) = (40, 30, Sampling::Adaptive);
+    settings.layers = glint::aov::AovSet::all();
+    let film = render(&scene, &settings, None).unwrap().0;
     let terms = ["ambient", "diffuse", "specular", "reflected", "refracted", "background"];
     for y in 0..30 {
         for x in 0..40 {

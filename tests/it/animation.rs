@@ -2,7 +2,7 @@
 //! and outside them; a frame's render equal to the render of the same file with those values as
 //! `--set`, bit for bit; frame sequences on the command line; keys in error at their location.
 
-use glint::scene::toml::animation;
+use glint::scene::formats::toml::animation;
 use glint::scene::Source;
 use std::path::Path;
 use std::process::Command;
@@ -72,7 +72,7 @@ value = 64
 
 fn sets(frame: u32) -> Vec<String> {
     let src = Source { file: "a.toml", text: SCENE };
-    let def = glint::scene::toml::build::parse(&src).unwrap().animation.unwrap();
+    let def = glint::scene::formats::toml::build::parse(&src).unwrap().animation.unwrap();
     let a = animation::read(&src, &def).unwrap();
     assert_eq!(a.frames, 11);
     a.sets(frame, &src).unwrap().into_iter().map(|s| s.line).collect()
@@ -257,8 +257,9 @@ fn frames_share_the_bvh_where_only_camera_lights_or_materials_move() {
         (0..4)
             .map(|f| {
                 let opts = LoadOptions { frame: Some(f), reuse: Some(reuse.clone()), ..Default::default() };
-                let (scene, report) = load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap();
-                let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+                let (scene, settings, report) =
+                    load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap();
+                let film = glint::render::render(&scene, &settings, None).unwrap().0;
                 reuse.keep(scene);
                 (report.bvh_reused, film.pixels)
             })
@@ -266,8 +267,8 @@ fn frames_share_the_bvh_where_only_camera_lights_or_materials_move() {
     };
     let alone = |text: &str, f: u32| {
         let opts = LoadOptions { frame: Some(f), ..Default::default() };
-        let scene = load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap().0;
-        glint::render::render(&scene, &Default::default()).unwrap().0.pixels
+        let (scene, settings, _) = load(Input::toml(text, "k.toml", Path::new(".")), &opts).unwrap();
+        glint::render::render(&scene, &settings, None).unwrap().0.pixels
     };
     for (path, from, to) in [
         ("camera.eye", "[0.0, 1.0, 6.0]", "[3.0, 2.0, 5.0]"),

@@ -1,24 +1,25 @@
 //! Every term of the model as its own layer: the term layers sum to the beauty, the light layers
 //! to the local term; geometric layers by hand; the EXR holds them by name; PNG display options.
 
+use crate::run::Pair;
 use glint::aov::AovSet;
 use glint::scene::Scene;
 use std::path::Path;
 
-fn scene(name: &str) -> Scene {
+fn scene(name: &str) -> (Scene, glint::scene::RenderSettings) {
     glint::scene::load(
         glint::scene::Input::Path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)),
         &Default::default(),
     )
     .unwrap()
-    .0
+    .into_pair()
 }
 
-fn render_all(mut s: Scene, w: u32, h: u32) -> glint::Film {
-    s.image.aov = AovSet::all();
-    s.image.width = w;
-    s.image.height = h;
-    glint::render::render(&s, &Default::default()).unwrap().0
+fn render_all((s, mut settings): (Scene, glint::scene::RenderSettings), w: u32, h: u32) -> glint::Film {
+    settings.layers = AovSet::all();
+    settings.width = w;
+    settings.height = h;
+    glint::render::render(&s, &settings, None).unwrap().0
 }
 
 fn sum_of(film: &glint::Film, names: &[&str], x: u32, y: u32) -> [f32; 3] {
@@ -70,10 +71,10 @@ fn assert_terms_sum_to_beauty(film: &glint::Film, what: &str) {
 fn term_layers_sum_to_the_beauty() {
     assert_terms_sum_to_beauty(&render_all(scene("whitted.toml"), 64, 48), "whitted");
     assert_terms_sum_to_beauty(&render_all(scene("lights.toml"), 48, 36), "lights");
-    let mut s = scene("glass_fresnel.toml");
-    s.image.samples = 4;
-    s.image.sampling = glint::scene::Sampling::Stratified;
-    assert_terms_sum_to_beauty(&render_all(s, 32, 24), "glass_fresnel, 4 samples");
+    let (s, mut settings) = scene("glass_fresnel.toml");
+    settings.samples = 4;
+    settings.sampling = glint::scene::Sampling::Stratified;
+    assert_terms_sum_to_beauty(&render_all((s, settings), 32, 24), "glass_fresnel, 4 samples");
     assert_terms_sum_to_beauty(&render_all(scene("spd_mini.nff"), 40, 40), "spd_mini, corners");
 }
 
@@ -116,10 +117,10 @@ center = [0.0, 0.0, -3.0]
 radius = 1.0
 material = "m"
 "#;
-    let (s, _) =
+    let (s, settings, _) =
         glint::scene::load(glint::scene::Input::toml(toml, "t.toml", Path::new(".")), &Default::default())
             .unwrap();
-    let film = glint::render::render(&s, &Default::default()).unwrap().0;
+    let film = glint::render::render(&s, &settings, None).unwrap().0;
     assert!((film.layer("Z", 1, 1).unwrap()[0] - 2.0).abs() < 1e-6);
     assert_eq!(film.layer("Z", 0, 0).unwrap()[0], f32::INFINITY);
     let n = film.layer("N", 1, 1).unwrap();
@@ -184,16 +185,15 @@ fn the_exr_holds_every_layer_by_name_and_png_shows_one() {
     sorted.sort();
     assert_eq!(names, sorted, "channels must be sorted");
     // The same render in the library: the EXR's diffuse.G is the film's, and the PNG is its sRGB.
-    let mut s = glint::scene::load(
+    let (s, mut settings, _) = glint::scene::load(
         glint::scene::Input::toml(glint::scene::DEFAULT_SCENE, "w", Path::new(".")),
         &Default::default(),
     )
-    .unwrap()
-    .0;
-    s.image.width = 32;
-    s.image.height = 24;
-    s.image.aov = AovSet::all();
-    let film = glint::render::render(&s, &Default::default()).unwrap().0;
+    .unwrap();
+    settings.width = 32;
+    settings.height = 24;
+    settings.layers = AovSet::all();
+    let film = glint::render::render(&s, &settings, None).unwrap().0;
     let ch = exr.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == "diffuse.G").unwrap();
     let exr::prelude::FlatSamples::F32(v) = &ch.sample_data else { panic!() };
     assert_eq!(v, &film.channel("diffuse.G").unwrap());

@@ -7,8 +7,17 @@ use glint::render::render;
 use glint::scene::{load, Input, LoadOptions};
 use std::path::Path;
 
-fn scene(text: &str) -> glint::Scene {
-    load(Input::toml(text, "a.toml", Path::new(".")), &LoadOptions::default()).unwrap().0
+fn scene(text: &str) -> (glint::Scene, glint::scene::RenderSettings) {
+    load(Input::toml(text, "a.toml", Path::new(".")), &LoadOptions::default())
+        .map(|(s, r, _)| (s, r))
+        .unwrap()
+}
+
+/// Renders a scene with its file's settings.
+fn render_pair(
+    (scene, settings): &(glint::Scene, glint::scene::RenderSettings),
+) -> Result<(glint::Film, glint::trace::RayCounts), String> {
+    render(scene, settings, None)
 }
 
 fn error(text: &str) -> String {
@@ -35,24 +44,18 @@ fn spheres(light: &str) -> String {
 
 #[test]
 fn a_tiny_area_light_renders_as_the_point_light_at_its_centre() {
-    let point = render(
-        &scene(&spheres(
-            "[[point_light]]\nposition = [2.0, 5.0, 3.0]\nintensity = [1.0, 0.9, 0.8]\nattenuation = [1.0, 0.02, 0.01]\n",
-        )),
-        &Default::default(),
-    )
+    let point = render_pair(&scene(&spheres(
+        "[[point_light]]\nposition = [2.0, 5.0, 3.0]\nintensity = [1.0, 0.9, 0.8]\nattenuation = [1.0, 0.02, 0.01]\n",
+    )))
     .unwrap()
     .0;
     for shape in [
         "center = [2.0, 5.0, 3.0]\nradius = 0.0005",
         "corner = [1.9995, 5.0, 2.9995]\nedge1 = [0.001, 0.0, 0.0]\nedge2 = [0.0, 0.0, 0.001]",
     ] {
-        let area = render(
-            &scene(&spheres(&format!(
-                "[[area_light]]\n{shape}\nintensity = [1.0, 0.9, 0.8]\nattenuation = [1.0, 0.02, 0.01]\nsamples = 9\n"
-            ))),
-            &Default::default(),
-        )
+        let area = render_pair(&scene(&spheres(&format!(
+            "[[area_light]]\n{shape}\nintensity = [1.0, 0.9, 0.8]\nattenuation = [1.0, 0.02, 0.01]\nsamples = 9\n"
+        ))))
         .unwrap()
         .0;
         let mut worst = 0.0f32;
@@ -77,8 +80,8 @@ fn shadow_row(occluder: &str, light: &str) -> Vec<(f64, f32)> {
          [[quad]]\ncorner = [-50.0, 0.0, 50.0]\nedge1 = [100.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, -100.0]\nmaterial = \"floor\"\n\
          {occluder}\n{light}"
     );
-    let s = scene(&text);
-    let film = render(&s, &Default::default()).unwrap().0;
+    let (s, settings) = scene(&text);
+    let film = render(&s, &settings, None).unwrap().0;
     (0..800).map(|x| ((x as f64 + 0.5 - 400.0) * 0.01, film.layer("shadow", x, 0).unwrap()[0])).collect()
 }
 
@@ -152,9 +155,9 @@ fn layers_and_explain_show_an_area_light_as_one_light() {
         "width = 64\nheight = 48",
         "width = 64\nheight = 48\naov = [\"lights\", \"shadow\", \"diffuse\", \"specular\"]",
     );
-    let s = scene(&text);
+    let (s, settings) = scene(&text);
     assert_eq!(s.lights.len(), 2);
-    let film = render(&s, &Default::default()).unwrap().0;
+    let film = render(&s, &settings, None).unwrap().0;
     let close = |a: [f32; 3], b: [f32; 3], what: &str| {
         for k in 0..3 {
             assert!((a[k] - b[k]).abs() <= 2e-5 * a[k].abs().max(1.0), "{what}: {a:?} vs {b:?}");
@@ -162,7 +165,7 @@ fn layers_and_explain_show_an_area_light_as_one_light() {
     };
     let mut penumbra = 0;
     for (x, y) in (0..12).flat_map(|j| (0..16).map(move |i| (4 * i + 1, 4 * j + 2))) {
-        let e = explain(&s, x, y).unwrap();
+        let e = explain(&s, &settings, x, y).unwrap();
         let px = film.get(x, y);
         close(e.color, [px[0], px[1], px[2]], "explain's colour is the render's");
         let Some(h) = e.samples[0].ray.hit.as_ref() else { continue };
@@ -241,20 +244,20 @@ fn an_unshadowed_area_light_has_s_exactly_one() {
             "[[area_light]]\ncorner = [-1.0, 6.0, -1.0]\nedge1 = [2.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, 2.0]\n\
              intensity = [1.0, 1.0, 1.0]\nsamples = {samples}\n"
         );
-        let mut s = scene(&format!(
+        let (s, mut settings) = scene(&format!(
             "[image]\nwidth = 16\nheight = 12\naov = [\"shadow\"]\n[camera]\neye = [0.0, 3.0, 8.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 30\n\
              [material.floor]\nkd = [0.7, 0.7, 0.7]\n\
              [[quad]]\ncorner = [-100.0, 0.0, 100.0]\nedge1 = [200.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, -200.0]\nmaterial = \"floor\"\n{light}"
         ));
-        let film = render(&s, &Default::default()).unwrap().0;
+        let film = render(&s, &settings, None).unwrap().0;
         for y in 0..12 {
             for x in 0..16 {
                 let v = film.layer("shadow", x, y).unwrap();
                 assert_eq!(v[..3], [1.0, 1.0, 1.0], "{samples} points, ({x}, {y}): S = {v:?}");
             }
         }
-        s.image.aov = Default::default();
-        let e = explain(&s, 8, 6).unwrap();
+        settings.layers = Default::default();
+        let e = explain(&s, &settings, 8, 6).unwrap();
         let h = e.samples[0].ray.hit.as_ref().unwrap();
         let LightEntry::Area(a) = &h.lights[0] else { panic!("an area light") };
         assert_eq!(a.shadow, [1.0; 3], "{samples} points: explain's S");

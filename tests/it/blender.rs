@@ -7,14 +7,14 @@ use std::path::Path;
 
 #[test]
 fn the_exported_scene_has_blenders_silhouette_from_its_camera() {
-    let (mut scene, report) =
+    let (scene, mut settings, report) =
         load(Input::Path(Path::new("scenes/gltf/blender_objects.glb")), &LoadOptions::default()).unwrap();
     assert!(report.summary.iter().any(|l| l.contains("1 camera(s), 3 light(s)")), "{:?}", report.summary);
     // The camera's aspect ratio (16:9) gives the image its shape: Blender rendered 320 × 180.
-    assert_eq!((scene.image.width, scene.image.height), (640, 360));
-    scene.image.width = 320;
-    scene.image.height = 180;
-    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
+    assert_eq!((settings.width, settings.height), (640, 360));
+    settings.width = 320;
+    settings.height = 180;
+    let (film, _) = glint::render::render(&scene, &settings, None).unwrap();
     let blender = image::open("scenes/gltf/blender_silhouette.png").unwrap().to_rgba8();
     assert_eq!(blender.dimensions(), (320, 180));
     let (mut both, mut either, mut differ) = (0, 0, 0);

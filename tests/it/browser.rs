@@ -175,8 +175,8 @@ fn the_page_shows_the_image_explains_a_click_and_follows_a_control() {
         format: glint::scene::Format::Toml,
         base: dir.path(),
     };
-    let (scene, _) = glint::scene::load(input, &Default::default()).unwrap();
-    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
+    let (scene, settings, _) = glint::scene::load(input, &Default::default()).unwrap();
+    let (film, _) = glint::render::render(&scene, &settings, None).unwrap();
     let p = film.get(x, y);
     let colour: Vec<f32> = shown[1].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect();
     assert_eq!(colour, vec![p[0], p[1], p[2]], "the page's colour of pixel {pixel} is the render's");

@@ -4,12 +4,12 @@
 use glint::scene::{load, Format, Input, LoadOptions};
 use std::path::Path;
 
-fn scene(camera: &str) -> glint::Scene {
+fn scene(camera: &str) -> (glint::Scene, glint::scene::RenderSettings) {
     let text = format!(
         "[image]\nwidth = 40\nheight = 30\naov = [\"Z\"]\n[camera]\n{camera}\n[[sphere]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\n"
     );
     let input = Input::Text { text: &text, label: "o.toml", format: Format::Toml, base: Path::new(".") };
-    load(input, &LoadOptions::default()).unwrap().0
+    load(input, &LoadOptions::default()).map(|(s, r, _)| (s, r)).unwrap()
 }
 
 #[test]
@@ -17,10 +17,10 @@ fn orthographic_depth_is_the_plane_to_the_sphere() {
     // The image spans 3 units high and 4 wide (40 × 30 pixels of 0.1): pixel (x, y)'s ray leaves
     // the plane z = 5 at u = (x + 0.5 - 20)·0.1, v = (15 - y - 0.5)·0.1 and meets the unit sphere
     // at t = 5 - sqrt(1 - u² - v²) where u² + v² < 1.
-    let s = scene(
+    let (s, settings) = scene(
         "eye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nprojection = \"orthographic\"\northo_height = 3.0",
     );
-    let (film, _) = glint::render::render(&s, &Default::default()).unwrap();
+    let (film, _) = glint::render::render(&s, &settings, None).unwrap();
     let (mut hits, mut expected_hits) = (0, 0);
     for y in 0..30u32 {
         for x in 0..40u32 {

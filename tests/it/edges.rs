@@ -146,10 +146,10 @@ fn the_stats_file_is_an_output_too() {
 #[test]
 fn a_light_layer_holds_that_light_alone() {
     use glint::aov::AovSet;
-    let (mut s, _) = glint::scene::load(glint::scene::Input::Default, &Default::default()).unwrap();
-    (s.image.width, s.image.height) = (8, 6);
-    s.image.aov = AovSet::parse_list("light1").unwrap();
-    let (film, _) = glint::render::render(&s, &Default::default()).unwrap();
+    let (s, mut settings, _) = glint::scene::load(glint::scene::Input::Default, &Default::default()).unwrap();
+    (settings.width, settings.height) = (8, 6);
+    settings.layers = AovSet::parse_list("light1").unwrap();
+    let (film, _) = glint::render::render(&s, &settings, None).unwrap();
     let names: Vec<&str> = film.layers.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(names, ["light1"]);
     assert!(AovSet::parse_list("light3").unwrap().check_lights(2).is_err());

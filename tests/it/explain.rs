@@ -3,6 +3,7 @@
 //! model, its sources, its errors.
 
 use crate::run::root;
+use crate::run::Pair;
 
 use crate::common;
 
@@ -12,10 +13,10 @@ use glint::scene::{Input, LoadOptions, Sampling, Scene};
 use std::path::Path;
 use std::process::Command;
 
-fn load_toml(text: &str, dir: &Path) -> Scene {
+fn load_toml(text: &str, dir: &Path) -> (Scene, glint::scene::RenderSettings) {
     glint::scene::load(Input::toml(text, "t.toml", dir), &LoadOptions::default())
         .unwrap_or_else(|e| panic!("{e}"))
-        .0
+        .into_pair()
 }
 
 /// A scene with every term: a mirror, glass with the Fresnel equation (a sphere, and a
@@ -118,11 +119,11 @@ scale = 0.9
 
 const TET: &str = "v 0 0 0\nv 1 0 0\nv 0 0 -1\nv 0.3 1 -0.3\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 1 3 2\n";
 
-fn every_term() -> (tempfile::TempDir, Scene) {
+fn every_term() -> (tempfile::TempDir, Scene, glint::scene::RenderSettings) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("tet.obj"), TET).unwrap();
-    let s = load_toml(EVERY_TERM, dir.path());
-    (dir, s)
+    let (s, settings) = load_toml(EVERY_TERM, dir.path());
+    (dir, s, settings)
 }
 
 fn close(a: [f32; 3], b: [f32; 3], what: &str) {
@@ -180,12 +181,12 @@ fn check_ray(r: &RayNode, seen: &mut [usize; 6]) {
 
 #[test]
 fn every_pixel_keeps_the_invariants_and_the_render_colour() {
-    let (_dir, scene) = every_term();
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    let (_dir, scene, settings) = every_term();
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     let mut seen = [0usize; 6];
     for y in 0..30 {
         for x in 0..40 {
-            let e = explain(&scene, x, y).unwrap();
+            let e = explain(&scene, &settings, x, y).unwrap();
             let p = film.get(x, y);
             assert_eq!(e.color, [p[0], p[1], p[2]], "({x}, {y}) is the render's colour");
             assert_eq!(render_sum(&e), e.color, "({x}, {y}): the render's sum of the samples");
@@ -200,14 +201,14 @@ fn every_pixel_keeps_the_invariants_and_the_render_colour() {
 
 #[test]
 fn every_sampling_mode_gives_the_exr_value() {
-    let (_dir, mut scene) = every_term();
+    let (_dir, scene, mut settings) = every_term();
     for (sampling, samples) in
         [(Sampling::Centre, 1), (Sampling::Stratified, 5), (Sampling::Corners, 1), (Sampling::Adaptive, 1)]
     {
-        (scene.image.sampling, scene.image.samples) = (sampling, samples);
-        let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+        (settings.sampling, settings.samples) = (sampling, samples);
+        let film = glint::render::render(&scene, &settings, None).unwrap().0;
         for (x, y) in [(0, 0), (13, 17), (20, 9), (39, 29), (25, 22)] {
-            let e = explain(&scene, x, y).unwrap();
+            let e = explain(&scene, &settings, x, y).unwrap();
             let p = film.get(x, y);
             assert_eq!(e.color, [p[0], p[1], p[2]], "{sampling:?} ({x}, {y})");
             let n = match sampling {
@@ -243,13 +244,13 @@ fn render_sum(e: &glint::explain::PixelExplanation) -> [f32; 3] {
 fn stratified_samples_sum_exactly_where_the_weights_do_not() {
     // 3 and 5 samples: a weight of 1/3 or 1/5 is not exact, so Σ weight·color misses the
     // render's value by an ULP on some pixels; the document's own sum never does.
-    let (_dir, mut scene) = every_term();
+    let (_dir, scene, mut settings) = every_term();
     for n in [3, 5, 7] {
-        (scene.image.sampling, scene.image.samples) = (Sampling::Stratified, n);
-        let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+        (settings.sampling, settings.samples) = (Sampling::Stratified, n);
+        let film = glint::render::render(&scene, &settings, None).unwrap().0;
         for y in (0..30).step_by(3) {
             for x in 0..40 {
-                let e = explain(&scene, x, y).unwrap();
+                let e = explain(&scene, &settings, x, y).unwrap();
                 let p = film.get(x, y);
                 assert_eq!(render_sum(&e), [p[0], p[1], p[2]], "{n} samples, ({x}, {y})");
             }
@@ -259,11 +260,11 @@ fn stratified_samples_sum_exactly_where_the_weights_do_not() {
 
 #[test]
 fn the_terms_are_the_layers_of_a_one_sample_render() {
-    let (_dir, mut scene) = every_term();
-    scene.image.aov = glint::aov::AovSet::all();
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    let (_dir, scene, mut settings) = every_term();
+    settings.layers = glint::aov::AovSet::all();
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     for (x, y) in [(13, 17), (20, 20), (25, 22), (8, 25)] {
-        let e = explain(&scene, x, y).unwrap();
+        let e = explain(&scene, &settings, x, y).unwrap();
         let h = e.samples[0].ray.hit.as_ref().expect("a hit");
         let layer = |name: &str| -> [f32; 3] {
             let v = film.layer(name, x, y).unwrap();
@@ -312,12 +313,12 @@ fn colours_follow_the_reference_model() {
         Prim::Sphere { c: [-0.8, 0.8, 0.0], r: 0.8, mat: 1 },
         Prim::Sphere { c: [0.9, 0.5, 0.8], r: 0.5, mat: 2 },
     ];
-    let scene = load_toml(&s.to_toml(), Path::new("."));
+    let (scene, settings) = load_toml(&s.to_toml(), Path::new("."));
     let reference = s.render();
     let mut bad = 0;
     for y in 0..24 {
         for x in 0..32 {
-            let e = explain(&scene, x, y).unwrap();
+            let e = explain(&scene, &settings, x, y).unwrap();
             let want = reference[(y * 32 + x) as usize];
             if (0..3).any(|k| (e.samples[0].color[k] as f64 - want[k]).abs() > 1e-3) {
                 bad += 1;

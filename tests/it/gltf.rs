@@ -60,7 +60,7 @@ fn square(half: f32) -> (Vec<u8>, serde_json::Value, serde_json::Value) {
     (bin, views, accessors)
 }
 
-fn load_file(path: &Path) -> Result<(glint::Scene, glint::scene::LoadReport), String> {
+fn load_file(path: &Path) -> Result<glint::scene::Loaded, String> {
     load(Input::Path(path), &LoadOptions::default()).map_err(|e| e.to_string())
 }
 
@@ -139,7 +139,7 @@ fn bad_lights_strides_and_aspect_ratios_are_errors_at_their_json_paths() {
         d["extensions"]["KHR_lights_punctual"]["lights"][0] =
             json!({"type": "spot", "spot": {"innerConeAngle": 0.7, "outerConeAngle": 0.5}})
     });
-    let (_, report) = load_file(&path).unwrap();
+    let (_, _, report) = load_file(&path).unwrap();
     assert!(
         report.warnings.iter().any(
             |w| w.contains(&format!("{light}.spot: innerConeAngle 0.7 is wider than outerConeAngle 0.5"))
@@ -186,10 +186,9 @@ fn by_hand(kd: [f64; 3], emission: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|c| emission[c] + kd[c] * ip[c] * n_dot_l / d2)
 }
 
-fn assert_pixel(scene: &mut glint::Scene, want: [f64; 3]) {
-    scene.image.width = 64;
-    scene.image.height = 64;
-    let (film, _) = glint::render::render(scene, &Default::default()).unwrap();
+fn assert_pixel((scene, settings): &(glint::Scene, glint::scene::RenderSettings), want: [f64; 3]) {
+    let settings = glint::scene::RenderSettings { width: 64, height: 64, ..*settings };
+    let (film, _) = glint::render::render(scene, &settings, None).unwrap();
     let got = film.get(40, 20);
     for c in 0..3 {
         assert!(
@@ -205,13 +204,13 @@ fn assert_pixel(scene: &mut glint::Scene, want: [f64; 3]) {
 fn a_pixel_of_camera_light_and_material_is_the_model_by_hand() {
     let dir = tempfile::tempdir().unwrap();
     let path = hand_scene(dir.path());
-    let (mut scene, report) = load_file(&path).unwrap();
-    assert_eq!((scene.image.width, scene.image.height), (640, 640), "640 wide at the camera's aspect ratio");
+    let (scene, settings, report) = load_file(&path).unwrap();
+    assert_eq!((settings.width, settings.height), (640, 640), "640 wide at the camera's aspect ratio");
     assert!(report.summary.iter().any(|l| l.contains("1 camera(s), 1 light(s)")), "{:?}", report.summary);
     // kd = (0.8, 0.4, 0.2): no metal, roughness 1 (so ks = 0); no ambient light (glTF has none).
-    assert_pixel(&mut scene, by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
     // The material keeps its glTF name (explain shows it).
     assert!(scene.material_names.iter().any(|n| n == "Clay"));
+    assert_pixel(&(scene, settings), by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
 }
 
 #[test]
@@ -256,10 +255,10 @@ fn the_base_colour_texture_multiplies_the_factor() {
     });
     let path = dir.path().join("tex.glb");
     std::fs::write(&path, glb(&doc, &bin)).unwrap();
-    let (mut scene, _) = load_file(&path).unwrap();
+    let (scene, settings, _) = load_file(&path).unwrap();
     let srgb = |c: f64| if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
     let texel = [srgb(1.0), srgb(128.0 / 255.0), srgb(0.0)];
-    assert_pixel(&mut scene, by_hand([0.8 * texel[0], 0.4 * texel[1], 0.2 * texel[2]], [0.0; 3]));
+    assert_pixel(&(scene, settings), by_hand([0.8 * texel[0], 0.4 * texel[1], 0.2 * texel[2]], [0.0; 3]));
 }
 
 #[test]
@@ -271,17 +270,19 @@ fn a_toml_scene_places_gltf_content_and_overrides_its_materials_by_name() {
     };
     let load_toml = |text: &str, sets: &[&str]| {
         let opts = LoadOptions { sets: sets.iter().map(|s| s.to_string()).collect(), ..Default::default() };
-        load(Input::toml(text, "s.toml", dir.path()), &opts).map(|(s, _)| s).map_err(|e| e.to_string())
+        load(Input::toml(text, "s.toml", dir.path()), &opts)
+            .map(|(s, r, _)| (s, r))
+            .map_err(|e| e.to_string())
     };
     // Moved as a whole, camera and all: the same picture.
-    let mut moved = load_toml(&toml("translate = [3.0, -1.0, 2.0]\nrotate = [0.0, 90.0, 0.0]"), &[]).unwrap();
-    assert_pixel(&mut moved, by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
+    let moved = load_toml(&toml("translate = [3.0, -1.0, 2.0]\nrotate = [0.0, 90.0, 0.0]"), &[]).unwrap();
+    assert_pixel(&moved, by_hand([0.8, 0.4, 0.2], [0.05, 0.0, 0.0]));
     // The scene's material of the same name replaces the file's (its emission with it).
     let text = toml("[material.\"Clay\"]\nkd = [0.2, 0.2, 0.2]\nks = 0.0");
-    assert_pixel(&mut load_toml(&text, &[]).unwrap(), by_hand([0.2, 0.2, 0.2], [0.0; 3]));
+    assert_pixel(&load_toml(&text, &[]).unwrap(), by_hand([0.2, 0.2, 0.2], [0.0; 3]));
     // --set reaches it through TOML's quoted keys.
-    let mut set = load_toml(&text, &["material.\"Clay\".kd=[0.4, 0.1, 0.0]"]).unwrap();
-    assert_pixel(&mut set, by_hand([0.4, 0.1, 0.0], [0.0; 3]));
+    let set = load_toml(&text, &["material.\"Clay\".kd=[0.4, 0.1, 0.0]"]).unwrap();
+    assert_pixel(&set, by_hand([0.4, 0.1, 0.0], [0.0; 3]));
     // The file's camera and the scene's own cannot both be taken.
     let both =
         format!("{}[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n", toml(""));
@@ -289,7 +290,7 @@ fn a_toml_scene_places_gltf_content_and_overrides_its_materials_by_name() {
     assert!(e.contains("use_camera") && e.contains("[camera]"), "{e}");
     // Without use_lights the file's light stays out: only the emission is left.
     let text = "[image]\nwidth = 64\nheight = 64\n[[gltf]]\nfile = \"one.glb\"\nuse_camera = true\n";
-    assert_pixel(&mut load_toml(text, &[]).unwrap(), [0.05, 0.0, 0.0]);
+    assert_pixel(&load_toml(text, &[]).unwrap(), [0.05, 0.0, 0.0]);
     let e = load_toml("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[gltf]]\nfile = \"none.glb\"\n", &[]).err().unwrap_or_default();
     assert!(e.contains("s.toml:") && e.contains("none.glb"), "{e}");
 }
@@ -319,7 +320,7 @@ fn instances_land_where_the_matrix_product_says() {
     });
     let path = dir.path().join("two.gltf");
     std::fs::write(&path, doc.to_string()).unwrap();
-    let (mut scene, report) = load_file(&path).unwrap();
+    let (scene, mut settings, report) = load_file(&path).unwrap();
     assert!(
         report.summary.iter().any(|l| l.contains("1 of them instanced (2 instance(s))")),
         "{:?}",
@@ -328,9 +329,9 @@ fn instances_land_where_the_matrix_product_says() {
     assert_eq!(scene.instances.len(), 2);
     // The orthographic camera spans 10 × 10 units: 100 × 100 pixels of 0.1, world (x, y) at
     // pixel ((x + 5)·10, (5 - y)·10).
-    scene.image.width = 100;
-    scene.image.height = 100;
-    let (film, _) = glint::render::render(&scene, &Default::default()).unwrap();
+    settings.width = 100;
+    settings.height = 100;
+    let (film, _) = glint::render::render(&scene, &settings, None).unwrap();
     let covered = |x: u32, y: u32| film.get(x, y)[3] > 0.5;
     for (x, y) in [(90, 30), (88, 28), (91, 31), (70, 70), (68, 68), (71, 71)] {
         assert!(covered(x, y), "pixel ({x}, {y}) inside an instance");

@@ -1,18 +1,15 @@
 //! OBJ meshes through the scene file: transforms, normals, and what is dropped.
 
+use crate::run::Pair;
 use glam::{vec3a, Vec3A};
 use glint::geometry::{Ray, Shape};
 
-fn load(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> glint::Scene {
-    load_reported(dir, obj, mesh_keys).0
+fn load(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> (glint::Scene, glint::scene::RenderSettings) {
+    load_reported(dir, obj, mesh_keys).into_pair()
 }
 
 /// The scene of a camera and `obj` as its one mesh, with what loading it reported.
-fn load_reported(
-    dir: &std::path::Path,
-    obj: &str,
-    mesh_keys: &str,
-) -> (glint::Scene, glint::scene::LoadReport) {
+fn load_reported(dir: &std::path::Path, obj: &str, mesh_keys: &str) -> glint::scene::Loaded {
     std::fs::write(dir.join("m.obj"), obj).unwrap();
     let toml = format!(
         "[camera]\neye = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n[[mesh]]\nfile = \"m.obj\"\n{mesh_keys}\n"
@@ -35,7 +32,7 @@ fn near(a: Vec3A, b: Vec3A) -> bool {
 #[test]
 fn transform_is_scale_then_rotate_xyz_then_translate() {
     let dir = tempfile::tempdir().unwrap();
-    let s = load(
+    let (s, _) = load(
         dir.path(),
         "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n",
         "scale = 2.0\nrotate = [0.0, 90.0, 0.0]\ntranslate = [1.0, 0.0, 0.0]",
@@ -48,7 +45,7 @@ fn transform_is_scale_then_rotate_xyz_then_translate() {
 
     // Rotations compose x first, then y, then z: (0,0,1) by x 90° -> (0,-1,0), by y 90° stays,
     // by z 90° -> (1,0,0).
-    let s = load(dir.path(), "v 0 0 1\nv 0 1 0\nv 1 0 0\nf 1 2 3\n", "rotate = [90.0, 90.0, 90.0]");
+    let (s, _) = load(dir.path(), "v 0 0 1\nv 0 1 0\nv 1 0 0\nf 1 2 3\n", "rotate = [90.0, 90.0, 90.0]");
     assert!(near(tri(&s, 0)[0], vec3a(1.0, 0.0, 0.0)), "{:?}", tri(&s, 0)[0]);
 }
 
@@ -57,8 +54,8 @@ fn mirroring_keeps_the_outward_normal() {
     let dir = tempfile::tempdir().unwrap();
     // Counter-clockwise seen from +z: the winding normal is +z.
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-    let plain = load(dir.path(), obj, "");
-    let mirrored = load(dir.path(), obj, "scale = [-1.0, 1.0, 1.0]");
+    let (plain, _) = load(dir.path(), obj, "");
+    let (mirrored, _) = load(dir.path(), obj, "scale = [-1.0, 1.0, 1.0]");
     for s in [plain, mirrored] {
         let Shape::Triangle(t) = s.shapes()[0] else { panic!() };
         assert!(t.cross().z > 0.0, "normal {:?}", t.cross());
@@ -70,7 +67,7 @@ fn vertex_normals_are_interpolated() {
     let dir = tempfile::tempdir().unwrap();
     // A triangle in z = 0 whose vertex normals lean: at the centroid the mean of the three.
     let obj = "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn 1 0 1\nvn -1 0 1\nvn 0 1 1\nf 1//1 2//2 3//3\n";
-    let s = load(dir.path(), obj, "");
+    let (s, _) = load(dir.path(), obj, "");
     let centroid = vec3a(0.0, -1.0 / 3.0, 0.0);
     let ray = Ray::new(centroid + Vec3A::Z, -Vec3A::Z);
     let hit = s.accel.closest_hit(&ray).expect("hit");
@@ -82,7 +79,7 @@ fn vertex_normals_are_interpolated() {
     assert!(near(surf.ns, n), "{:?} vs {n:?}", surf.ns);
     assert!(near(surf.ng, Vec3A::Z));
     // Without vn lines the face normal is used.
-    let flat = load(dir.path(), "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n", "");
+    let (flat, _) = load(dir.path(), "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n", "");
     let hit = flat.accel.closest_hit(&ray).unwrap();
     assert_eq!(flat.surface(&hit, &ray).ns, flat.surface(&hit, &ray).ng);
 }
@@ -91,7 +88,7 @@ fn vertex_normals_are_interpolated() {
 fn degenerate_and_non_finite_triangles_are_dropped_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv nan 0 0\nf 1 2 3\nf 1 2 4\nf 1 5 3\n";
-    let (s, report) = load_reported(dir.path(), obj, "");
+    let (s, _, report) = load_reported(dir.path(), obj, "");
     assert_eq!(s.shapes().len(), 1);
     assert_eq!(report.warnings.len(), 1);
     assert!(report.warnings[0].contains("dropped 2 degenerate"), "{}", report.warnings[0]);

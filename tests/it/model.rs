@@ -366,12 +366,13 @@ material = "glass"
 #[test]
 fn the_contract_example_scene_matches_reference() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/contract.toml");
-    let (mut scene, _) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
+    let (scene, mut settings, _) =
+        glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
     assert_eq!(scene.shapes().len(), 1 + 1 + 69_451);
     let (w, h) = (64, 48);
-    scene.image.width = w;
-    scene.image.height = h;
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    settings.width = w;
+    settings.height = h;
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     let red = Mat { ks: [0.5; 3], n: 40.0, ..Mat::matte("red_plastic", [0.8, 0.1, 0.1]) };
     let reference = RefScene {
         w,
@@ -403,9 +404,9 @@ fn the_contract_example_scene_matches_reference() {
     // N·L = 4/√90, d = √90, d' = 1 + 0.05·√90 + 0.01·90. Directional light: L = (1, 1, 0.5)/1.5,
     // N·L = 1/3. R·V = N·L for both (R and L mirror about N, V = N), so the highlights are
     // 0.5·(4/√90)^40 and 0.5·(1/3)^40. Nothing shadows that point.
-    scene.image.width = 65;
-    scene.image.height = 49;
-    let p = glint::render::render(&scene, &Default::default()).unwrap().0.get(32, 24);
+    settings.width = 65;
+    settings.height = 49;
+    let p = glint::render::render(&scene, &settings, None).unwrap().0.get(32, 24);
     let (nl1, d) = (4.0 / 90f64.sqrt(), 90f64.sqrt());
     let dp = 1.0 + 0.05 * d + 0.01 * 90.0;
     let nl2 = 1.0 / 3.0;
@@ -419,17 +420,17 @@ fn the_contract_example_scene_matches_reference() {
 /// once every path's weight has underflowed: depth 10^6 equals depth 10^4 bit for bit.
 #[test]
 fn huge_max_depth_is_safe() {
-    let (mut scene, _) = glint::scene::load(
+    let (scene, mut settings, _) = glint::scene::load(
         glint::scene::Input::toml(glint::scene::DEFAULT_SCENE, "whitted.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap();
-    scene.image.width = 24;
-    scene.image.height = 18;
-    scene.image.max_depth = 1_000_000;
-    let deep = glint::render::render(&scene, &Default::default()).unwrap().0;
-    scene.image.max_depth = 10_000;
-    let shallower = glint::render::render(&scene, &Default::default()).unwrap().0;
+    settings.width = 24;
+    settings.height = 18;
+    settings.max_depth = 1_000_000;
+    let deep = glint::render::render(&scene, &settings, None).unwrap().0;
+    settings.max_depth = 10_000;
+    let shallower = glint::render::render(&scene, &settings, None).unwrap().0;
     assert_eq!(deep, shallower);
 }
 
@@ -500,7 +501,7 @@ edge1 = [40.0, 0.0, 0.0]
 edge2 = [0.0, 0.0, -40.0]
 material = "white"
 "#;
-    let (scene, _) = glint::scene::load(
+    let (scene, _settings, _) = glint::scene::load(
         glint::scene::Input::toml(toml, "t", std::path::Path::new(".")),
         &Default::default(),
     )

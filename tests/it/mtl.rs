@@ -71,7 +71,7 @@ fn setup(dir: &Path) {
 }
 
 /// The scene of a camera and `mesh`, with what loading it reported.
-fn load_reported(dir: &Path, mesh: &str) -> (glint::Scene, glint::scene::LoadReport) {
+fn load_reported(dir: &Path, mesh: &str) -> glint::scene::Loaded {
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{mesh}");
     let input = glint::scene::Input::toml(&toml, "t.toml", dir);
     glint::scene::load(input, &Default::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -86,7 +86,7 @@ fn mat(s: &glint::Scene, k: usize) -> &Material {
 fn every_illum_row_by_hand() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let (s, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"m.obj\"\n");
+    let (s, _, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"m.obj\"\n");
     let v = Vec3::splat;
     // 0: the colour is kd, unlit.
     assert!(mat(&s, 0).unlit && mat(&s, 0).kd == Vec3::new(0.5, 0.4, 0.3));
@@ -139,7 +139,7 @@ fn a_missing_mtl_warns_and_the_faces_stay_visible() {
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
     )
     .unwrap();
-    let (s, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
+    let (s, _, report) = load_reported(dir.path(), "[[mesh]]\nfile = \"a.obj\"\n");
     assert_eq!(*mat(&s, 0), Material::default());
     assert!(
         report.warnings.iter().any(|w| w.contains("a.obj:1: mtllib: cannot read") && w.contains("gone.mtl")),
@@ -155,7 +155,7 @@ fn a_mesh_used_twice_is_read_once() {
     let two = "[[mesh]]\nfile = \"m.obj\"\n[[mesh]]\nfile = \"m.obj\"\ntranslate = [5.0, 0.0, 0.0]\n";
     let toml = format!("[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40.0\n{two}");
     let input = glint::scene::Input::toml(&toml, "t.toml", dir.path());
-    let (s, report) = glint::scene::load(input, &Default::default()).unwrap();
+    let (s, _settings, report) = glint::scene::load(input, &Default::default()).unwrap();
     // One mesh of 12 triangles, shared by two instances: 24 triangles rendered, 12 stored.
     assert_eq!(report.meshes_read, 1);
     assert_eq!((s.meshes.len(), s.instances.len(), s.shapes().len()), (1, 2, 0));
@@ -186,14 +186,13 @@ fn an_instanced_mesh_renders_as_its_flattened_copies() {
     let load = |text: String| {
         glint::scene::load(glint::scene::Input::toml(&text, "t.toml", dir.path()), &Default::default())
             .unwrap()
-            .0
     };
-    let inst = load(scene("a.obj"));
-    let flat = load(scene("b.obj"));
+    let (inst, settings, _) = load(scene("a.obj"));
+    let (flat, _, _) = load(scene("b.obj"));
     assert_eq!((inst.instances.len(), flat.instances.len()), (2, 0));
     assert_eq!(inst.primitive_counts(), flat.primitive_counts());
-    let a = glint::render::render(&inst, &Default::default()).unwrap().0;
-    let b = glint::render::render(&flat, &Default::default()).unwrap().0;
+    let a = glint::render::render(&inst, &settings, None).unwrap().0;
+    let b = glint::render::render(&flat, &settings, None).unwrap().0;
     // Transforming rays instead of vertices rounds differently: equal to 1e-3, but for a few
     // pixels whose rays graze an edge.
     let differ = a
@@ -209,7 +208,7 @@ fn an_instanced_mesh_renders_as_its_flattened_copies() {
 #[test]
 fn an_explicit_mtl_textures_a_mesh_that_names_none() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let (s, report) =
+    let (s, _settings, report) =
         glint::scene::load(glint::scene::Input::Path(&dir.join("spot.toml")), &Default::default()).unwrap();
     assert_eq!(s.textures.len(), 1, "the texture is read once for both cows");
     assert_eq!(report.meshes_read, 1);
@@ -241,17 +240,16 @@ fn a_bare_obj_is_framed_lit_and_rendered_in_one_command() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The whole bunny in view: some pixels hit, the border does not, the background is grey.
-    let (s, _) = glint::scene::load(
+    let (s, mut settings, _) = glint::scene::load(
         glint::scene::Input::Path(&bunny),
         &glint::scene::LoadOptions { mtl: None, ..Default::default() },
     )
     .unwrap();
-    assert_eq!(s.image.background, Vec3::splat(0.18));
+    assert_eq!(s.background, Vec3::splat(0.18));
     assert_eq!(s.lights.len(), 2);
-    let mut s = s;
-    s.image.width = 64;
-    s.image.height = 48;
-    let film = glint::render::render(&s, &Default::default()).unwrap().0;
+    settings.width = 64;
+    settings.height = 48;
+    let film = glint::render::render(&s, &settings, None).unwrap().0;
     let hits = film.pixels.iter().filter(|p| p[3] == 1.0).count();
     assert!(hits > 200, "{hits} pixels show the bunny");
     for x in 0..64 {
@@ -266,7 +264,7 @@ fn a_bare_obj_is_framed_lit_and_rendered_in_one_command() {
 #[test]
 fn the_cow_with_the_shipped_mtl_is_textured() {
     let spot = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/spot");
-    let (s, _) = glint::scene::load(
+    let (s, _settings, _) = glint::scene::load(
         glint::scene::Input::Path(&spot.join("spot_triangulated.obj")),
         &glint::scene::LoadOptions { mtl: Some(spot.join("spot.mtl")), ..Default::default() },
     )
@@ -301,14 +299,14 @@ fn plate_obj() -> String {
 fn the_automatic_camera_fits_the_box_at_any_aspect() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("plate.obj"), plate_obj()).unwrap();
-    let (s, _) = glint::scene::load(
+    let (s, _settings, _) = glint::scene::load(
         glint::scene::Input::Path(&dir.path().join("plate.obj")),
         &glint::scene::LoadOptions { mtl: None, ..Default::default() },
     )
     .unwrap();
     let (lo, hi) = s.accel.bounds().unwrap();
     for aspect in [4.0 / 3.0, 16.0 / 9.0, 1.0, 0.5, 0.2] {
-        let c = glint::scene::auto_camera(lo, hi, aspect).unwrap();
+        let c = glint::camera::Camera::framing(lo, hi, aspect).unwrap();
         let tan = (35.0f64.to_radians() / 2.0).tan();
         let mut reach = 0.0f64;
         for k in 0..8 {

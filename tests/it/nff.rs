@@ -2,6 +2,7 @@
 //! camera's angle and hither, and errors with file:line:col.
 
 use crate::common;
+use crate::run::Pair;
 
 use glam::{vec3a, Vec3A};
 use glint::geometry::Shape;
@@ -9,10 +10,10 @@ use glint::scene::{Sampling, Scene};
 
 const VIEW: &str = "v\nfrom 0 0 10\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 8 6\n";
 
-fn nff(body: &str) -> Scene {
+fn nff(body: &str) -> (Scene, glint::scene::RenderSettings) {
     glint::scene::load(glint::scene::Input::nff(&format!("{VIEW}{body}"), "t.nff"), &Default::default())
         .unwrap_or_else(|e| panic!("{e}"))
-        .0
+        .into_pair()
 }
 
 fn nff_err(text: &str) -> String {
@@ -24,10 +25,10 @@ fn nff_err(text: &str) -> String {
 
 #[test]
 fn view_sets_camera_resolution_and_the_spd_procedure() {
-    let s = nff("");
-    assert_eq!((s.image.width, s.image.height), (8, 6));
-    assert_eq!(s.image.sampling, Sampling::Corners);
-    assert_eq!(s.image.max_depth, 4);
+    let (s, settings) = nff("");
+    assert_eq!((settings.width, settings.height), (8, 6));
+    assert_eq!(settings.sampling, Sampling::Corners);
+    assert_eq!(settings.max_depth, 4);
     assert_eq!(s.camera.eye, vec3a(0.0, 0.0, 10.0));
     assert_eq!(s.camera.forward, vec3a(0.0, 0.0, -1.0));
     assert_eq!(s.camera.hither, 1.0);
@@ -35,17 +36,17 @@ fn view_sets_camera_resolution_and_the_spd_procedure() {
 
 #[test]
 fn up_need_not_be_perpendicular() {
-    let s = nff_body_view("v from 0 0 10 at 0 0 0 up 0 1 1 angle 40 hither 0 resolution 4 4\n");
+    let (s, _settings) = nff_body_view("v from 0 0 10 at 0 0 0 up 0 1 1 angle 40 hither 0 resolution 4 4\n");
     let c = s.camera;
     assert!(c.up.dot(c.forward).abs() < 1e-6);
     assert!((c.up - Vec3A::Y).length() < 1e-6, "{:?}", c.up);
     assert!((c.right - Vec3A::X).length() < 1e-6);
 }
 
-fn nff_body_view(text: &str) -> Scene {
+fn nff_body_view(text: &str) -> (Scene, glint::scene::RenderSettings) {
     glint::scene::load(glint::scene::Input::nff(text, "t.nff"), &Default::default())
         .unwrap_or_else(|e| panic!("{e}"))
-        .0
+        .into_pair()
 }
 
 fn angle_between(a: Vec3A, b: Vec3A) -> f64 {
@@ -54,7 +55,8 @@ fn angle_between(a: Vec3A, b: Vec3A) -> f64 {
 
 #[test]
 fn angle_is_between_the_outermost_eye_rays() {
-    let s = nff_body_view("v from 0 0 10 at 0 0 0 up 0 1 0 angle 40 hither 0 resolution 16 10\n");
+    let (s, _settings) =
+        nff_body_view("v from 0 0 10 at 0 0 0 up 0 1 0 angle 40 hither 0 resolution 16 10\n");
     let c = &s.camera;
     // Corner sampling: the rays through the image's left and right edges (x = 0 and x = W) on the
     // middle row are 40° apart, and so are the top and bottom edges (y = 0 and y = H).
@@ -75,11 +77,11 @@ fn hither_hides_what_is_nearer() {
     let text = |h: f32| {
         format!("v from 0 0 10 at 0 0 0 up 0 1 0 angle 10 hither {h} resolution 1 1\nl 0 0 10\n{body}")
     };
-    let (near, _) =
+    let (near, settings, _) =
         glint::scene::load(glint::scene::Input::nff(&text(0.0), "t.nff"), &Default::default()).unwrap();
-    let (far, _) =
+    let (far, _, _) =
         glint::scene::load(glint::scene::Input::nff(&text(5.0), "t.nff"), &Default::default()).unwrap();
-    let px = |s: &Scene| glint::render::render(s, &Default::default()).unwrap().0.get(0, 0);
+    let px = |s: &Scene| glint::render::render(s, &settings, None).unwrap().0.get(0, 0);
     let (a, b) = (px(&near), px(&far));
     assert!(a[1] > 0.1 && a[0] == 0.0, "{a:?}");
     assert!(b[0] > 0.1 && b[1] == 0.0, "{b:?}");
@@ -87,8 +89,8 @@ fn hither_hides_what_is_nearer() {
 
 #[test]
 fn background_lights_and_ambient_follow_the_spd() {
-    let s = nff("b 0.1 0.2 0.3\nl 1 2 3\nl 4 5 6 1 0.5 0\nl 7 8 9\nl 0 0 20\n");
-    assert_eq!(s.image.background, glam::Vec3::new(0.1, 0.2, 0.3));
+    let (s, _settings) = nff("b 0.1 0.2 0.3\nl 1 2 3\nl 4 5 6 1 0.5 0\nl 7 8 9\nl 0 0 20\n");
+    assert_eq!(s.background, glam::Vec3::new(0.1, 0.2, 0.3));
     // L = 4: each light √4/(2·4) = 0.25 of its colour, and the ambient term the same.
     let share = 0.25;
     assert_eq!(s.ambient, glam::Vec3::splat(share));
@@ -106,7 +108,7 @@ fn background_lights_and_ambient_follow_the_spd() {
 
 #[test]
 fn fill_maps_onto_the_model() {
-    let s = nff("f 1 0.5 0.25 0.8 0.3 45 0.6 1.33\ns 0 0 0 1\n");
+    let (s, _settings) = nff("f 1 0.5 0.25 0.8 0.3 45 0.6 1.33\ns 0 0 0 1\n");
     let m = &s.materials[s.prims[0].material as usize];
     assert_eq!(m.kd, glam::Vec3::new(0.8, 0.4, 0.2));
     assert_eq!(m.ka, m.kd);
@@ -117,22 +119,22 @@ fn fill_maps_onto_the_model() {
     assert_eq!(m.ior, 1.33);
     assert!(!m.fresnel);
     // An opaque surface may say ior 0, as the SPD's generators write it.
-    let s = nff("f 1 1 1 1 0 100000 0 0\ns 0 0 0 1\n");
+    let (s, _settings) = nff("f 1 1 1 1 0 100000 0 0\ns 0 0 0 1\n");
     assert_eq!(s.materials[0].kt, glam::Vec3::ZERO);
 }
 
 #[test]
 fn cone_layouts_are_alike_and_negative_radii_mean_inside() {
-    let three = nff("c\n0 0 0 1\n0 2 0 0.5\n");
-    let one = nff("c 0 0 0 1 0 2 0 0.5\n");
+    let (three, _settings) = nff("c\n0 0 0 1\n0 2 0 0.5\n");
+    let (one, _settings) = nff("c 0 0 0 1 0 2 0 0.5\n");
     assert_eq!(three.shapes(), one.shapes());
     let Shape::Cone(c) = one.shapes()[0] else { panic!() };
     assert_eq!((c.base_radius, c.apex_radius, c.height, c.inside_only), (1.0, 0.5, 2.0, false));
     assert_eq!(c.axis, glam::Vec3::Y);
-    let inside = nff("c 0 0 0 -1 0 2 0 -0.5\n");
+    let (inside, _settings) = nff("c 0 0 0 -1 0 2 0 -0.5\n");
     let Shape::Cone(c) = inside.shapes()[0] else { panic!() };
     assert!(c.inside_only && c.base_radius == 1.0);
-    let s = nff("s 1 2 3 -4\n");
+    let (s, _settings) = nff("s 1 2 3 -4\n");
     let Shape::Sphere(sp) = s.shapes()[0] else { panic!() };
     assert!(sp.inside_only && sp.radius == 4.0);
 }
@@ -140,7 +142,7 @@ fn cone_layouts_are_alike_and_negative_radii_mean_inside() {
 #[test]
 fn polygons_and_patches() {
     // A concave L-shaped hexagon: 4 triangles covering area 3.
-    let s = nff("p 6\n0 0 0\n2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n");
+    let (s, _settings) = nff("p 6\n0 0 0\n2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n");
     assert_eq!(s.shapes().len(), 4);
     let area: f32 = s
         .shapes()
@@ -154,7 +156,7 @@ fn polygons_and_patches() {
     // Every triangle keeps the polygon's counter-clockwise winding (normal +z).
     assert!(s.shapes().iter().all(|sh| matches!(sh, Shape::Triangle(t) if t.cross().z > 0.0)));
     // A patch: vertex normals kept (normalised) for smooth shading.
-    let s = nff("pp 3\n0 0 0 0 0 2\n1 0 0 1 0 1\n0 1 0 0 1 1\n");
+    let (s, _settings) = nff("pp 3\n0 0 0 0 0 2\n1 0 0 1 0 1\n0 1 0 0 1 1\n");
     assert_eq!(s.shapes().len(), 1);
     assert_eq!(s.normals.len(), 1);
     assert_eq!(s.normals[0][0], glam::Vec3::Z);
@@ -163,8 +165,8 @@ fn polygons_and_patches() {
 
 #[test]
 fn comments_and_layout_do_not_matter() {
-    let a = nff("f 1 0 0 1 0 0 0 1\ns 0 0 0 1\np 3 0 0 0 1 0 0 0 1 0\n");
-    let b = nff("# a comment\nf 1 0 0   # red\n 1 0 0 0 1\ns 0 0 0 1#no space needed\n\np 3\n0 0 0\n1 0 0\r\n0 1 0\r\n");
+    let (a, _settings) = nff("f 1 0 0 1 0 0 0 1\ns 0 0 0 1\np 3 0 0 0 1 0 0 0 1 0\n");
+    let (b, _settings) = nff("# a comment\nf 1 0 0   # red\n 1 0 0 0 1\ns 0 0 0 1#no space needed\n\np 3\n0 0 0\n1 0 0\r\n0 1 0\r\n");
     assert_eq!(a.shapes(), b.shapes());
     assert_eq!(a.materials, b.materials);
 }
@@ -285,9 +287,10 @@ fn nff_render_matches_reference() {
             *ip = mul(*ip, share);
         }
     }
-    let (scene, _) = glint::scene::load(glint::scene::Input::nff(&text, "t.nff"), &Default::default())
-        .unwrap_or_else(|e| panic!("{e}\n{text}"));
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    let (scene, settings, _) =
+        glint::scene::load(glint::scene::Input::nff(&text, "t.nff"), &Default::default())
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     let (bad, worst) = compare(&film, &s.render(), 5e-4);
     assert!(bad <= 2, "{bad} pixels differ, worst {worst}");
 }
@@ -297,17 +300,18 @@ fn nff_render_matches_reference() {
 #[test]
 fn the_toml_equivalent_renders_the_same() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let (a, _) =
+    let (a, settings, _) =
         glint::scene::load(glint::scene::Input::Path(&dir.join("spd_mini.nff")), &Default::default())
             .unwrap();
-    let (b, _) =
+    let (b, b_settings, _) =
         glint::scene::load(glint::scene::Input::Path(&dir.join("spd_mini.toml")), &Default::default())
             .unwrap();
-    assert_eq!(a.image, b.image);
+    assert_eq!(settings, b_settings);
+    assert_eq!(a.background, b.background);
     assert_eq!(a.camera, b.camera);
     assert_eq!(a.primitive_counts(), b.primitive_counts());
-    let fa = glint::render::render(&a, &Default::default()).unwrap().0;
-    let fb = glint::render::render(&b, &Default::default()).unwrap().0;
+    let fa = glint::render::render(&a, &settings, None).unwrap().0;
+    let fb = glint::render::render(&b, &settings, None).unwrap().0;
     let worst = fa
         .pixels
         .iter()

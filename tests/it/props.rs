@@ -252,7 +252,7 @@ proptest! {
     #[test]
     fn spawned_rays_do_not_reintersect((s, center, origin, dir) in placement(), kind in 0u8..3, light in (0.0f32..1.0, 0.0f32..1.0), tri in prop::array::uniform3(prop::array::uniform3(-1.0f32..1.0))) {
         let cam = glint::camera::Camera::look_at(Vec3A::ZERO, Vec3A::Z, Vec3A::Y, 40.0).unwrap();
-        let mut b = SceneBuilder::new(cam);
+        let mut b = SceneBuilder::new(cam, Default::default());
         let m = b.default_material();
         match kind {
             0 => b.add_sphere(center, s, false, m),
@@ -266,7 +266,7 @@ proptest! {
                 b.add_cone(c, m);
             }
         }
-        let (scene, _) = b.finish();
+        let (scene, _, _) = b.finish();
         let ray = Ray::new(origin, dir);
         let Some(hit) = scene.accel.closest_hit(&ray) else { return Ok(()) };
         let surf = scene.surface(&hit, &ray);
@@ -487,7 +487,7 @@ fn no_ray_escapes_a_closed_mesh() {
 #[test]
 fn no_ray_leaks_through_the_bunny() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/models/bunny.obj");
-    let (scene, _) = glint::scene::load(
+    let (scene, _settings, _) = glint::scene::load(
         glint::scene::Input::Path(&path),
         &glint::scene::LoadOptions { mtl: None, ..Default::default() },
     )
@@ -587,12 +587,12 @@ fn camera_inside_a_cube_sees_no_background() {
             f(t[2])
         ));
     }
-    let (scene, _) = glint::scene::load(
+    let (scene, settings, _) = glint::scene::load(
         glint::scene::Input::toml(&text, "cube.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap();
-    let (film, _) = glint::render::render(&scene, &glint::render::RenderOptions::default()).unwrap();
+    let (film, _) = glint::render::render(&scene, &settings, None).unwrap();
     let red = film.pixels.iter().filter(|p| p[0] > 0.0).count();
     assert_eq!(red, 0, "{red} pixels saw the background");
 }

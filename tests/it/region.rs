@@ -38,17 +38,16 @@ fn a_crop_is_that_window_of_the_full_render() {
     // Adaptive sampling's squares are refined from full-image coordinates: the same in a window.
     let cases = cases.into_iter().chain([("whitted.toml", Adaptive, 1), ("spd_mini.nff", Adaptive, 1)]);
     for (file, sampling, samples) in cases {
-        let mut s =
+        let (s, mut settings, _) =
             glint::scene::load(glint::scene::Input::Path(Path::new(&scene(file))), &Default::default())
-                .unwrap()
-                .0;
-        s.image.width = 50;
-        s.image.height = 40;
-        (s.image.sampling, s.image.samples) = (sampling, samples);
-        s.image.aov = glint::aov::AovSet::all();
-        let full = glint::render::render(&s, &Default::default()).unwrap().0;
-        s.image.crop = Some(glint::scene::Window { x0: 7, x1: 31, y0: 13, y1: 38 });
-        let part = glint::render::render(&s, &Default::default()).unwrap().0;
+                .unwrap();
+        settings.width = 50;
+        settings.height = 40;
+        (settings.sampling, settings.samples) = (sampling, samples);
+        settings.layers = glint::aov::AovSet::all();
+        let full = glint::render::render(&s, &settings, None).unwrap().0;
+        settings.window = Some(glint::scene::Window { x0: 7, x1: 31, y0: 13, y1: 38 });
+        let part = glint::render::render(&s, &settings, None).unwrap().0;
         assert_eq!((part.width, part.height, part.origin, part.display), (24, 25, (7, 13), (50, 40)));
         for y in 0..25 {
             for x in 0..24 {

@@ -2,7 +2,7 @@
 //! checked before they are spent, hostile text, degenerate geometry, outputs that survive a kill,
 //! and `--restrict-paths`.
 
-use glint::render::{render, RenderOptions};
+use glint::render::render;
 use glint::scene::{self, Files};
 use std::path::Path;
 use std::process::{Command, Output};
@@ -20,9 +20,9 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-fn load(text: &str) -> Result<scene::Scene, scene::SceneError> {
+fn load(text: &str) -> Result<(scene::Scene, scene::RenderSettings), scene::SceneError> {
     glint::scene::load(glint::scene::Input::toml(text, "test.toml", Path::new(".")), &Default::default())
-        .map(|(s, _)| s)
+        .map(|(s, settings, _)| (s, settings))
 }
 
 const CAMERA: &str = "[camera]\neye = [0, 0, 0]\nlook_at = [0, 0, -1]\nfov = 20\n";
@@ -39,14 +39,14 @@ fn facing_mirrors_at_a_million_levels_are_capped() {
          [[quad]]\ncorner = [-1000, -1000, 1]\nedge1 = [0, 2000, 0]\nedge2 = [2000, 0, 0]\nmaterial = \"mirror\"\n"
     );
     let input = scene::Input::toml(&text, "test.toml", Path::new("."));
-    let (s, report) = scene::load(input, &Default::default()).unwrap();
-    assert_eq!(s.image.max_depth, glint::limits::MAX_DEPTH);
+    let (s, settings, report) = scene::load(input, &Default::default()).unwrap();
+    assert_eq!(settings.max_depth, glint::limits::MAX_DEPTH);
     assert!(
         report.warnings.iter().any(|w| w.contains("test.toml:4:13") && w.contains("capped at 256")),
         "{:?}",
         report.warnings
     );
-    let (_, counts) = render(&s, &RenderOptions::default()).unwrap();
+    let (_, counts) = render(&s, &settings, None).unwrap();
     assert_eq!(counts.primary, 64);
     assert_eq!(counts.reflected, 64 * glint::limits::MAX_DEPTH as u64);
 }
@@ -82,11 +82,11 @@ fn non_finite_pixels_are_black_and_counted() {
              [[directional_light]]\ndirection = [0, 0, -1]\nintensity = [1, 1, 1]\n\
              [[quad]]\ncorner = [{quad_x}, -10, -5]\nedge1 = [20, 0, 0]\nedge2 = [0, 20, 0]\nmaterial = \"m\"\n"
         );
-        let mut s = load(&text).unwrap();
+        let (mut s, settings) = load(&text).unwrap();
         if let glint::light::Light::Directional { intensity, .. } = &mut s.lights[0] {
             *intensity = glint::color::Rgb::splat(f32::INFINITY);
         }
-        let (film, counts) = render(&s, &RenderOptions::default()).unwrap();
+        let (film, counts) = render(&s, &settings, None).unwrap();
         assert_eq!(counts.nonfinite_pixels, bad, "{sampling}, quad from x = {quad_x}");
         assert!(film.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
         let black = film.pixels.iter().filter(|p| p[0] == 0.0 && p[1] == 0.0 && p[2] == 0.0).count();
@@ -110,21 +110,21 @@ fn nan_geometry_through_the_builder_renders_finite() {
     use glam::Vec3A;
     use glint::geometry::Triangle;
     let cam = glint::camera::Camera::look_at(Vec3A::ZERO, -Vec3A::Z, Vec3A::Y, 40.0).unwrap();
-    let mut b = scene::SceneBuilder::new(cam);
-    b.image.width = 8;
-    b.image.height = 8;
+    let mut b = scene::SceneBuilder::new(cam, Default::default());
+    (b.settings_mut().width, b.settings_mut().height) = (8, 8);
     let m = b.default_material();
     let nan = f32::NAN;
     b.add_sphere(Vec3A::new(nan, 0.0, -3.0), 1.0, false, m);
     b.add_sphere(Vec3A::new(0.0, 0.0, -3.0), nan, false, m);
     b.add_sphere(Vec3A::new(0.0, 0.0, -3.0), 1.0, false, m);
     assert!(!b.add_triangle(Triangle::new(Vec3A::new(0.0, nan, -2.0), Vec3A::X, Vec3A::Y), None, None, m));
-    b.lights
-        .push(glint::light::Light::Directional { direction: Vec3A::ZERO, intensity: glint::color::Rgb::ONE });
-    b.lights
-        .push(glint::light::Light::Directional { direction: -Vec3A::Z, intensity: glint::color::Rgb::ONE });
-    let (s, _) = b.finish();
-    let (film, counts) = render(&s, &RenderOptions::default()).unwrap();
+    b.add_light(glint::light::Light::Directional {
+        direction: Vec3A::ZERO,
+        intensity: glint::color::Rgb::ONE,
+    });
+    b.add_light(glint::light::Light::Directional { direction: -Vec3A::Z, intensity: glint::color::Rgb::ONE });
+    let (s, settings, _) = b.finish();
+    let (film, counts) = render(&s, &settings, None).unwrap();
     assert!(film.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
     assert!(counts.primary_hits > 0, "the finite sphere is still seen");
 }
@@ -192,14 +192,14 @@ fn truncated_bom_and_crlf_scenes() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("lf.toml"), text).unwrap();
     std::fs::write(dir.path().join("crlf.toml"), format!("\u{feff}{}", text.replace('\n', "\r\n"))).unwrap();
-    let a = glint::scene::load(glint::scene::Input::Path(&dir.path().join("lf.toml")), &Default::default())
-        .unwrap()
-        .0;
-    let b = glint::scene::load(glint::scene::Input::Path(&dir.path().join("crlf.toml")), &Default::default())
-        .unwrap()
-        .0;
-    let fa = render(&a, &RenderOptions::default()).unwrap().0;
-    let fb = render(&b, &RenderOptions::default()).unwrap().0;
+    let (a, settings, _) =
+        glint::scene::load(glint::scene::Input::Path(&dir.path().join("lf.toml")), &Default::default())
+            .unwrap();
+    let (b, _, _) =
+        glint::scene::load(glint::scene::Input::Path(&dir.path().join("crlf.toml")), &Default::default())
+            .unwrap();
+    let fa = render(&a, &settings, None).unwrap().0;
+    let fb = render(&b, &settings, None).unwrap().0;
     assert!(fa.pixels == fb.pixels);
 
     let nff = include_str!("../../scenes/spd_mini.nff");
@@ -260,7 +260,7 @@ fn hostile_text() {
         many.push_str(&format!("[material.m{i}]\nkd = [0.5, 0.5, 0.5]\n"));
     }
     many.push_str("[[sphere]]\ncenter = [0, 0, -3]\nradius = 1\nmaterial = \"m19999\"\n");
-    let s = load(&many).unwrap();
+    let (s, _) = load(&many).unwrap();
     assert!(s.materials.len() >= 20_000);
 }
 
@@ -272,7 +272,7 @@ fn degenerate_obj_geometry() {
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv nan 0 0\n\
                f 1 2 3\nf 1 2 4\nf 1 2 5\np 1\nl 1 2\nl 2 3\n";
     let files = Files::memory_only().with_file("/d/m.obj", obj);
-    let (s, report) = glint::scene::load(
+    let (s, _settings, report) = glint::scene::load(
         glint::scene::Input::Path(Path::new("/d/m.obj")),
         &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
     )
@@ -284,7 +284,7 @@ fn degenerate_obj_geometry() {
     // A polyline of three points is a line too, not a triangle (tobj reads `l` as it reads `f`).
     let poly = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nl 1 2 4\n";
     let files = Files::memory_only().with_file("/d/l.obj", poly);
-    let (s, report) = glint::scene::load(
+    let (s, _settings, report) = glint::scene::load(
         glint::scene::Input::Path(Path::new("/d/l.obj")),
         &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
     )
@@ -455,7 +455,7 @@ fn malformed_obj_and_mtl_statements_are_located() {
     let mtl_warnings = |mtl: &str| {
         let o = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
         let files = Files::memory_only().with_file("/m/x.obj", o).with_file("/m/m.mtl", mtl);
-        let (s, report) = glint::scene::load(
+        let (s, _settings, report) = glint::scene::load(
             glint::scene::Input::Path(Path::new("/m/x.obj")),
             &glint::scene::LoadOptions { mtl: None, files: Some(files.clone()), ..Default::default() },
         )

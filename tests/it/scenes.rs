@@ -19,13 +19,14 @@ fn every_shipped_scene_renders() {
     let files = scene_files();
     assert!(files.len() >= 12, "scenes/ holds only {} scenes", files.len());
     for path in files {
-        let (mut scene, report) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default())
-            .unwrap_or_else(|e| panic!("{e}"));
+        let (scene, mut settings, report) =
+            glint::scene::load(glint::scene::Input::Path(&path), &Default::default())
+                .unwrap_or_else(|e| panic!("{e}"));
         assert!(report.warnings.is_empty(), "{}: {:?}", path.display(), report.warnings);
         // Small, to keep the test quick; the aspect ratio does not matter here.
-        scene.image.width = 40;
-        scene.image.height = 30;
-        let (film, counts) = glint::render::render(&scene, &Default::default()).unwrap();
+        settings.width = 40;
+        settings.height = 30;
+        let (film, counts) = glint::render::render(&scene, &settings, None).unwrap();
         assert_eq!(counts.nonfinite_pixels, 0, "{}", path.display());
         assert!(counts.primary_hits > 0, "{}: nothing in view", path.display());
         assert!(film.pixels.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
@@ -42,7 +43,8 @@ fn the_default_scene_is_the_shipped_whitted_scene() {
 #[test]
 fn the_bunny_mesh_is_all_there() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bunny.toml");
-    let (scene, _) = glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
+    let (scene, _settings, _) =
+        glint::scene::load(glint::scene::Input::Path(&path), &Default::default()).unwrap();
     // 69,451 faces in the OBJ, plus one sphere and the two triangles of the floor quad.
     assert_eq!(scene.shapes().len(), 69_451 + 1 + 2);
 }
@@ -52,21 +54,21 @@ fn the_bunny_mesh_is_all_there() {
 /// for bit, as one thread does.
 #[test]
 fn renders_in_a_callers_pool_equal_their_own_pools() {
-    use glint::render::{pool, render, RenderOptions};
+    use glint::render::{pool, render};
     let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/whitted.toml"))
         .unwrap()
         .replace("width = 640", "width = 64")
         .replace("height = 480", "height = 48");
-    let (scene, _) = glint::scene::load(
+    let (scene, settings, _) = glint::scene::load(
         glint::scene::Input::toml(&text, "whitted.toml", Path::new(".")),
         &Default::default(),
     )
     .unwrap();
     let bits = |threads: Option<usize>, in_pool: Option<usize>| {
-        let opts = RenderOptions { threads, ..Default::default() };
+        let settings = glint::scene::RenderSettings { threads, ..settings };
         let film = match in_pool {
-            Some(n) => pool(Some(n)).unwrap().install(|| render(&scene, &opts)),
-            None => render(&scene, &opts),
+            Some(n) => pool(Some(n)).unwrap().install(|| render(&scene, &settings, None)),
+            None => render(&scene, &settings, None),
         };
         let film = film.unwrap().0;
         assert_eq!((film.width, film.height), (64, 48));

@@ -5,11 +5,11 @@
 use std::path::{Path, PathBuf};
 
 fn render_checked(path: &Path) -> glint::trace::RayCounts {
-    let (scene, _) = glint::scene::load(glint::scene::Input::Path(path), &Default::default())
+    let (scene, settings, _) = glint::scene::load(glint::scene::Input::Path(path), &Default::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    let (film, counts) = glint::render::render(&scene, &Default::default()).unwrap();
+    let (film, counts) = glint::render::render(&scene, &settings, None).unwrap();
     assert_eq!(counts.nonfinite_pixels, 0, "{}", path.display());
-    assert_eq!(counts.primary, (scene.image.width as u64 + 1) * (scene.image.height as u64 + 1));
+    assert_eq!(counts.primary, (settings.width as u64 + 1) * (settings.height as u64 + 1));
     assert!(counts.primary_hits > 0, "{}: nothing in view", path.display());
     assert!(film.pixels.iter().all(|p| p.iter().all(|c| c.is_finite())));
     counts

@@ -68,11 +68,11 @@ edge1 = [2.0, 0.0, 0.0]
 edge2 = [0.0, 2.0, 0.0]
 material = "tex"
 "#;
-    let (scene, _) =
+    let (scene, mut settings, _) =
         glint::scene::load(glint::scene::Input::toml(toml, "t.toml", dir.path()), &Default::default())
             .unwrap();
     assert_eq!(scene.textures.len(), 1);
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     for (i, (x, y)) in [(1, 1), (4, 1), (1, 4), (4, 4)].into_iter().enumerate() {
         let p = film.get(x, y);
         for k in 0..3 {
@@ -81,9 +81,8 @@ material = "tex"
         }
     }
     // The albedo layer shows the textured kd.
-    let mut scene = scene;
-    scene.image.aov = glint::aov::AovSet::parse_list("albedo").unwrap();
-    let film = glint::render::render(&scene, &Default::default()).unwrap().0;
+    settings.layers = glint::aov::AovSet::parse_list("albedo").unwrap();
+    let film = glint::render::render(&scene, &settings, None).unwrap().0;
     assert!((film.layer("albedo", 1, 1).unwrap()[0] as f64 - linear(255)).abs() < 1e-4);
 }
 

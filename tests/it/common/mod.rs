@@ -384,14 +384,13 @@ pub fn fresnel_sin_tan(phi: f64, mu: f64) -> f64 {
 
 /// Renders TOML text with glint at the given thread count; returns the film.
 pub fn glint_render(toml: &str, threads: Option<usize>) -> glint::Film {
-    let (scene, _) = glint::scene::load(
+    let (scene, mut settings, _) = glint::scene::load(
         glint::scene::Input::toml(toml, "test.toml", std::path::Path::new(".")),
         &Default::default(),
     )
     .unwrap_or_else(|e| panic!("scene did not load: {e}\n{toml}"));
-    glint::render::render(&scene, &glint::render::RenderOptions { threads, ..Default::default() })
-        .expect("render")
-        .0
+    settings.threads = threads;
+    glint::render::render(&scene, &settings, None).expect("render").0
 }
 
 /// Compares a glint film against the reference: returns (pixels beyond `tol`, worst difference).

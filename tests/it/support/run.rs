@@ -41,3 +41,14 @@ pub fn stdout(o: &Output) -> String {
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// A loaded scene without its report: the scene and the file's render settings.
+pub trait Pair {
+    fn into_pair(self) -> (glint::Scene, glint::scene::RenderSettings);
+}
+
+impl Pair for glint::scene::Loaded {
+    fn into_pair(self) -> (glint::Scene, glint::scene::RenderSettings) {
+        (self.0, self.1)
+    }
+}

@@ -141,42 +141,48 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
 /// The `[image]` table onto the builder's settings, checked.
 pub(super) fn image(img: &file::ImageDef, t: &mut Build) -> Result<(), SceneError> {
     let (check, b) = (&t.check, &mut t.b);
+    b.sampling_given(img.sampling.is_some());
+    if let Some(bg) = &img.background {
+        b.set_background(check.rgb_def(bg, "image background")?);
+    }
+    let mut capped = None;
+    let s = b.settings_mut();
     if let Some(w) = &img.width {
-        b.image.width = *w.get_ref();
+        s.width = *w.get_ref();
     }
     if let Some(h) = &img.height {
-        b.image.height = *h.get_ref();
+        s.height = *h.get_ref();
     }
-    if let Some(s) = &img.samples {
-        b.image.samples = *s.get_ref();
+    if let Some(n) = &img.samples {
+        s.samples = *n.get_ref();
     }
-    b.sampling_given = img.sampling.is_some();
-    b.image.sampling = match &img.sampling {
-        None => Sampling::for_samples(b.image.samples),
+    s.sampling = match &img.sampling {
+        None => Sampling::for_samples(s.samples),
         Some(m) => Sampling::parse(m.get_ref()).map_err(|e| check.err(m.span(), e))?,
     };
     if let Some(t) = &img.threshold {
-        b.image.adaptive.threshold = check.finite(t, "image threshold")?;
+        s.adaptive.threshold = check.finite(t, "image threshold")?;
     }
     if let Some(d) = &img.adaptive_depth {
-        b.image.adaptive.depth = *d.get_ref();
+        s.adaptive.depth = *d.get_ref();
     }
     if let Some(d) = &img.max_depth {
-        b.image.max_depth = *d.get_ref();
-        if let Some(w) = b.image.cap_depth() {
+        s.max_depth = *d.get_ref();
+        if let Some(w) = s.cap_depth() {
             let (line, col) = check.src.line_col(d.span().start);
-            b.warnings.push(format!("{}:{line}:{col}: {w}", check.src.file));
+            capped = Some(format!("{}:{line}:{col}: {w}", check.src.file));
         }
     }
     if let Some(list) = &img.aov {
         for name in list.get_ref() {
-            b.image.aov.add_name(name).map_err(|e| check.err(list.span(), e))?;
+            s.layers.add_name(name).map_err(|e| check.err(list.span(), e))?;
         }
     }
-    if let Some(bg) = &img.background {
-        b.image.background = check.rgb_def(bg, "image background")?;
+    let valid = s.validate();
+    if let Some(w) = capped {
+        b.warn(w);
     }
-    if let Err((field, msg)) = b.image.validate() {
+    if let Err((field, msg)) = valid {
         let span = match field {
             ImageField::Width => img.width.as_ref().map(|v| v.span()),
             ImageField::Height => img.height.as_ref().map(|v| v.span()),
@@ -213,13 +219,13 @@ pub(super) fn lights(def: &SceneFile, t: &mut Build) {
         let position = t.check.vec3(&l.position, "point_light position")?;
         let intensity = t.check.rgb_def(&l.intensity, "point_light intensity")?;
         let (kc, kl, kq) = attenuation(&t.check, &l.attenuation, "point_light")?;
-        t.b.lights.push(Light::Point { position, intensity, kc, kl, kq });
+        t.b.add_light(Light::Point { position, intensity, kc, kl, kq });
         Ok(())
     });
     t.each(&def.directional_light, |t, l| {
         let direction = t.check.direction(&l.direction, "directional_light direction")?;
         let intensity = t.check.rgb_def(&l.intensity, "directional_light intensity")?;
-        t.b.lights.push(Light::Directional { direction, intensity });
+        t.b.add_light(Light::Directional { direction, intensity });
         Ok(())
     });
     t.each(&def.spot_light, |t, l| {
@@ -240,7 +246,7 @@ pub(super) fn lights(def: &SceneFile, t: &mut Build) {
         let intensity = check.rgb_def(&l.intensity, "spot_light intensity")?;
         let (kc, kl, kq) = attenuation(check, &l.attenuation, "spot_light")?;
         let cos_cutoff = cutoff.to_radians().cos();
-        t.b.lights.push(Light::Spot {
+        t.b.add_light(Light::Spot {
             position,
             direction,
             cos_cutoff,
@@ -276,7 +282,7 @@ pub(super) fn area_lights(def: &SceneFile, t: &mut Build) {
                 n
             }
         };
-        t.b.lights.push(Light::Area(AreaLight { shape, intensity, kc, kl, kq, samples }));
+        t.b.add_light(Light::Area(AreaLight { shape, intensity, kc, kl, kq, samples }));
         Ok(())
     });
 }

@@ -23,7 +23,7 @@ pub fn exponent(r: f32) -> f32 {
 /// The model's material for glTF material `mat`; its base colour texture, if any, added to the
 /// builder (read once per image), with the texture coordinate set it uses.
 pub fn material(mat: &gltf::Material, d: &Doc, b: &mut SceneBuilder) -> Result<(Material, u32), String> {
-    let files = b.files.clone();
+    let files = b.files().clone();
     let pbr = mat.pbr_metallic_roughness();
     let [br, bg, bb, alpha] = pbr.base_color_factor();
     let base = Rgb::new(br, bg, bb);

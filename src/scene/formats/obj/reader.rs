@@ -347,7 +347,7 @@ mod tests {
 
     /// The file as tobj reads it for glint, with a library of the three `NAMES`.
     fn via_tobj(text: &str) -> Vec<Resolved> {
-        let opts = super::super::guard::tobj_options();
+        let opts = crate::scene::formats::guard::tobj_options();
         let loader = |_: &std::path::Path| -> tobj::MTLLoadResult {
             let mats: Vec<tobj::Material> =
                 NAMES.iter().map(|n| tobj::Material { name: n.to_string(), ..Default::default() }).collect();

@@ -9,7 +9,7 @@ use crate::limits::MAX_POLYGON_VERTICES;
 use crate::names::quote;
 use crate::scene::builder::PolygonOutcome;
 use crate::scene::error::SceneError;
-use crate::scene::obj::mesh::{self, MeshCache, MeshKey, MeshStats};
+use crate::scene::formats::mesh::{self, MeshCache, MeshKey, MeshStats};
 use glam::Vec3A;
 use std::collections::HashMap;
 use toml::Spanned;
@@ -90,7 +90,7 @@ pub(super) fn polygon(t: &mut Build, pd: &file::PolygonDef) -> Result<(), SceneE
     t.source(span.start);
     match t.b.add_polygon(&verts, normals.as_deref(), m) {
         PolygonOutcome::Added => {}
-        PolygonOutcome::NotSimple => t.b.warnings.push(format!(
+        PolygonOutcome::NotSimple => t.b.warn(format!(
             "{}: a polygon is not simple (self-intersecting); triangulated as well as possible",
             t.check.src.file
         )),
@@ -185,12 +185,12 @@ pub(super) fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
         };
         let transform = mesh_transform(md, &t.check)?;
         let path =
-            t.b.files.resolve(t.base, md.file.get_ref()).map_err(|e| t.check.err(md.file.span(), e))?;
+            t.b.files().resolve(t.base, md.file.get_ref()).map_err(|e| t.check.err(md.file.span(), e))?;
         let mtl = match &md.mtl {
             Some(p) => {
-                let path = t.b.files.resolve(t.base, p.get_ref()).map_err(|e| t.check.err(p.span(), e))?;
+                let path = t.b.files().resolve(t.base, p.get_ref()).map_err(|e| t.check.err(p.span(), e))?;
                 // An MTL the scene names is a file it needs, as a mesh is.
-                t.b.files.len(&path).map_err(|e| {
+                t.b.files().len(&path).map_err(|e| {
                     t.check.err(p.span(), format!("cannot read MTL \"{}\": {e}", quote(p.get_ref())))
                 })?;
                 Some(path)
@@ -198,16 +198,17 @@ pub(super) fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             None => None,
         };
         // A mesh's triangles are known by its file (not yet by their faces' lines).
-        let mesh_file = t.b.sources.file(&path.display().to_string());
+        let mesh_file = t.b.source_file(&path.display().to_string());
         t.b.source(mesh_file, 0, 0);
         let stats = if uses.get(k).copied().unwrap_or(0) > 1 {
             // Several entries use this file: one mesh, shared, and an instance per entry.
             let id = match instanced.get(k) {
                 Some(&(id, stats)) => Ok((id, stats)),
-                None => mesh::load_obj_mesh(&path, m.is_none(), mtl.as_deref(), &mut cache, &mut t.b),
+                None => {
+                    mesh::load_obj_mesh(&path, m.is_none(), mtl.as_deref(), &mut cache, (&mut t.b, mesh_file))
+                }
             };
             id.map(|(id, stats)| {
-                t.b.sources.mesh(id, mesh_file);
                 instanced.insert(k.clone(), (id, stats));
                 t.b.add_instance(id, transform, m);
                 stats
@@ -219,8 +220,8 @@ pub(super) fn meshes(defs: &[file::MeshDef], t: &mut Build) -> MeshCache {
             t.check.err(md.file.span(), format!("cannot load mesh \"{}\": {e}", quote(md.file.get_ref())))
         })?;
         if stats.dropped > 0 {
-            t.b.sources.inexact.push(mesh_file);
-            t.b.warnings.push(format!(
+            t.b.inexact(mesh_file);
+            t.b.warn(format!(
                 "{}: mesh \"{}\": dropped {} degenerate triangle(s) (zero area or non-finite vertices)",
                 t.check.src.file,
                 md.file.get_ref(),
@@ -272,22 +273,27 @@ fn placement(
 /// scene names itself; its camera and lights where the entry asks for them.
 pub(super) fn gltf(t: &mut Build, g: &file::GltfDef) -> Result<(), SceneError> {
     let transform = placement(&g.translate, &g.rotate, &g.scale, "gltf", &t.check)?;
-    let path = t.b.files.resolve(t.base, g.file.get_ref()).map_err(|e| t.check.err(g.file.span(), e))?;
-    let opts = crate::scene::gltf::GltfOptions { scene: g.scene_index, camera: None };
+    let path = t.b.files().resolve(t.base, g.file.get_ref()).map_err(|e| t.check.err(g.file.span(), e))?;
+    let opts = crate::scene::formats::gltf::GltfOptions { scene: g.scene_index, camera: None };
     let ids = &t.materials.ids;
     let overrides = |name: &str| ids.get(name).copied();
-    let found = crate::scene::gltf::read(&path, &mut t.b, transform, &opts, &overrides).map_err(|e| {
-        t.check.err(g.file.span(), format!("cannot load glTF \"{}\": {e}", quote(g.file.get_ref())))
-    })?;
+    let found =
+        crate::scene::formats::gltf::read(&path, &mut t.b, transform, &opts, &overrides).map_err(|e| {
+            t.check.err(g.file.span(), format!("cannot load glTF \"{}\": {e}", quote(g.file.get_ref())))
+        })?;
     if g.use_camera.as_ref().is_some_and(|u| *u.get_ref()) {
         let Some((camera, _)) = found.camera else {
             return Err(t.check.err(g.file.span(), "use_camera = true, but the glTF scene has no camera"));
         };
-        t.b.camera = camera;
+        t.b.set_camera(camera);
     }
     if g.use_lights == Some(true) {
-        t.b.lights.extend(found.lights);
+        for l in found.lights {
+            t.b.add_light(l);
+        }
     }
-    t.b.summary.extend(found.summary);
+    for line in found.summary {
+        t.b.note(line);
+    }
     Ok(())
 }

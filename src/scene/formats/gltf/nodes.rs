@@ -155,8 +155,7 @@ fn add_mesh(
             None => (0..positions.len() as u32).collect(),
         };
         let Some(tris) = triangles(prim.mode(), &indices) else {
-            b.warnings
-                .push(format!("{at}: mode {:?} is not rendered: glint renders triangles only", prim.mode()));
+            b.warn(format!("{at}: mode {:?} is not rendered: glint renders triangles only", prim.mode()));
             continue;
         };
         let n = positions.len();
@@ -287,7 +286,7 @@ pub fn read(
     opts: &GltfOptions,
     overrides: &dyn Fn(&str) -> Option<u32>,
 ) -> Result<Found, String> {
-    crate::scene::obj::guard::guarded("glTF (gltf)", || read_unguarded(path, b, place, opts, overrides))?
+    crate::scene::formats::guard::guarded("glTF (gltf)", || read_unguarded(path, b, place, opts, overrides))?
 }
 
 fn read_unguarded(
@@ -297,7 +296,7 @@ fn read_unguarded(
     opts: &GltfOptions,
     overrides: &dyn Fn(&str) -> Option<u32>,
 ) -> Result<Found, String> {
-    let d = open(path, &b.files)?;
+    let d = open(path, b.files())?;
     let count = d.doc.scenes().len();
     let scene = match opts.scene {
         Some(i) => d
@@ -314,7 +313,7 @@ fn read_unguarded(
             *uses.entry(m.index()).or_default() += 1;
         }
     }
-    let file = b.sources.file(&path.display().to_string());
+    let file = b.source_file(&path.display().to_string());
     b.source(file, 0, 0);
     let mut mats = Materials { ids: HashMap::new(), overrides };
     let mut instanced: HashMap<usize, u32> = HashMap::new();
@@ -334,9 +333,7 @@ fn read_unguarded(
                 let (a, dr) = add_mesh(&mesh, &d, &Affine3A::IDENTITY, &mut mats, b, Some(&mut geom))?;
                 triangles += a * uses[&mesh.index()];
                 dropped += dr;
-                b.meshes.push(geom);
-                let id = (b.meshes.len() - 1) as u32;
-                b.sources.mesh(id, file);
+                let id = b.add_mesh(geom, file);
                 instanced.insert(mesh.index(), id);
                 id
             }
@@ -345,8 +342,8 @@ fn read_unguarded(
         instances += 1;
     }
     if dropped > 0 {
-        b.sources.inexact.push(file);
-        b.warnings.push(format!("{}: dropped {dropped} degenerate triangle(s)", path.display()));
+        b.inexact(file);
+        b.warn(format!("{}: dropped {dropped} degenerate triangle(s)", path.display()));
     }
     let cameras: Vec<&Placed> = placed.iter().filter(|p| p.node.camera().is_some()).collect();
     let chosen = match &opts.camera {
@@ -373,10 +370,14 @@ fn read_unguarded(
         None => None,
     };
     let mut lights = Vec::new();
+    let mut warnings = Vec::new();
     for p in &placed {
         if let Some(l) = p.node.light() {
-            lights.push(light_of(&l, &p.to_world, &mut b.warnings)?);
+            lights.push(light_of(&l, &p.to_world, &mut warnings)?);
         }
+    }
+    for w in warnings {
+        b.warn(w);
     }
     let summary = vec![
         format!("glTF: scene {} of {count}, {} node(s)", scene.index(), placed.len()),
@@ -413,43 +414,42 @@ fn read_unguarded(
 /// A glTF file as a scene of its own: its camera (or one framing it, as for a bare OBJ), the
 /// image 640 pixels wide at the camera's aspect ratio, its lights (or a bare OBJ's), no ambient
 /// light where it has lights of its own (glTF has none), a neutral grey background.
-pub fn bare(
-    path: &Path,
-    files: &Files,
-    opts: &GltfOptions,
-) -> Result<(SceneBuilder, Vec<String>), SceneError> {
+pub fn bare(path: &Path, files: &Files, opts: &GltfOptions) -> Result<SceneBuilder, SceneError> {
     let label = path.display().to_string();
     let placeholder = Camera::look_at(Vec3A::Z, Vec3A::ZERO, Vec3A::Y, 35.0)
         .ok_or_else(|| SceneError::whole(&label, "cannot set up a camera"))?;
-    let mut b = SceneBuilder::new(placeholder);
-    b.files = files.clone();
+    let mut b = SceneBuilder::new(placeholder, files.clone());
     let found =
         read(path, &mut b, Affine3A::IDENTITY, opts, &|_| None).map_err(|e| SceneError::whole(&label, e))?;
-    b.image.background = Rgb::splat(0.18);
+    b.set_background(Rgb::splat(0.18));
     let had_camera = found.camera.is_some();
     let aspect = match found.camera {
         Some((camera, aspect)) => {
-            b.camera = camera;
+            b.set_camera(camera);
             aspect
         }
         None => None,
     };
     if let Some(a) = aspect.filter(|a| a.is_finite() && *a > 0.0) {
-        b.image.aspect = Some(a);
-        (b.image.width, b.image.height) = b.image.one_side(Some(640), None).unwrap_or((640, 480));
+        let s = b.settings_mut();
+        s.aspect = Some(a);
+        (s.width, s.height) = s.one_side(Some(640), None).unwrap_or((640, 480));
     }
     if !had_camera {
         let (lo, hi) = b
             .scene_bounds()
             .ok_or_else(|| SceneError::whole(&label, "the scene has no triangles to frame"))?;
-        let aspect = b.image.width as f32 / b.image.height as f32;
-        b.camera = crate::scene::obj::bare::auto_camera(lo, hi, aspect)
-            .ok_or_else(|| SceneError::whole(&label, "the scene's bounds are not finite"))?;
+        b.frame(lo, hi).map_err(|e| SceneError::whole(&label, e))?;
     }
     if found.lights.is_empty() {
-        crate::scene::obj::bare::auto_lights(&mut b);
+        crate::scene::formats::bare::auto_lights(&mut b);
     } else {
-        b.lights = found.lights;
+        for l in found.lights {
+            b.add_light(l);
+        }
     }
-    Ok((b, found.summary))
+    for line in found.summary {
+        b.note(line);
+    }
+    Ok(b)
 }

@@ -13,15 +13,16 @@
 //! - The SPD testing procedure is the default: eye rays through the pixel corners, maximum tree
 //!   depth 5 counting the eye ray (max_depth 4).
 
-use super::builder::{PolygonOutcome, SceneBuilder};
-use super::error::{SceneError, Source};
-use super::settings::Sampling;
-use super::sources::Lines;
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::geometry::Cone;
 use crate::light::Light;
 use crate::material::Material;
+use crate::scene::builder::{PolygonOutcome, SceneBuilder};
+use crate::scene::error::{SceneError, Source};
+use crate::scene::files::Files;
+use crate::scene::settings::Sampling;
+use crate::scene::sources::Lines;
 use glam::Vec3A;
 use std::collections::HashMap;
 
@@ -464,14 +465,16 @@ impl Reading<'_> {
                 p.err_at(vt, "the view's up vector is parallel to the view direction")
             }
         })?;
-        let mut b = SceneBuilder::new(camera);
-        b.image.width = v.resolution.0;
-        b.image.height = v.resolution.1;
-        b.image.samples = 1;
-        b.image.sampling = Sampling::Corners;
-        b.image.max_depth = 4; // tree depth 5 with the eye ray as depth 1
-        b.image.background = self.background;
-        if let Err((_, msg)) = b.image.validate() {
+        // NFF refers to no other file.
+        let mut b = SceneBuilder::new(camera, Files::default());
+        let s = b.settings_mut();
+        (s.width, s.height) = v.resolution;
+        s.samples = 1;
+        s.sampling = Sampling::Corners;
+        s.max_depth = 4; // tree depth 5 with the eye ray as depth 1
+        let valid = s.validate();
+        b.set_background(self.background);
+        if let Err((_, msg)) = valid {
             return Err(p.err_at(vt, msg));
         }
         // The SPD's suggestion: every light and the ambient term at √L/(2L); one light's worth
@@ -479,15 +482,15 @@ impl Reading<'_> {
         // objects.
         let l = self.lights.len().max(1) as f32;
         let share = l.sqrt() / (2.0 * l);
-        b.ambient = Rgb::splat(share);
+        b.set_ambient(Rgb::splat(share));
         for (position, c) in self.lights {
-            b.lights.push(Light::Point { position, intensity: c * share, kc: 1.0, kl: 0.0, kq: 0.0 });
+            b.add_light(Light::Point { position, intensity: c * share, kc: 1.0, kl: 0.0, kq: 0.0 });
         }
         for m in self.materials {
             b.add_material(m);
         }
         let (mut degenerate, mut not_simple) = (0usize, 0usize);
-        let (lines, file) = (Lines::new(src.text), b.sources.file(src.file));
+        let (lines, file) = (Lines::new(src.text), b.source_file(src.file));
         for (at, o) in self.objects {
             let (line, col) = lines.at(at);
             b.source(file, line, col);
@@ -512,10 +515,10 @@ impl Reading<'_> {
             }
         }
         if degenerate > 0 {
-            b.warnings.push(format!("{}: {degenerate} polygon(s) without area skipped", src.file));
+            b.warn(format!("{}: {degenerate} polygon(s) without area skipped", src.file));
         }
         if not_simple > 0 {
-            b.warnings.push(format!(
+            b.warn(format!(
                 "{}: {not_simple} polygon(s) are not simple (self-intersecting); triangulated as well as possible",
                 src.file
             ));

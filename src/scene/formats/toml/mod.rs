@@ -8,6 +8,7 @@ mod check;
 mod context;
 pub mod controls;
 pub mod file;
+pub mod load;
 pub mod overrides;
 pub mod recover;
 mod schema;

@@ -191,7 +191,7 @@ fn walk(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::toml::file::SceneFile;
+    use crate::scene::formats::toml::file::SceneFile;
 
     /// The keys serde's struct for a table accepts, from its own "expected one of" message for a
     /// key it does not know.

@@ -5,8 +5,8 @@
 //! several `[[mesh]]` entries is read once; each entry transforms it anew.
 
 use super::guard::{guarded, tobj_options};
-use super::mtl;
-use super::reader::{self as obj, ObjMesh};
+use super::obj::mtl;
+use super::obj::reader::{self as obj, ObjMesh};
 use crate::geometry::Triangle;
 use crate::scene::builder::{SceneBuilder, TriangleSink};
 use crate::scene::model::MeshGeom;
@@ -60,7 +60,7 @@ pub fn read_obj(
 ) -> Result<LoadedObj, String> {
     // Reading and building a mesh takes a measured multiple of its text: refuse what cannot fit
     // before reading a byte.
-    let len = b.files.len(path)?;
+    let len = b.files().len(path)?;
     let factor = if is_ply(path) {
         crate::limits::PLY_BYTES_PER_FILE_BYTE
     } else {
@@ -72,13 +72,13 @@ pub fn read_obj(
     )?;
     if is_ply(path) {
         let label = path.display().to_string();
-        let ply = super::ply::read(&b.files.read(path)?)?;
+        let ply = super::ply::read(&b.files().read(path)?)?;
         if ply.dropped > 0 {
-            b.warnings.push(format!("{label}: dropped {} face(s) of fewer than three corners", ply.dropped));
+            b.warn(format!("{label}: dropped {} face(s) of fewer than three corners", ply.dropped));
         }
         return Ok(LoadedObj { mesh: ply.mesh, materials: Vec::new(), first: None, mtl_named: false });
     }
-    let text = b.files.read_text(path)?;
+    let text = b.files().read_text(path)?;
     let label = path.display().to_string();
     let dir = path.parent().unwrap_or(Path::new("."));
     let opts = tobj_options();
@@ -86,7 +86,7 @@ pub fn read_obj(
     // on some valid files), and the parse is kept to add its materials afterwards.
     let parsed: RefCell<Option<(PathBuf, Result<mtl::Parsed, String>)>> = RefCell::new(None);
     let explicit = mtl.map(Path::to_path_buf);
-    let files = b.files.clone();
+    let files = b.files().clone();
     let denied: RefCell<Vec<String>> = RefCell::new(Vec::new());
     let loader = |name: &Path| -> tobj::MTLLoadResult {
         if !with_mtl {
@@ -133,7 +133,7 @@ pub fn read_obj(
         read_with_tobj(&text, &label, with_mtl && explicit.is_some(), &opts, loader)?
     };
     if points + lines > 0 {
-        b.warnings.push(format!(
+        b.warn(format!(
             "{label}: dropped {points} point and {lines} line element(s): glint renders faces only"
         ));
     }
@@ -147,7 +147,7 @@ pub fn read_obj(
         Some((p, Ok(m))) => add_mtl(&mut out, &p, &m, explicit.is_some(), &text, &label, b)?,
         Some((p, Err(e))) => {
             let line = text.lines().position(|l| l.trim_start().starts_with("mtllib")).map_or(0, |i| i + 1);
-            b.warnings.push(format!(
+            b.warn(format!(
                 "{label}:{line}: mtllib: cannot read {}: {e}; the default material is used",
                 p.display()
             ))
@@ -205,8 +205,9 @@ fn add_mtl(
 ) -> Result<(), String> {
     let p = path;
     let lib = mtl::add(m, p.parent().unwrap_or(Path::new(".")), b);
-    if !b.denied.is_empty() {
-        return Err(std::mem::take(&mut b.denied).join("; "));
+    let denied = b.take_denied();
+    if !denied.is_empty() {
+        return Err(denied.join("; "));
     }
     out.materials = m.materials.iter().map(|mm| lib.ids.get(&mm.name).copied().unwrap_or(0)).collect();
     if explicit {
@@ -216,7 +217,7 @@ fn add_mtl(
     for (i, line) in text.lines().enumerate() {
         if let Some(name) = line.trim().strip_prefix("usemtl ") {
             if !lib.ids.contains_key(name.trim()) {
-                b.warnings.push(format!(
+                b.warn(format!(
                     "{label}:{}: usemtl \"{}\" is not in {}: the default material is used",
                     i + 1,
                     name.trim(),
@@ -347,8 +348,7 @@ pub fn cached_obj(
     }
     let t = std::time::Instant::now();
     let o = Rc::new(read_obj(path, with_mtl, mtl, b)?);
-    b.read_time += t.elapsed();
-    b.meshes_read += 1;
+    b.mesh_read(t.elapsed());
     cache.0.insert(key, o.clone());
     Ok(o)
 }
@@ -376,14 +376,13 @@ pub fn load_obj_mesh(
     with_mtl: bool,
     mtl: Option<&Path>,
     cache: &mut MeshCache,
-    b: &mut SceneBuilder,
+    (b, file): (&mut SceneBuilder, u32),
 ) -> Result<(u32, MeshStats), String> {
     let obj = cached_obj(path, with_mtl, mtl, cache, b)?;
     let default = if obj.needs_default() { b.default_material() } else { 0 };
     let mut geom = MeshGeom::default();
     let stats = add_triangles(&obj, &Affine3A::IDENTITY, None, default, &mut geom);
-    b.meshes.push(geom);
-    Ok(((b.meshes.len() - 1) as u32, stats))
+    Ok((b.add_mesh(geom, file), stats))
 }
 
 /// `f` of the three corners, in `order`, when it gives all three.

@@ -9,11 +9,13 @@ use super::view::{area_lights, camera, image, lights};
 use crate::camera::Camera;
 use crate::material::{Checker, Material};
 use crate::names::quote;
-use crate::scene::builder::{BuildNotes, SceneBuilder};
+use crate::scene::builder::SceneBuilder;
 use crate::scene::error::{SceneError, Source};
 use crate::scene::files::Files;
 use crate::scene::model::Scene;
+use crate::scene::report::LoadReport;
 use crate::scene::reuse::Reuse;
+use crate::scene::settings::RenderSettings;
 use crate::scene::sources::Lines;
 use glam::Vec3A;
 use std::collections::HashMap;
@@ -67,7 +69,7 @@ fn material(
                        key: &str|
      -> Result<Option<crate::texture::TextureRef>, SceneError> {
         let Some(t) = t else { return Ok(None) };
-        let path = b.files.resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
+        let path = b.files().resolve(base, t.get_ref()).map_err(|e| check.err(t.span(), e))?;
         let id = b.texture(&path).map_err(|e| {
             check.err(t.span(), format!("{}: cannot read texture \"{}\": {e}", what(key), quote(t.get_ref())))
         })?;
@@ -145,7 +147,7 @@ pub fn build<'a>(
     base: &'a Path,
     files: &Files,
     reuse: Option<&Reuse>,
-) -> Result<(Scene, BuildNotes), SceneError> {
+) -> Result<(Scene, RenderSettings, LoadReport), SceneError> {
     let check = Check { src };
     let super::recover::Read { file: def, errors: read_errors, camera_removed, taken } = read;
     let mut errors = Vec::new();
@@ -165,10 +167,9 @@ pub fn build<'a>(
             lens: None,
         }
     });
-    let mut b = SceneBuilder::new(camera);
-    b.files = files.clone();
-    b.reuse = reuse.cloned();
-    let file = b.sources.file(src.file);
+    let mut b = SceneBuilder::new(camera, files.clone());
+    b.set_reuse(reuse.cloned());
+    let file = b.source_file(src.file);
     let materials = Materials { ids: HashMap::new() };
     let mut t = Build { check, b, errors, materials, base, lines, file };
     if let Err(e) = image(&def.image, &mut t) {
@@ -176,7 +177,7 @@ pub fn build<'a>(
     }
     if let Some(ia) = &def.ambient.intensity {
         match t.check.rgb_def(ia, "ambient intensity") {
-            Ok(v) => t.b.ambient = v,
+            Ok(v) => t.b.set_ambient(v),
             Err(e) => t.errors.push(e),
         }
     }

@@ -110,9 +110,10 @@ pub fn parse(path: &Path, files: &Files) -> Result<Parsed, String> {
             fixed.push('\n');
         }
     }
-    let (materials, _) =
-        super::guard::guarded("MTL (tobj)", || tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes())))?
-            .map_err(|e| e.to_string())?;
+    let (materials, _) = crate::scene::formats::guard::guarded("MTL (tobj)", || {
+        tobj::load_mtl_buf(&mut BufReader::new(fixed.as_bytes()))
+    })?
+    .map_err(|e| e.to_string())?;
     Ok(Parsed { materials, warnings, illum_lines, map_lines, label })
 }
 
@@ -136,7 +137,9 @@ fn malformed(key: &str, rest: &[&str]) -> Option<&'static str> {
 
 /// Adds the parsed materials to the builder; textures are relative to `dir` (the MTL's folder).
 pub fn add(p: &Parsed, dir: &Path, b: &mut SceneBuilder) -> Library {
-    b.warnings.extend(p.warnings.iter().cloned());
+    for w in &p.warnings {
+        b.warn(w.clone());
+    }
     let mut lib = Library { ids: HashMap::new(), first: None };
     for m in &p.materials {
         let line = p.illum_lines.get(&m.name).copied().unwrap_or(0);
@@ -182,7 +185,7 @@ fn map(
         .unwrap_or(Rgb::ONE);
     let illum = m.illumination_model.unwrap_or(2);
     let warn = |b: &mut SceneBuilder, what: &str| {
-        b.warnings.push(format!("{label}:{illum_line}: material \"{}\": illum {illum} {what}", m.name));
+        b.warn(format!("{label}:{illum_line}: material \"{}\": illum {illum} {what}", m.name));
     };
     out.highlight = Highlight::Blinn;
     match illum {
@@ -215,24 +218,21 @@ fn map(
         let spec = spec.as_ref()?;
         let (file, scale, offset) = parse_map(spec);
         let Some(file) = file else {
-            b.warnings.push(format!("{label}: material \"{}\": {key} names no file", m.name));
+            b.warn(format!("{label}: material \"{}\": {key} names no file", m.name));
             return None;
         };
         let line = map_lines.get(&(m.name.clone(), key.to_string())).copied().unwrap_or(0);
-        let path = match b.files.resolve(dir, file) {
+        let path = match b.files().resolve(dir, file) {
             Ok(p) => p,
             Err(e) => {
-                b.denied.push(format!("{label}:{line}: {key}: {e}"));
+                b.deny(format!("{label}:{line}: {key}: {e}"));
                 return None;
             }
         };
         match b.texture(&path) {
             Ok(id) => Some(TextureRef { id, scale, offset }),
             Err(e) => {
-                b.warnings.push(format!(
-                    "{label}:{line}: material \"{}\": cannot read {key} \"{file}\": {e}",
-                    m.name
-                ));
+                b.warn(format!("{label}:{line}: material \"{}\": cannot read {key} \"{file}\": {e}", m.name));
                 None
             }
         }

@@ -5,9 +5,11 @@
 //! count and index types, fanned from their first corner as OBJ polygons are; other elements
 //! and properties, comments and `obj_info` skipped.
 
-use super::ply_binary::{Faces, Vertex};
-use super::reader::{Group, ObjMesh, Tri, NONE};
+use super::obj::reader::{Group, ObjMesh, Tri, NONE};
+use binary::{Faces, Vertex};
 use ply_rs_bw::parser::{Parser, Reader};
+
+mod binary;
 use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult};
 
 fn scalar(p: &Property) -> Option<f64> {
@@ -87,12 +89,12 @@ pub fn read(bytes: &[u8]) -> Result<PlyMesh, String> {
     let mut reader = Reader::new(std::io::BufReader::new(bytes));
     let header = Parser::<Vertex>::new().read_header(&mut reader).map_err(|e| format!("header: {e}"))?;
     let ascii = header.encoding == Encoding::Ascii;
-    let fast = body_start(bytes).and_then(|body| super::ply_binary::read(bytes, body, &header));
+    let fast = body_start(bytes).and_then(|body| binary::read(bytes, body, &header));
     let (vertices, faces, seen_vertex) = match fast {
         Some((v, f)) => (v, f, true),
         // A binary body that stops short is said in one sentence, with the byte offset.
         None => read_elements(&mut reader, &header).map_err(|e| {
-            body_start(bytes).and_then(|body| super::ply_binary::shortfall(bytes, body, &header)).unwrap_or(e)
+            body_start(bytes).and_then(|body| binary::shortfall(bytes, body, &header)).unwrap_or(e)
         })?,
     };
     if !seen_vertex {
