@@ -16,7 +16,6 @@ use crate::shade;
 use crate::trace::{HitEvent, LightEvent, Lineage, RayEvent, RayKind, Recorder, Tracer};
 use glam::Vec3A;
 use serde::Serialize;
-use std::collections::HashMap;
 
 /// A pixel explained: the `--json` document of `glint explain`.
 #[derive(Clone, Debug, Serialize)]
@@ -191,14 +190,7 @@ pub fn explain(scene: &Scene, settings: &RenderSettings, x: u32, y: u32) -> Resu
     let view = View::new(scene, &img);
     let PixelSamples { samples: eye, sum, divisor } = render::pixel_samples(scene, &img, &view, x, y)?;
     let mut tracer = Tracer::new(scene, img.max_depth.min(crate::limits::MAX_DEPTH));
-    let mut tree = Tree {
-        scene,
-        nodes: Vec::new(),
-        pending: Vec::new(),
-        current: 0,
-        blockers: Vec::new(),
-        faces: HashMap::new(),
-    };
+    let mut tree = Tree { scene, nodes: Vec::new(), pending: Vec::new(), current: 0, blockers: Vec::new() };
     let samples = eye
         .into_iter()
         .map(|e| {
@@ -247,25 +239,14 @@ struct Tree<'a> {
     current: usize,
     /// The surfaces the current shadow ray crossed.
     blockers: Vec<Blocker>,
-    /// For each mesh file met, the line of the face of each of its triangles, read once.
-    faces: HashMap<u32, Option<Vec<u32>>>,
 }
 
 impl Tree<'_> {
     /// Where a primitive was defined, `FILE:LINE:COL`: for a mesh's triangle, its face's line.
-    fn source(&mut self, prim: u32, sub: u32) -> String {
-        let sources = &self.scene.sources;
-        let Some(origin) = self.scene.origin_of(prim, sub) else { return "(unknown)".into() };
-        let line = origin.triangle.and_then(|k| {
-            let lines = self
-                .faces
-                .entry(origin.place.file)
-                .or_insert_with(|| face_lines(&sources.files[origin.place.file as usize]));
-            lines.as_ref().and_then(|l| l.get(k as usize).copied())
-        });
-        match line {
-            Some(line) => format!("{}:{line}:1", sources.files[origin.place.file as usize]),
-            None => sources.describe(origin.place),
+    fn source(&self, prim: u32, sub: u32) -> String {
+        match self.scene.origin_of(prim, sub) {
+            Some(origin) => self.scene.sources.describe_origin(origin),
+            None => "(unknown)".into(),
         }
     }
 
@@ -443,22 +424,6 @@ impl Recorder for Tree<'_> {
     fn spawned(&mut self, _lineage: Lineage) {
         self.pending.push(self.current);
     }
-}
-
-/// The line of the face of each triangle of an OBJ file, in file order: a face of `n` corners
-/// makes `n - 2` triangles (a fan, as the readers triangulate). `None` where the file cannot
-/// be read again.
-fn face_lines(path: &str) -> Option<Vec<u32>> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        if words.next() == Some("f") {
-            let corners = words.count();
-            out.extend(std::iter::repeat_n(i as u32 + 1, corners.saturating_sub(2)));
-        }
-    }
-    Some(out)
 }
 
 /// What kind of primitive a hit is on.

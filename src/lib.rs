@@ -46,7 +46,6 @@ pub mod output;
 pub mod render;
 pub mod sampling;
 pub mod scene;
-pub mod serve;
 pub mod shade;
 #[cfg(test)]
 mod test_rng;

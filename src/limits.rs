@@ -74,20 +74,47 @@ pub fn available_memory() -> Result<Option<u64>, String> {
     Ok(best)
 }
 
+/// A request for memory refused: what asked, how much it needs, and what was available. A
+/// caller may tell it from other errors (and offer a smaller image, say).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MemoryRefusal {
+    /// `what` needs `bytes`, more than glint's share of the `available` bytes.
+    TooMuch { what: String, bytes: u64, available: u64 },
+    /// `GLINT_MAX_MEMORY` is not a size.
+    BadCap(String),
+}
+
+impl std::fmt::Display for MemoryRefusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MemoryRefusal::TooMuch { what, bytes, available } => write!(
+                f,
+                "{what} needs about {}, more than the {} glint allows itself ({:.0}% of the {} of memory \
+                 available; see Limits in the README)",
+                human(*bytes),
+                human((SHARE * *available as f64) as u64),
+                SHARE * 100.0,
+                human(*available)
+            ),
+            MemoryRefusal::BadCap(why) => f.write_str(why),
+        }
+    }
+}
+
+impl std::error::Error for MemoryRefusal {}
+
+impl From<MemoryRefusal> for String {
+    fn from(r: MemoryRefusal) -> String {
+        r.to_string()
+    }
+}
+
 /// Refuses `bytes` for `what` when they exceed the share of the available memory that glint
 /// allows itself.
-pub fn check_memory(what: &str, bytes: u64) -> Result<(), String> {
-    let Some(avail) = available_memory()? else { return Ok(()) };
-    let allowed = SHARE * avail as f64;
-    if bytes as f64 > allowed {
-        return Err(format!(
-            "{what} needs about {}, more than the {} glint allows itself ({:.0}% of the {} of memory \
-             available; see Limits in the README)",
-            human(bytes),
-            human(allowed as u64),
-            SHARE * 100.0,
-            human(avail)
-        ));
+pub fn check_memory(what: &str, bytes: u64) -> Result<(), MemoryRefusal> {
+    let Some(available) = available_memory().map_err(MemoryRefusal::BadCap)? else { return Ok(()) };
+    if bytes as f64 > SHARE * available as f64 {
+        return Err(MemoryRefusal::TooMuch { what: what.to_string(), bytes, available });
     }
     Ok(())
 }

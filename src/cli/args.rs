@@ -207,7 +207,7 @@ pub struct RenderArgs {
     /// For an animated scene: render frame K alone (from 0). K may be `auto`, read from
     /// $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "K", value_parser = frame, conflicts_with = "frames")]
-    pub frame: Option<Frame>,
+    pub frame: Option<FrameArg>,
     /// For an animated scene: render frames A to B inclusive (default: every frame). Outputs
     /// name the frame with {frame} or {frame:04}.
     #[arg(long, value_name = "A..B", value_parser = frames)]
@@ -226,14 +226,14 @@ pub struct RenderArgs {
 
 /// `--frame K`: frame `K`, or `None` for `auto` (the batch scheduler's array index).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Frame(pub Option<u32>);
+pub struct FrameArg(pub Option<u32>);
 
-fn frame(s: &str) -> Result<Frame, String> {
+fn frame(s: &str) -> Result<FrameArg, String> {
     match s.trim() {
-        "auto" => Ok(Frame(None)),
+        "auto" => Ok(FrameArg(None)),
         k => k
             .parse()
-            .map(|k| Frame(Some(k)))
+            .map(|k| FrameArg(Some(k)))
             .map_err(|_| format!("expected a frame number or auto, not \"{}\"", glint::names::quote(s))),
     }
 }

@@ -5,7 +5,7 @@
 //! glint's. A table on stdout, `--json` and `--plot` files written whole or not at all.
 
 use super::args::{BenchArgs, BENCH_SCENES};
-use glint::output::chart::{bench_svg, ChartRow};
+use super::chart::{bench_svg, ChartRow};
 use glint::scene::{Format, Input, LoadOptions};
 use glint::trace::RayCounts;
 use serde::Deserialize;

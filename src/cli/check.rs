@@ -1,6 +1,6 @@
 //! `glint check SCENE`: parse, validate and build without rendering; print what the scene holds.
 
-use super::args::{CheckArgs, Frame, RenderArgs};
+use super::args::{CheckArgs, FrameArg, RenderArgs};
 use super::render::{display_for, load_quietly, outputs};
 use glint::light::Light;
 use glint::scene::{self, Reuse};
@@ -43,7 +43,7 @@ pub fn run(args: CheckArgs) -> Result<(), String> {
     let out = outputs(&args)?;
     let display = display_for(&out.targets, &out.png);
     let first = super::frames::first_frame(&args)?;
-    let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| Frame(Some(f))), ..args.clone() };
+    let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| FrameArg(Some(f))), ..args.clone() };
     let reuse = Reuse::default();
     let (scene, img, report) = load_quietly(&at(first), display, out.aov, None, Some(&reuse))?;
     // The other frames of an animated scene: each loaded as it would be rendered, every frame's

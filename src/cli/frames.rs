@@ -2,7 +2,7 @@
 //! path with its `{frame}` or `{frame:0N}` filled in. The frames themselves come one at a time
 //! (`render::run`): the scene's own frame count is known from the load of the first.
 
-use super::args::{Frame, RenderArgs};
+use super::args::{FrameArg, RenderArgs};
 use glint::limits::MAX_FRAME_DIGITS;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
@@ -21,11 +21,11 @@ pub fn array_index(what: &str) -> Result<u32, String> {
 pub fn frame_asked(args: &RenderArgs) -> Result<Option<u32>, String> {
     match args.frame {
         None => Ok(None),
-        Some(Frame(Some(k))) => Ok(Some(k)),
-        Some(Frame(None)) if args.tile.is_some_and(|t| t.index.is_none()) => {
+        Some(FrameArg(Some(k))) => Ok(Some(k)),
+        Some(FrameArg(None)) if args.tile.is_some_and(|t| t.index.is_none()) => {
             Err("glint: --frame auto and --tile auto/N: one array index cannot be both".into())
         }
-        Some(Frame(None)) => array_index("--frame").map(Some).map_err(|e| format!("glint: {e}")),
+        Some(FrameArg(None)) => array_index("--frame").map(Some).map_err(|e| format!("glint: {e}")),
     }
 }
 

@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod chart;
 pub mod check;
 pub mod explain;
 pub mod frames;

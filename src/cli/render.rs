@@ -1,7 +1,7 @@
 //! `glint render`: the scene loaded, the command line's image settings applied, rendered in a
 //! pool of its own, every output written at once, and what the render did reported.
 
-use super::args::{Frame, RenderArgs, Tile};
+use super::args::{FrameArg, RenderArgs, Tile};
 use super::load::load;
 use super::progress::Reporter;
 use super::stats::Stats;
@@ -214,7 +214,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     check_paths(&named(first, &targets)?, stats_of(first)?.as_deref())?;
     let display = display_for(&targets, &png);
     let reuse = Reuse::default();
-    let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| Frame(Some(f))), ..args.clone() };
+    let at = |f: Option<u32>| RenderArgs { frame: f.map(|f| FrameArg(Some(f))), ..args.clone() };
     let loaded = load_for(&at(first), display, aov, None, Some(&reuse)).map_err(|e| match args.frames {
         // The first of `--frames A..B` is loaded as `--frame A`: the message names the flag given.
         Some(_) => e.replacen("--frame:", "--frames:", 1),
@@ -302,8 +302,12 @@ fn render_one(
     if let Some(r) = reporter {
         r.finish();
     }
-    let (film, counts) = result.map_err(|e| format!("glint: {e}"))?;
-    let interrupted = progress.cancel.load(Ordering::Relaxed);
+    // Interrupted: what was done is written, and the exit says so.
+    let (interrupted, (film, counts)) = match result {
+        Ok(done) => (false, done),
+        Err(render::RenderError::Cancelled(done)) => (true, *done),
+        Err(e) => return Err(format!("glint: {e}")),
+    };
 
     let t_write = Instant::now();
     let mut staged = pool.install(|| output::stage(&film, targets, &png))?;

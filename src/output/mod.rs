@@ -1,10 +1,9 @@
-//! Writing images (and `glint bench`'s chart): the only module that writes with exr, image and
-//! plotters (texture.rs only decodes), and the only place where linear HDR values become display
+//! Writing images: the only module that writes with exr and image (texture.rs only decodes),
+//! and the only place where linear HDR values become display
 //! values (PNG). Files are written to temporary files beside them and renamed into place, so that
 //! a failed write never leaves a half-written or damaged file.
 
 mod atomic;
-pub mod chart;
 mod exr;
 mod png;
 

@@ -285,7 +285,7 @@ struct Scratch {
 }
 
 /// Renders the window with adaptive sampling.
-pub(super) fn render(job: &Job) -> Result<(Film, RayCounts), String> {
+pub(super) fn render(job: &Job) -> Result<(Film, RayCounts), super::RenderError> {
     let (grid, mut counts) = refine(job)?;
     let film = pixels(&grid, job.layout, &mut counts);
     Ok((film, counts))
@@ -327,7 +327,7 @@ pub(super) struct AdaptivePixel {
 }
 
 /// Traces the points of the window's refinement, level by level.
-fn refine(job: &Job) -> Result<(Grid, RayCounts), String> {
+fn refine(job: &Job) -> Result<(Grid, RayCounts), super::RenderError> {
     let Job { scene, settings: all, view, layout, progress, win } = *job;
     let settings = all.adaptive;
     let (w, h) = ((win.x1 - win.x0) as usize, (win.y1 - win.y0) as usize);
@@ -370,7 +370,9 @@ fn refine(job: &Job) -> Result<(Grid, RayCounts), String> {
         let what = format!("adaptive sampling's level {k}, for {} squares that split,", split.len());
         crate::limits::check_memory(&what, bytes)?;
         if 5 * split.len() as u64 > u32::MAX as u64 {
-            return Err(format!("{what} has more points than glint counts (2^32)"));
+            return Err(super::RenderError::Invalid(format!(
+                "{what} has more points than glint counts (2^32)"
+            )));
         }
         let (keys, index) = new_points(&split, half, settings.depth, (w, h, win.y0));
         let chunk = keys.len().div_ceil(units as usize).max(1);

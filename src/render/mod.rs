@@ -17,5 +17,5 @@ mod worker;
 
 pub use pixel::{eye_point, pixel_samples, EyeSample, PixelSamples};
 pub use rows::render_pixel;
-pub use run::{pool, render, use_threads, View};
+pub use run::{pool, render, use_threads, RenderError, View};
 pub use worker::{Progress, Worker};

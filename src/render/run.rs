@@ -87,6 +87,42 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
     builder.build().map_err(|e| format!("cannot start worker threads: {e}"))
 }
 
+/// Why a render gave no image, or not the whole of it.
+#[derive(Debug)]
+pub enum RenderError {
+    /// The film (or adaptive sampling's refinement) would not fit in memory.
+    Memory(crate::limits::MemoryRefusal),
+    /// Cancelled through its progress: what was done (rows not rendered are black, alpha 0).
+    Cancelled(Box<(Film, RayCounts)>),
+    /// Settings the scene cannot be rendered with (a window outside the image), or threads that
+    /// could not start.
+    Invalid(String),
+}
+
+impl std::fmt::Display for RenderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RenderError::Memory(m) => m.fmt(f),
+            RenderError::Cancelled(_) => f.write_str("the render was cancelled"),
+            RenderError::Invalid(why) => f.write_str(why),
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+impl From<crate::limits::MemoryRefusal> for RenderError {
+    fn from(m: crate::limits::MemoryRefusal) -> Self {
+        RenderError::Memory(m)
+    }
+}
+
+impl From<RenderError> for String {
+    fn from(e: RenderError) -> String {
+        e.to_string()
+    }
+}
+
 /// The pool `render` starts, or `None` where it runs in the pool it is called in: a worker's
 /// pool of the asked-for size (the caller's own [`pool`]).
 fn own_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, String> {
@@ -98,18 +134,19 @@ fn own_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, String>
 }
 
 /// Renders the scene as `settings` say (its window, its layers, its threads), `progress` told of
-/// each row done (and, set to cancel, stopping the render).
+/// each row done (and, set to cancel, stopping the render: then [`RenderError::Cancelled`] with
+/// what was done).
 pub fn render(
     scene: &Scene,
     settings: &RenderSettings,
     progress: Option<&Arc<Progress>>,
-) -> Result<(Film, RayCounts), String> {
-    let pool = own_pool(settings.threads)?;
+) -> Result<(Film, RayCounts), RenderError> {
+    let pool = own_pool(settings.threads).map_err(RenderError::Invalid)?;
     let layout = aov::layout(settings.layers, scene.lights.len());
     let progress = progress.cloned();
     let (width, height) = (settings.width, settings.height);
     let win = settings.window.unwrap_or(Window { x0: 0, x1: width, y0: 0, y1: height });
-    win.check(width, height)?;
+    win.check(width, height).map_err(RenderError::Invalid)?;
     // The film's memory is known before a ray is cast: refuse what cannot fit.
     let floats = 4 + aov::width(&layout) as u64;
     let pixels = (win.x1 - win.x0) as u64 * (win.y1 - win.y0) as u64;
@@ -145,5 +182,8 @@ pub fn render(
     film.layers = layout;
     film.origin = (win.x0, win.y0);
     film.display = (width, height);
+    if Progress::cancelled(&progress) {
+        return Err(RenderError::Cancelled(Box::new((film, counts))));
+    }
     Ok((film, counts))
 }

@@ -240,6 +240,14 @@ impl SceneBuilder {
         self.sources.inexact.push(file);
     }
 
+    /// The lines of mesh file `name`'s faces, for `glint explain` to name a triangle's face.
+    pub fn face_lines(&mut self, name: &str, runs: &[super::sources::FaceRun]) {
+        if !runs.is_empty() {
+            let file = self.sources.file(name);
+            self.sources.faces.push((file, runs.to_vec()));
+        }
+    }
+
     /// Adds a mesh for instances to place, defined in source file `file`; its id.
     pub fn add_mesh(&mut self, geom: MeshGeom, file: u32) -> u32 {
         self.meshes.push(geom);

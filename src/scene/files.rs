@@ -53,11 +53,6 @@ impl Files {
         self.asked.lock().map(|a| a.iter().cloned().collect()).unwrap_or_default()
     }
 
-    /// Whether paths are confined to the scene's folder.
-    pub fn is_restricted(&self) -> bool {
-        self.root.is_some()
-    }
-
     /// Checks that `written` (a path as the scene writes it), taken relative to `base`, may be
     /// read; returns the path to read. Without a restriction every path may.
     pub fn resolve(&self, base: &Path, written: &str) -> Result<PathBuf, String> {

@@ -203,7 +203,6 @@ impl Scene {
         }
     }
 
-    /// The material of primitive `prim` (and, inside an instance, its triangle `sub`).
     /// Where primitive `prim` (triangle `sub` of an instanced mesh) was defined.
     pub fn origin_of(&self, prim: u32, sub: u32) -> Option<super::sources::Origin> {
         if sub == NO_SUB {
@@ -214,6 +213,7 @@ impl Scene {
         }
     }
 
+    /// The material of primitive `prim` (and, inside an instance, its triangle `sub`).
     pub fn material_of(&self, prim: u32, sub: u32) -> u32 {
         if sub == NO_SUB {
             return self.prims[prim as usize].material;

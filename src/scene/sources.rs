@@ -1,5 +1,6 @@
 //! Where each primitive and material of a scene was defined, for `glint explain`: runs of
-//! primitives, each from one place of one file (a TOML entry, an NFF line, a mesh file).
+//! primitives, each from one place of one file (a TOML entry, an NFF line, a mesh file), and a
+//! mesh file's faces' lines.
 
 /// A place in a scene's files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,6 +29,8 @@ pub struct Sources {
     /// Mesh files some of whose triangles were dropped (degenerate): their triangles no longer
     /// count the file's faces one for one.
     pub inexact: Vec<u32>,
+    /// The lines of each mesh file's faces, as its reader found them.
+    pub faces: Vec<(u32, Vec<FaceRun>)>,
 }
 
 /// Where a primitive was defined: a place, and for a mesh's triangle its index among the
@@ -84,6 +87,22 @@ impl Sources {
     /// The triangle's index in its mesh file, for a mesh file whose triangles are its faces'.
     fn triangle(&self, place: Place, index: u32) -> Option<u32> {
         (place.line == 0 && !self.inexact.contains(&place.file)).then_some(index)
+    }
+
+    /// Where a primitive was defined, as `FILE:LINE:COL`: for a mesh's triangle its face's line,
+    /// where the reader knew it.
+    pub fn describe_origin(&self, origin: Origin) -> String {
+        let file = origin.place.file;
+        let faces = self.faces.iter().find(|(f, _)| *f == file).map(|(_, r)| r);
+        match (origin.triangle, faces) {
+            (Some(k), Some(runs)) => match face_line(runs, k) {
+                Some(line) => {
+                    format!("{}:{line}:1", self.files.get(file as usize).map_or("?", |f| f.as_str()))
+                }
+                None => self.describe(origin.place),
+            },
+            _ => self.describe(origin.place),
+        }
     }
 
     /// `FILE:LINE:COL` (or `FILE` where the line is not known).
@@ -146,4 +165,34 @@ impl<'a> Lines<'a> {
         let col = self.text.get(start..offset).map_or(1, |s| s.chars().count() + 1);
         (line as u32, col as u32)
     }
+}
+
+/// `faces` faces of `per_face` triangles each, on consecutive lines from `line` (1-based), their
+/// triangles from `tri` on: how `glint explain` names a mesh triangle's face without reading the
+/// file again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FaceRun {
+    pub tri: u32,
+    pub line: u32,
+    pub per_face: u32,
+    pub faces: u32,
+}
+
+/// Adds a face of `per_face` triangles on `line`, its first triangle `tri`, to `runs`.
+pub(crate) fn add_face(runs: &mut Vec<FaceRun>, tri: usize, line: usize, per_face: usize) {
+    let (tri, line, per_face) = (tri as u32, line as u32, per_face as u32);
+    if let Some(r) = runs.last_mut() {
+        if r.per_face == per_face && r.line + r.faces == line && r.tri + r.faces * per_face == tri {
+            r.faces += 1;
+            return;
+        }
+    }
+    runs.push(FaceRun { tri, line, per_face, faces: 1 });
+}
+
+/// The line of triangle `k`'s face, from `runs`.
+pub fn face_line(runs: &[FaceRun], k: u32) -> Option<u32> {
+    let r = runs[..runs.partition_point(|r| r.tri <= k)].last()?;
+    let face = (k - r.tri) / r.per_face.max(1);
+    (face < r.faces).then_some(r.line + face)
 }

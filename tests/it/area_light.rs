@@ -16,7 +16,7 @@ fn scene(text: &str) -> (glint::Scene, glint::scene::RenderSettings) {
 /// Renders a scene with its file's settings.
 fn render_pair(
     (scene, settings): &(glint::Scene, glint::scene::RenderSettings),
-) -> Result<(glint::Film, glint::trace::RayCounts), String> {
+) -> Result<(glint::Film, glint::trace::RayCounts), glint::render::RenderError> {
     render(scene, settings, None)
 }
 

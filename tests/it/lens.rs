@@ -8,7 +8,7 @@ use glint::scene::RenderSettings;
 /// Renders a scene with its file's settings.
 fn render_pair(
     (scene, settings): &(glint::Scene, RenderSettings),
-) -> Result<(glint::Film, glint::trace::RayCounts), String> {
+) -> Result<(glint::Film, glint::trace::RayCounts), glint::render::RenderError> {
     render(scene, settings, None)
 }
 use glint::scene::{load, Input, LoadOptions, Window};

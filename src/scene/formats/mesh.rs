@@ -188,7 +188,10 @@ fn read_with_tobj(
                 Some((line, col)) => format!("{label}:{line}:{col}: {e}"),
                 None => format!("{e}"),
             })?;
-    Ok((ObjMesh::from_tobj(&models), points, lines))
+    let mut mesh = ObjMesh::from_tobj(&models);
+    // tobj says nothing of lines: the faces' are scanned from the text here, on this slow path.
+    mesh.faces = obj::face_runs(text);
+    Ok((mesh, points, lines))
 }
 
 /// The MTL `m` read from `path` onto the scene and the read OBJ `out`: its materials by index,
@@ -349,6 +352,8 @@ pub fn cached_obj(
     let t = std::time::Instant::now();
     let o = Rc::new(read_obj(path, with_mtl, mtl, b)?);
     b.mesh_read(t.elapsed());
+    // Each triangle's face line, for explain: the reader knows it, the file is not read again.
+    b.face_lines(&path.display().to_string(), &o.mesh.faces);
     cache.0.insert(key, o.clone());
     Ok(o)
 }

@@ -346,26 +346,7 @@ fn read_unguarded(
         b.warn(format!("{}: dropped {dropped} degenerate triangle(s)", path.display()));
     }
     let cameras: Vec<&Placed> = placed.iter().filter(|p| p.node.camera().is_some()).collect();
-    let chosen = match &opts.camera {
-        None => cameras.first().copied(),
-        Some(name) => {
-            let named = |p: &&&Placed| {
-                p.node.name() == Some(name.as_str())
-                    || p.node.camera().and_then(|c| c.name().map(str::to_string)).as_deref() == Some(name)
-            };
-            let found = cameras.iter().find(named).copied();
-            if found.is_none() {
-                let names: Vec<String> =
-                    cameras.iter().filter_map(|p| p.node.name().map(|n| format!("\"{n}\""))).collect();
-                return Err(format!(
-                    "--camera {name}: no camera of that name (the scene's: {})",
-                    if names.is_empty() { "none".into() } else { names.join(", ") }
-                ));
-            }
-            found
-        }
-    };
-    let camera = match chosen {
+    let camera = match chosen(&cameras, opts.camera.as_deref())? {
         Some(p) => Some(camera_of(&p.node.camera().ok_or("a camera node lost its camera")?, &p.to_world)?),
         None => None,
     };
@@ -379,7 +360,7 @@ fn read_unguarded(
     for w in warnings {
         b.warn(w);
     }
-    let summary = vec![
+    let mut summary = vec![
         format!("glTF: scene {} of {count}, {} node(s)", scene.index(), placed.len()),
         format!(
             "glTF: {} mesh(es), {} of them instanced ({instances} instance(s)), {triangles} triangle(s) placed",
@@ -388,11 +369,37 @@ fn read_unguarded(
         ),
         format!("glTF: {} camera(s), {} light(s)", cameras.len(), lights.len()),
     ];
+    summary.extend(summary_of(&placed, &cameras));
+    Ok(Found { camera, lights, summary })
+}
+
+/// The camera asked for (`--camera NAME`: by its node's or its own name), else the first.
+fn chosen<'p, 'a>(cameras: &[&'p Placed<'a>], name: Option<&str>) -> Result<Option<&'p Placed<'a>>, String> {
+    let Some(name) = name else { return Ok(cameras.first().copied()) };
+    let named = |p: &&&Placed| {
+        p.node.name() == Some(name)
+            || p.node.camera().and_then(|c| c.name().map(str::to_string)).as_deref() == Some(name)
+    };
+    match cameras.iter().find(named).copied() {
+        Some(p) => Ok(Some(p)),
+        None => {
+            let names: Vec<String> =
+                cameras.iter().filter_map(|p| p.node.name().map(|n| format!("\"{n}\""))).collect();
+            Err(format!(
+                "--camera {name}: no camera of that name (the scene's: {})",
+                if names.is_empty() { "none".into() } else { names.join(", ") }
+            ))
+        }
+    }
+}
+
+/// `glint check`'s lines for each camera and light, by node.
+fn summary_of(placed: &[Placed], cameras: &[&Placed]) -> Vec<String> {
     let named = |p: &Placed, what: String| {
         format!("glTF: {what} at nodes[{}] \"{}\"", p.node.index(), p.node.name().unwrap_or(""))
     };
-    let mut summary = summary;
-    for p in &cameras {
+    let mut summary = Vec::new();
+    for p in cameras {
         let kind = p.node.camera().map_or("", |c| match c.projection() {
             gltf::camera::Projection::Perspective(_) => "perspective",
             gltf::camera::Projection::Orthographic(_) => "orthographic",
@@ -408,7 +415,7 @@ fn read_unguarded(
         });
         summary.push(named(p, format!("{kind} light")));
     }
-    Ok(Found { camera, lights, summary })
+    summary
 }
 
 /// A glTF file as a scene of its own: its camera (or one framing it, as for a bare OBJ), the

@@ -14,6 +14,8 @@
 //! the same numbers (`str::parse`), the same fan triangulation, the same `usemtl` and `mtllib`
 //! names (the rest of the line after the first space, trimmed).
 
+use crate::scene::sources::add_face;
+pub use crate::scene::sources::{face_line, FaceRun};
 use rayon::prelude::*;
 
 /// An index list entry that is absent (a corner without `vt` or `vn`).
@@ -45,14 +47,30 @@ pub struct ObjMesh {
     pub texcoords: Vec<[f32; 2]>,
     pub normals: Vec<[f32; 3]>,
     pub groups: Vec<Group>,
+    /// The line of each triangle's face, as runs (empty where not known: the file was not an
+    /// OBJ read by this reader).
+    pub faces: Vec<FaceRun>,
+}
+
+/// The face runs of an OBJ text, scanned alone (for a file tobj read): a face of `n` corners makes
+/// `n - 2` triangles, a fan, as both readers triangulate.
+pub fn face_runs(text: &str) -> Vec<FaceRun> {
+    let mut runs = Vec::new();
+    let mut tri = 0;
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() == Some("f") {
+            let n = words.count().saturating_sub(2);
+            if n > 0 {
+                add_face(&mut runs, tri, i + 1, n);
+                tri += n;
+            }
+        }
+    }
+    runs
 }
 
 impl ObjMesh {
-    /// Number of triangles.
-    pub fn triangle_count(&self) -> usize {
-        self.groups.iter().map(|g| g.tris.len()).sum()
-    }
-
     /// tobj's models (read with `single_index` and `triangulate`) in this form.
     pub fn from_tobj(models: &[tobj::Model]) -> ObjMesh {
         let mut out = ObjMesh::default();
@@ -157,6 +175,11 @@ struct Piece {
     runs: Vec<(Option<String>, Vec<Tri>)>,
     mtllib: Vec<String>,
     points: usize,
+    /// Its faces' lines, triangles and lines counted from the piece's start.
+    faces: Vec<FaceRun>,
+    /// Its triangles and lines.
+    tris: usize,
+    lines: usize,
 }
 
 /// The rest of a line after its first space, trimmed: how tobj reads `usemtl` and `mtllib` names.
@@ -199,7 +222,9 @@ fn parse_piece(piece: &str, base: [usize; 3]) -> Option<Piece> {
     let mut tris: Vec<Tri> = Vec::new();
     let mut pending: Option<String> = None;
     let mut corners: Vec<[u32; 3]> = Vec::with_capacity(8);
-    for line in lines(piece) {
+    let mut done = 0;
+    for (at, line) in lines(piece).enumerate() {
+        out.lines = at + 1;
         // The words as tobj's `split_whitespace` cuts them; the ASCII scan where the line is ASCII.
         let (mut ascii, mut unicode);
         let w: &mut dyn Iterator<Item = &str> = if line.is_ascii() {
@@ -242,6 +267,7 @@ fn parse_piece(piece: &str, base: [usize; 3]) -> Option<Piece> {
                 if corners.len() < 3 {
                     return None;
                 }
+                add_face(&mut out.faces, done + tris.len(), at + 1, corners.len() - 2);
                 // A fan from the first corner, as tobj triangulates.
                 let a = corners[0];
                 for k in 1..corners.len() - 1 {
@@ -254,6 +280,7 @@ fn parse_piece(piece: &str, base: [usize; 3]) -> Option<Piece> {
                 if name.is_empty() {
                     return None;
                 }
+                done += tris.len();
                 out.runs.push((pending.take(), std::mem::take(&mut tris)));
                 pending = Some(name.to_string());
             }
@@ -269,6 +296,7 @@ fn parse_piece(piece: &str, base: [usize; 3]) -> Option<Piece> {
             _ => {}
         }
     }
+    out.tris = done + tris.len();
     out.runs.push((pending, tris));
     Some(out)
 }
@@ -295,7 +323,21 @@ pub fn parse(text: &str) -> Option<Parsed> {
     out.mesh.normals.reserve_exact(sum[2]);
     let mut current: Option<String> = None;
     let mut mtllibs = 0;
+    let (mut tris, mut lines) = (0u32, 0u32);
     for piece in parsed {
+        for f in &piece.faces {
+            add_face(
+                &mut out.mesh.faces,
+                (tris + f.tri) as usize,
+                (lines + f.line) as usize,
+                f.per_face as usize,
+            );
+            // The rest of a run: one face at a time keeps runs that meet across pieces one.
+            if let Some(last) = out.mesh.faces.last_mut() {
+                last.faces += f.faces - 1;
+            }
+        }
+        (tris, lines) = (tris + piece.tris as u32, lines + piece.lines as u32);
         out.mesh.positions.extend_from_slice(&piece.positions);
         out.mesh.texcoords.extend_from_slice(&piece.texcoords);
         out.mesh.normals.extend_from_slice(&piece.normals);
@@ -454,6 +496,33 @@ mod tests {
                 assert!(!fast.is_empty());
                 assert_eq!(fast, via_tobj(&text), "format {format}, seed {seed}, {faces} faces");
             }
+        }
+    }
+
+    /// Each triangle's face line, as the parallel reader records it across its pieces, is the
+    /// line a plain scan of the text finds (faces of 3 to 6 corners, pieces of a megabyte).
+    #[test]
+    fn face_lines_are_the_text_s_across_pieces() {
+        for (seed, faces) in [(5, 300), (6, 60_000)] {
+            let text = generate(seed, faces, 3);
+            assert!(faces < 1000 || text.len() > 2 * PIECE, "more than one piece");
+            let mesh = parse(&text).expect("the fast reader").mesh;
+            let scanned = face_runs(&text);
+            let tris: usize = mesh.groups.iter().map(|g| g.tris.len()).sum();
+            // By hand: the k-th triangle's face is the line of the f statement it came from.
+            let mut by_hand = Vec::new();
+            for (i, line) in text.lines().enumerate() {
+                let mut w = line.split_whitespace();
+                if w.next() == Some("f") {
+                    by_hand.extend(std::iter::repeat_n(i as u32 + 1, w.count() - 2));
+                }
+            }
+            assert_eq!(by_hand.len(), tris);
+            for (k, &line) in by_hand.iter().enumerate() {
+                assert_eq!(face_line(&mesh.faces, k as u32), Some(line), "triangle {k}");
+                assert_eq!(face_line(&scanned, k as u32), Some(line), "triangle {k}, scanned");
+            }
+            assert_eq!(face_line(&mesh.faces, tris as u32), None);
         }
     }
 

@@ -111,6 +111,7 @@ pub fn read(bytes: &[u8]) -> Result<PlyMesh, String> {
         normals: if normals { vertices.iter().map(|v| v.n).collect() } else { Vec::new() },
         texcoords: if texcoords { vertices.iter().map(|v| v.t).collect() } else { Vec::new() },
         groups: Vec::new(),
+        faces: Vec::new(),
     };
     // Where an ASCII file's face lines start: after the header and the elements before them.
     let face_line = ascii.then(|| {

@@ -81,27 +81,17 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
         None => (look_at - eye).length(),
     };
     let lens = (aperture > 0.0).then_some(crate::camera::Lens { radius: aperture, focus });
+    let parallel_up = || {
+        let span = cam.up.as_ref().map_or(cam_span.clone(), |u| u.span());
+        check.err(span, "camera up must not be parallel to the view direction")
+    };
     if orthographic {
-        if let Some(f) = cam.fov.as_ref().or(cam.angle.as_ref()) {
-            return Err(check.err(f.span(), "an orthographic camera takes ortho_height, not fov or angle"));
-        }
-        let Some(h) = &cam.ortho_height else {
-            return Err(
-                check.err(cam_span, "an orthographic camera needs ortho_height (the height the image spans)")
-            );
-        };
-        let height = check.finite(h, "camera ortho_height")?;
-        if height <= 0.0 {
-            return Err(check.err(h.span(), format!("camera ortho_height must be positive, not {height}")));
-        }
+        let height = ortho_height(cam, cam_span.clone(), check)?;
         let camera = Camera::orthographic(eye, look_at, up, height).map(|mut c| {
             c.hither = hither;
             c
         });
-        return camera.ok_or_else(|| {
-            let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
-            check.err(span, "camera up must not be parallel to the view direction")
-        });
+        return camera.ok_or_else(parallel_up);
     }
     if let Some(h) = &cam.ortho_height {
         return Err(check.err(h.span(), "ortho_height is for projection = \"orthographic\""));
@@ -131,11 +121,29 @@ pub(super) fn camera(def: &SceneFile, check: &Check) -> Result<Camera, SceneErro
         c.lens = lens;
         c
     });
-    let camera = camera.ok_or_else(|| {
-        let span = cam.up.as_ref().map_or(cam_span, |u| u.span());
-        check.err(span, "camera up must not be parallel to the view direction")
-    })?;
-    Ok(camera)
+    camera.ok_or_else(parallel_up)
+}
+
+/// An orthographic camera's `ortho_height`, checked: given, finite, positive, and no `fov` or
+/// `angle` beside it.
+fn ortho_height(
+    cam: &file::CameraDef,
+    cam_span: std::ops::Range<usize>,
+    check: &Check,
+) -> Result<f32, SceneError> {
+    if let Some(f) = cam.fov.as_ref().or(cam.angle.as_ref()) {
+        return Err(check.err(f.span(), "an orthographic camera takes ortho_height, not fov or angle"));
+    }
+    let Some(h) = &cam.ortho_height else {
+        return Err(
+            check.err(cam_span, "an orthographic camera needs ortho_height (the height the image spans)")
+        );
+    };
+    let height = check.finite(h, "camera ortho_height")?;
+    if height <= 0.0 {
+        return Err(check.err(h.span(), format!("camera ortho_height must be positive, not {height}")));
+    }
+    Ok(height)
 }
 
 /// The `[image]` table onto the builder's settings, checked.

@@ -4,9 +4,9 @@
 
 use super::live::Ready;
 use super::live::{Frame, Live, Loader};
-use crate::output::{png_file, PngOptions};
-use crate::render::{self, Progress};
-use crate::scene::{RenderSettings, Sampling};
+use glint::output::{png_file, PngOptions};
+use glint::render::{self, Progress};
+use glint::scene::{RenderSettings, Sampling};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
@@ -62,7 +62,7 @@ impl Renderer {
             let scene = match loaded {
                 Ok(s) => s,
                 Err(msg) => {
-                    let msg = crate::names::shortened(&msg);
+                    let msg = glint::names::shortened(&msg);
                     let mut state = self.live.lock();
                     if state.wanted == generation {
                         if !self.quiet {
@@ -129,6 +129,7 @@ impl Renderer {
         let render_time = t2.elapsed();
         let (film, counts) = match result {
             Ok(r) => r,
+            Err(render::RenderError::Cancelled(_)) => return false,
             Err(e) => {
                 let mut state = self.live.lock();
                 let msg = format!("glint: {e}");

@@ -1,9 +1,9 @@
 //! What the server's threads share: the overrides, the last complete frame, the scene it came
 //! from, the load error, and the stream of events; one lock and one condition variable.
 
-use crate::film::Film;
-use crate::render::Progress;
-use crate::scene::{RenderSettings, Scene};
+use glint::film::Film;
+use glint::render::Progress;
+use glint::scene::{RenderSettings, Scene};
 use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;

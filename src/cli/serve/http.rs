@@ -41,10 +41,10 @@ impl Reply {
 
     /// Plain text, ending in a newline.
     /// A plain-text reply; an error's text cut and escaped as every message is
-    /// ([`crate::names::shortened`]), however much of a request it quotes.
+    /// ([`glint::names::shortened`]), however much of a request it quotes.
     pub fn text(status: u16, body: impl Into<String>) -> Reply {
         let body = body.into();
-        let mut body = if status >= 400 { crate::names::shortened(&body) } else { body };
+        let mut body = if status >= 400 { glint::names::shortened(&body) } else { body };
         if !body.ends_with('\n') {
             body.push('\n');
         }
@@ -190,7 +190,7 @@ fn body_length(headers: &[httparse::Header]) -> Result<usize, Option<Reply>> {
         Err(_) if !text.is_empty() && text.bytes().all(|b| b.is_ascii_digit()) => Err(too_big()),
         Err(_) => Err(Some(Reply::text(
             400,
-            format!("Content-Length \"{}\" is not a number", crate::names::quote(text)),
+            format!("Content-Length \"{}\" is not a number", glint::names::quote(text)),
         ))),
     }
 }
@@ -199,7 +199,7 @@ fn body_length(headers: &[httparse::Header]) -> Result<usize, Option<Reply>> {
 pub fn query(q: &str, key: &str) -> Option<String> {
     q.split('&').find_map(|kv| {
         let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
-        (k == key).then(|| crate::names::percent_decode(v, true))
+        (k == key).then(|| glint::names::percent_decode(v, true))
     })
 }
 

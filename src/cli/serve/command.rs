@@ -1,10 +1,11 @@
 //! `glint serve`: the scene set up as `glint render` with the same options would render it, on
 //! a local page (the library's `serve`), loaded again with the page's overrides on each change.
 
-use super::args::ServeArgs;
-use super::render::{load_for, outputs};
+use super::super::args::ServeArgs;
+use super::super::render::{load_for, outputs};
+use super::live::Attempt;
+use super::server::{self, Config};
 use glint::scene::Files;
-use glint::serve::{self, Attempt, Config};
 use std::net::SocketAddr;
 use std::path::Path;
 
@@ -43,7 +44,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
     let (png, aov) = (out.png.clone(), out.aov);
     let base = render.clone();
     let load = move |sets: &[String]| -> Attempt {
-        let args = super::args::RenderArgs { sets: sets.to_vec(), ..base.clone() };
+        let args = super::super::args::RenderArgs { sets: sets.to_vec(), ..base.clone() };
         let files = match Files::restricted(&folder) {
             Ok(f) => f,
             Err(e) => return Attempt { scene: Err(format!("glint: {e}")), files: Vec::new() },
@@ -53,7 +54,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             .map(|(s, settings, _)| (s, settings));
         Attempt { scene, files: files.asked() }
     };
-    serve::run(Config {
+    server::run(Config {
         addr: SocketAddr::new(args.bind, args.port),
         scene: render.scene.clone(),
         sets,

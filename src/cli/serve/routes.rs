@@ -4,9 +4,9 @@
 
 use super::http::{query, read_request, write_reply, Reply, Request};
 use super::live::{Live, Loader};
-use crate::explain::explain;
-use crate::output::{png_file, PngOptions};
-use crate::scene::formats::toml::controls::{controls, Control};
+use glint::explain::explain;
+use glint::output::{png_file, PngOptions};
+use glint::scene::formats::toml::controls::{controls, Control};
 use serde::Serialize;
 use std::io::Write;
 use std::net::TcpStream;
@@ -153,7 +153,7 @@ impl Routes {
             let v = query(q, key).ok_or_else(|| format!("give {key}: /explain?x=X&y=Y"))?;
             v.trim()
                 .parse()
-                .map_err(|_| format!("{key} = \"{}\" is not a whole number", crate::names::quote(&v)))
+                .map_err(|_| format!("{key} = \"{}\" is not a whole number", glint::names::quote(&v)))
         };
         let (x, y) = match (number("x"), number("y")) {
             (Ok(x), Ok(y)) => (x, y),
@@ -193,12 +193,12 @@ impl Routes {
                 .ok()
                 .and_then(|t| controls(&t, &p.display().to_string(), &state.sets).ok())
                 .unwrap_or_default(),
-            (true, None) => controls(crate::scene::DEFAULT_SCENE, "", &state.sets).unwrap_or_default(),
+            (true, None) => controls(glint::scene::DEFAULT_SCENE, "", &state.sets).unwrap_or_default(),
         };
         let scene = self
             .scene_path
             .as_ref()
-            .map_or(crate::scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
+            .map_or(glint::scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
         json(&PageState {
             frame: state.frame.as_ref().map_or(0, |f| f.number),
             error: state.error.clone(),

@@ -6,7 +6,7 @@ use super::live::{Live, Loader};
 use super::renderer::Renderer;
 use super::routes::Routes;
 use super::watch;
-use crate::output::PngOptions;
+use glint::output::PngOptions;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,7 +46,7 @@ pub fn run(config: Config) -> Result<(), String> {
     let toml = config
         .scene
         .as_deref()
-        .is_none_or(|p| crate::scene::Format::of(p) == Some(crate::scene::Format::Toml));
+        .is_none_or(|p| glint::scene::Format::of(p) == Some(glint::scene::Format::Toml));
     let _watcher = match &config.scene {
         Some(p) => {
             let folder =
@@ -80,7 +80,7 @@ pub fn run(config: Config) -> Result<(), String> {
     let scene = config
         .scene
         .as_ref()
-        .map_or(crate::scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
+        .map_or(glint::scene::DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string());
     println!("glint: serving {scene} at http://{addr}/ (Ctrl-C to stop)");
     use std::io::Write;
     let _ = std::io::stdout().flush();

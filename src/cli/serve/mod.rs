@@ -5,8 +5,10 @@
 //! From the bottom: [`live`] is the state the threads share, [`http`] the framing of requests
 //! and answers; [`renderer`] the render loop, [`watch`] the file watcher, [`routes`] the routes;
 //! [`server`] starts them all and takes the connections (a thread each, so that event streams
-//! held open do not hold up the rest).
+//! held open do not hold up the rest); [`command`] is the subcommand, the scene loaded as
+//! `glint render` with the same options would load it.
 
+mod command;
 mod http;
 mod live;
 mod renderer;
@@ -14,5 +16,4 @@ mod routes;
 mod server;
 mod watch;
 
-pub use live::{Attempt, Loader};
-pub use server::{run, Config};
+pub use command::run;
