@@ -1,7 +1,7 @@
 //! The framework cost, measured interleaved: a render with one light and no secondary rays
 //! against the bare traversal of the same rays, and the steps between the two, each timed once a
 //! round, round after round, so that the host's drift (up to 2x over a day on the CI kind of
-//! machine) falls on all of them alike. criterion's `framework/` group times the two ends
+//! machine) falls on all of them alike. the render bench's `framework/` measurements time the two ends
 //! minutes apart, and its ratio moved by up to 0.5 between runs.
 //!
 //! Steps:

@@ -1,14 +1,14 @@
-//! The benchmark suite (criterion): BVH build, traversal alone, whole renders and thread scaling,
-//! each with its throughput (primitives or rays per second).
+//! The benchmark suite: BVH build, traversal alone, whole renders and thread scaling, each with
+//! its throughput (primitives or rays per second): per measurement the median of 10 runs after a
+//! warm-up, with the fastest and slowest (`Timer`).
 //!
 //! Scenes: the default scene and the bunny (in the repository); the SPD standard scenes and the
 //! largest mesh of `../shared/models` (skipped without `../shared`); a generated mesh of
-//! 1,048,576 triangles. `cargo bench` runs everything; `cargo bench -- traversal/` one group.
-//! Besides criterion's figures each scene prints its build time, bytes per primitive and the time
-//! per phase of its render once, on stderr.
+//! 1,048,576 triangles. `cargo bench --bench render` runs everything; `-- traversal/` the
+//! measurements whose name holds that text. Each scene also prints its build time, bytes per
+//! primitive and the time per phase of its render once, on stderr.
 
 use common::load as load_file;
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glint::render::render;
 use glint::scene::Scene;
 use std::time::Duration;
@@ -63,17 +63,47 @@ fn cases() -> Vec<Case> {
     out
 }
 
-fn quick(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
-    g.sample_size(10);
-    g.warm_up_time(Duration::from_millis(500));
-    g.measurement_time(Duration::from_secs(2));
+/// Times measurements one after another, those whose name holds the command line's filter.
+struct Timer {
+    filter: Option<String>,
 }
 
-fn suite(c: &mut Criterion) {
+/// Runs timed per measurement, after one untimed.
+const RUNS: usize = 10;
+
+impl Timer {
+    /// `f` run [`RUNS`] times, its median, fastest and slowest, and `elements` a second at the
+    /// median, printed as `group/name`.
+    fn bench<R>(&self, group: &str, name: &str, elements: u64, mut f: impl FnMut() -> R) {
+        let id = format!("{group}/{name}");
+        if self.filter.as_deref().is_some_and(|w| !id.contains(w)) {
+            return;
+        }
+        std::hint::black_box(f());
+        let mut t: Vec<f64> = (0..RUNS)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                std::hint::black_box(f());
+                t0.elapsed().as_secs_f64()
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        let med = t[RUNS / 2];
+        println!(
+            "{id:<48} median {:9.3} ms  ({:.3}-{:.3})  {:8.2} M/s",
+            med * 1e3,
+            t[0] * 1e3,
+            t[RUNS - 1] * 1e3,
+            elements as f64 / med / 1e6
+        );
+    }
+}
+
+fn main() {
+    let filter = std::env::args().skip(1).find(|a| !a.starts_with("--"));
+    let g = Timer { filter };
     let mut cases = cases();
 
-    let mut g = c.benchmark_group("bvh_build");
-    quick(&mut g);
     let one_core = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
     for case in &cases {
         let shapes = case.scene.shapes();
@@ -85,46 +115,38 @@ fn suite(c: &mut Criterion) {
             case.scene.memory_bytes() / n.max(1),
             case.scene.memory_bytes()
         );
-        g.throughput(Throughput::Elements(n as u64));
         // On one core, as the target asks (the build's per-primitive passes would use every core
         // of the global pool); the whole timing loop runs on the one-thread pool.
-        g.bench_function(&case.name, |b| one_core.install(|| b.iter(|| glint::accel::Accel::build(&shapes))));
+        one_core
+            .install(|| g.bench("bvh_build", &case.name, n as u64, || glint::accel::Accel::build(&shapes)));
     }
-    g.finish();
 
-    let mut g = c.benchmark_group("traversal");
-    quick(&mut g);
     for case in &cases {
         let s = &case.scene;
         let primary = primary_rays(s, 1024, 1024);
         let shadow = shadow_rays(s, &primary);
-        g.throughput(Throughput::Elements(primary.len() as u64));
-        g.bench_function(BenchmarkId::new("primary_closest", &case.name), |b| {
-            b.iter(|| primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count())
+        let (np, ns) = (primary.len() as u64, shadow.len() as u64);
+        let name = |what: &str| format!("{what}/{}", case.name);
+        g.bench("traversal", &name("primary_closest"), np, || {
+            primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count()
         });
-        g.bench_function(BenchmarkId::new("primary_closest_packets", &case.name), |b| {
-            b.iter(|| hits_in_packets(s, &primary))
-        });
-        g.bench_function(BenchmarkId::new("primary_occluded", &case.name), |b| {
-            b.iter(|| primary.iter().filter(|r| s.accel.occluded(r)).count())
+        g.bench("traversal", &name("primary_closest_packets"), np, || hits_in_packets(s, &primary));
+        g.bench("traversal", &name("primary_occluded"), np, || {
+            primary.iter().filter(|r| s.accel.occluded(r)).count()
         });
         if shadow.is_empty() {
             continue;
         }
-        g.throughput(Throughput::Elements(shadow.len() as u64));
-        g.bench_function(BenchmarkId::new("shadow_closest", &case.name), |b| {
-            b.iter(|| shadow.iter().filter(|r| s.accel.closest_hit(r).is_some()).count())
+        g.bench("traversal", &name("shadow_closest"), ns, || {
+            shadow.iter().filter(|r| s.accel.closest_hit(r).is_some()).count()
         });
-        g.bench_function(BenchmarkId::new("shadow_occluded", &case.name), |b| {
-            b.iter(|| shadow.iter().filter(|r| s.accel.occluded(r)).count())
+        g.bench("traversal", &name("shadow_occluded"), ns, || {
+            shadow.iter().filter(|r| s.accel.occluded(r)).count()
         });
     }
-    g.finish();
 
     // Framework cost: a render with one light and no secondary rays against the bare traversal
     // of the same rays (each eye ray's closest hit, one shadow ray per hit), on one thread.
-    let mut g = c.benchmark_group("framework");
-    quick(&mut g);
     for case in cases.iter_mut().filter(|c| c.scene.lights.len() == 1 || c.name == "bunny") {
         // The case's own scene, one eye ray per pixel centre, one light, no secondary rays; its
         // settings are put back for the render group below.
@@ -143,26 +165,19 @@ fn suite(c: &mut Criterion) {
         let primary = primary_rays(s, direct.width, direct.height);
         let shadow = shadow_rays(s, &primary);
         let rays = (primary.len() + shadow.len()) as u64;
-        g.throughput(Throughput::Elements(rays));
-        g.bench_function(BenchmarkId::new("render_direct", &case.name), |b| {
-            b.iter(|| render(s, &direct, None).unwrap())
-        });
-        g.bench_function(BenchmarkId::new("traversal_same_rays", &case.name), |b| {
-            b.iter(|| {
-                let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();
-                hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()
-            })
+        let name = |what: &str| format!("{what}/{}", case.name);
+        g.bench("framework", &name("render_direct"), rays, || render(s, &direct, None).unwrap());
+        g.bench("framework", &name("traversal_same_rays"), rays, || {
+            let hits = primary.iter().filter(|r| s.accel.closest_hit(r).is_some()).count();
+            hits + shadow.iter().filter(|r| s.accel.occluded(r)).count()
         });
         // The eye rays as the render traces them, eight at a time.
-        g.bench_function(BenchmarkId::new("traversal_packets_same_rays", &case.name), |b| {
-            b.iter(|| hits_in_packets(s, &primary) + shadow.iter().filter(|r| s.accel.occluded(r)).count())
+        g.bench("framework", &name("traversal_packets_same_rays"), rays, || {
+            hits_in_packets(s, &primary) + shadow.iter().filter(|r| s.accel.occluded(r)).count()
         });
         case.scene.lights = saved;
     }
-    g.finish();
 
-    let mut g = c.benchmark_group("render");
-    quick(&mut g);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     for case in &cases {
         let (s, settings) = (&case.scene, &case.settings);
@@ -179,21 +194,15 @@ fn suite(c: &mut Criterion) {
             counts.total(),
             t.elapsed().as_secs_f64()
         );
-        g.throughput(Throughput::Elements(counts.total()));
         let mut threads = vec![1usize];
         if all > 1 {
             threads.push(all);
         }
         for n in threads {
-            g.bench_function(BenchmarkId::new(format!("{}_threads", case.name), n), |b| {
-                b.iter(|| {
-                    render(s, &glint::scene::RenderSettings { threads: Some(n), ..*settings }, None).unwrap()
-                })
+            let settings = glint::scene::RenderSettings { threads: Some(n), ..*settings };
+            g.bench("render", &format!("{}_threads/{n}", case.name), counts.total(), || {
+                render(s, &settings, None).unwrap()
             });
         }
     }
-    g.finish();
 }
-
-criterion_group!(benches, suite);
-criterion_main!(benches);

@@ -11,7 +11,8 @@
 //! alone, and those on their full-image coordinates, so the image and the ray counts are the same
 //! for any thread count, and a window of the image (a crop, a tile) is that window of the whole.
 
-use super::run::{Job, View};
+use super::error::RenderError;
+use super::view::{Job, View};
 use super::worker::{finish_mean, map_runs, trace_points, Corner, Progress, Worker};
 use crate::aov::{self, LayerSpec};
 use crate::color::{Display, SRGB_NEAR};
@@ -285,7 +286,7 @@ struct Scratch {
 }
 
 /// Renders the window with adaptive sampling.
-pub(super) fn render(job: &Job) -> Result<(Film, RayCounts), super::RenderError> {
+pub(super) fn render(job: &Job) -> Result<(Film, RayCounts), RenderError> {
     let (grid, mut counts) = refine(job)?;
     let film = pixels(&grid, job.layout, &mut counts);
     Ok((film, counts))
@@ -327,7 +328,7 @@ pub(super) struct AdaptivePixel {
 }
 
 /// Traces the points of the window's refinement, level by level.
-fn refine(job: &Job) -> Result<(Grid, RayCounts), super::RenderError> {
+fn refine(job: &Job) -> Result<(Grid, RayCounts), RenderError> {
     let Job { scene, settings: all, view, layout, progress, win } = *job;
     let settings = all.adaptive;
     let (w, h) = ((win.x1 - win.x0) as usize, (win.y1 - win.y0) as usize);
@@ -339,7 +340,7 @@ fn refine(job: &Job) -> Result<(Grid, RayCounts), super::RenderError> {
     let tracing = Tracing { scene, settings: all, layout, display: settings.display, progress };
     let base_eye = |p: usize| {
         let (x, y) = (win.x0 + (p % cw) as u32, win.y0 + (p / cw) as u32);
-        let [px, py] = super::pixel::eye_point(crate::scene::Sampling::Adaptive, x, y, 0, 4);
+        let [px, py] = super::view::eye_point(crate::scene::Sampling::Adaptive, x, y, 0, 4);
         view.eye_ray(px, py)
     };
     let (base, mut counts, base_done) = tracing.trace(cw * (h + 1), cw, base_eye);
@@ -370,9 +371,7 @@ fn refine(job: &Job) -> Result<(Grid, RayCounts), super::RenderError> {
         let what = format!("adaptive sampling's level {k}, for {} squares that split,", split.len());
         crate::limits::check_memory(&what, bytes)?;
         if 5 * split.len() as u64 > u32::MAX as u64 {
-            return Err(super::RenderError::Invalid(format!(
-                "{what} has more points than glint counts (2^32)"
-            )));
+            return Err(RenderError::Invalid(format!("{what} has more points than glint counts (2^32)")));
         }
         let (keys, index) = new_points(&split, half, settings.depth, (w, h, win.y0));
         let chunk = keys.len().div_ceil(units as usize).max(1);

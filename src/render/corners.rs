@@ -1,7 +1,7 @@
 //! The SPD procedure: every pixel corner traced once, in rows of corners, then each pixel the
 //! mean of its four corners.
 
-use super::run::Job;
+use super::view::Job;
 use super::worker::{
     finish_mean, finish_pixel, in_spread_order, map_runs, spread, trace_points, Corner, Progress, Worker,
 };
@@ -136,7 +136,7 @@ pub(super) fn render(job: &Job) -> (Film, RayCounts) {
             }
             let (y, x0) = (win.y0 + y as u32, win.x0);
             let eye = |x: usize| {
-                let [px, py] = super::pixel::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
+                let [px, py] = super::view::eye_point(Sampling::Corners, x0 + x as u32, y, 0, 4);
                 view.eye_ray(px, py)
             };
             trace_points(scene, worker, eye, row);

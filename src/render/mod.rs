@@ -10,12 +10,16 @@
 
 mod adaptive;
 mod corners;
+mod error;
 mod pixel;
 mod rows;
 mod run;
+mod view;
 mod worker;
 
-pub use pixel::{eye_point, pixel_samples, EyeSample, PixelSamples};
+pub use error::RenderError;
+pub use pixel::{pixel_samples, EyeSample, PixelSamples};
 pub use rows::render_pixel;
-pub use run::{pool, render, use_threads, RenderError, View};
+pub use run::{pool, render, use_threads};
+pub use view::{eye_point, View};
 pub use worker::{Progress, Worker};

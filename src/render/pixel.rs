@@ -1,27 +1,9 @@
-//! Where a pixel's eye rays go and how the render sums them, for every sampling mode: the
-//! render's loops and `glint explain` take them from here.
+//! A pixel's eye rays, each once, and how the render sums them, for every sampling mode: what
+//! `glint explain` traces.
 
 use super::adaptive;
-use super::run::View;
-use crate::sampling::sample_offset;
+use super::view::{eye_point, View};
 use crate::scene::{RenderSettings, Sampling, Scene};
-
-/// The image point of eye ray `s` of the `n` of pixel `(x, y)` under `mode`: the pixel centre, a
-/// stratified sample, or (corner sampling) its corner `s` (top left, top right, bottom left,
-/// bottom right). Adaptive sampling's points beyond the corners come from its refinement
-/// ([`pixel_samples`]).
-#[inline]
-pub fn eye_point(mode: Sampling, x: u32, y: u32, s: u32, n: u32) -> [f32; 2] {
-    let (fx, fy) = (x as f32, y as f32);
-    match mode {
-        Sampling::Centre => [fx + 0.5, fy + 0.5],
-        Sampling::Stratified => {
-            let (ox, oy) = sample_offset(x, y, s, n);
-            [fx + ox, fy + oy]
-        }
-        Sampling::Corners | Sampling::Adaptive => [fx + (s % 2) as f32, fy + (s / 2) as f32],
-    }
-}
 
 /// One eye ray of a pixel: its image point and its share of the pixel.
 #[derive(Clone, Copy, Debug, PartialEq)]

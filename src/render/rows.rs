@@ -1,7 +1,7 @@
 //! Centre and stratified sampling: one row of pixels per task, rendered straight into its row of
 //! the film.
 
-use super::run::{Job, View};
+use super::view::{Job, View};
 use super::worker::{finish_pixel, map_runs, packet, Progress, Worker, NO_RAY};
 use crate::accel::PACKET;
 use crate::aov;
@@ -22,7 +22,7 @@ pub fn render_pixel(
     let mut sum = Rgb::ZERO;
     let mut hits = 0u32;
     let eye = |s: u32| {
-        let [px, py] = super::pixel::eye_point(settings.sampling, x, y, s, n);
+        let [px, py] = super::view::eye_point(settings.sampling, x, y, s, n);
         view.eye_ray(px, py)
     };
     if n == 1 {
@@ -74,7 +74,7 @@ pub(super) fn render_rows(job: &Job) -> (Film, RayCounts) {
         if matches!(settings.sampling, Sampling::Centre) && settings.samples == 1 {
             // One sample a pixel: the eye rays of neighbouring pixels make the packets.
             let eye = |x: usize| {
-                let [px, py] = super::pixel::eye_point(Sampling::Centre, win.x0 + x as u32, y, 0, 1);
+                let [px, py] = super::view::eye_point(Sampling::Centre, win.x0 + x as u32, y, 0, 1);
                 view.eye_ray(px, py)
             };
             let (mut rays, mut found) = ([NO_RAY; PACKET], [None; PACKET]);

@@ -1,56 +1,14 @@
 //! A render started: its thread pool, the film's memory checked, the sampling mode's loop.
 
+use super::error::RenderError;
+use super::view::{Job, View};
 use super::worker::Progress;
 use super::{adaptive, corners, rows};
-use crate::aov::{self, LayerSpec};
-use crate::camera::{Camera, Raster};
+use crate::aov;
 use crate::film::Film;
-use crate::geometry::Ray;
 use crate::scene::{RenderSettings, Sampling, Scene, Window};
 use crate::trace::RayCounts;
 use std::sync::Arc;
-
-/// The camera a render sees through and its raster map for the image: the scene's camera (made
-/// for the image's shape where it frames automatically), the SPD's corner framing for corner
-/// sampling, and the stratified grid of a pixel (which a thin lens stratifies over).
-#[derive(Clone, Copy, Debug)]
-pub struct View {
-    pub camera: Camera,
-    pub raster: Raster,
-}
-
-impl View {
-    pub fn new(scene: &Scene, settings: &RenderSettings) -> View {
-        let camera = scene.camera_for(settings);
-        // Adaptive sampling's pixel is the same square of the view as stratified sampling's (for
-        // NFF's angle, the outermost pixel centres are the angle apart), not the SPD's corner grid.
-        let mut raster =
-            camera.raster(settings.width, settings.height, settings.sampling == Sampling::Corners);
-        if settings.sampling == Sampling::Stratified {
-            let cols = (settings.samples as f64).sqrt().ceil() as u32;
-            raster.strata = (cols, settings.samples.div_ceil(cols.max(1)));
-        }
-        View { camera, raster }
-    }
-
-    /// The eye ray through image point `(px, py)`.
-    #[inline]
-    pub fn eye_ray(&self, px: f32, py: f32) -> Ray {
-        self.camera.primary_ray(&self.raster, px, py)
-    }
-}
-
-/// What every sampling mode's loop works from: the scene, how it is rendered, the view, the
-/// layers' layout, the window and whoever watches the progress.
-#[derive(Clone, Copy)]
-pub(super) struct Job<'a> {
-    pub scene: &'a Scene,
-    pub settings: &'a RenderSettings,
-    pub view: View,
-    pub layout: &'a [LayerSpec],
-    pub progress: &'a Option<Arc<Progress>>,
-    pub win: Window,
-}
 
 /// Makes rayon's global pool `threads` workers, for a process that keeps to that many
 /// throughout: parsing and the BVH build then use as many threads as the render (and the PNG
@@ -85,42 +43,6 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
         builder = builder.num_threads(t);
     }
     builder.build().map_err(|e| format!("cannot start worker threads: {e}"))
-}
-
-/// Why a render gave no image, or not the whole of it.
-#[derive(Debug)]
-pub enum RenderError {
-    /// The film (or adaptive sampling's refinement) would not fit in memory.
-    Memory(crate::limits::MemoryRefusal),
-    /// Cancelled through its progress: what was done (rows not rendered are black, alpha 0).
-    Cancelled(Box<(Film, RayCounts)>),
-    /// Settings the scene cannot be rendered with (a window outside the image), or threads that
-    /// could not start.
-    Invalid(String),
-}
-
-impl std::fmt::Display for RenderError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RenderError::Memory(m) => m.fmt(f),
-            RenderError::Cancelled(_) => f.write_str("the render was cancelled"),
-            RenderError::Invalid(why) => f.write_str(why),
-        }
-    }
-}
-
-impl std::error::Error for RenderError {}
-
-impl From<crate::limits::MemoryRefusal> for RenderError {
-    fn from(m: crate::limits::MemoryRefusal) -> Self {
-        RenderError::Memory(m)
-    }
-}
-
-impl From<RenderError> for String {
-    fn from(e: RenderError) -> String {
-        e.to_string()
-    }
 }
 
 /// The pool `render` starts, or `None` where it runs in the pool it is called in: a worker's

@@ -33,3 +33,12 @@ pub struct LoadReport {
     /// as parsing.
     pub read_time: Duration,
 }
+
+impl LoadReport {
+    /// The report with the times of the two phases: reading (the mesh files a scene file names,
+    /// read while it is built, are reading too) and building.
+    pub fn timed(mut self, parse: Duration, build: Duration) -> LoadReport {
+        self.times = LoadTimes { parse: parse + self.read_time, build: build.saturating_sub(self.read_time) };
+        self
+    }
+}

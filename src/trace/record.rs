@@ -11,7 +11,7 @@
 //! with [`Recorder::ray`]: a recorder that mirrors the pushes on a stack of its own knows each
 //! ray's parent.
 
-use super::{At, Lineage, RayKind};
+use super::tree::{At, Lineage, RayKind};
 use crate::accel::Hit;
 use crate::aov::Terms;
 use crate::color::Rgb;

@@ -1,6 +1,7 @@
 //! Every format glint reads, each a reader of one signature ([`Reader`]): the document, with the
 //! load's options, to the render model, the file's render settings and the report. `scene::load`
-//! takes the reader from [`reader`] by the format its file's extension names.
+//! takes the reader from [`reader`] (`readers.rs`, the table) by the format its file's extension
+//! names.
 //!
 //! `toml/` glint's own scenes; `nff.rs` Eric Haines' Neutral File Format; `gltf/` glTF 2.0;
 //! `obj/` Wavefront OBJ and MTL, `ply/` PLY, both read into one mesh form that `mesh.rs` adds to
@@ -14,68 +15,7 @@ pub mod mesh;
 pub mod nff;
 pub mod obj;
 pub mod ply;
+pub mod readers;
 pub mod toml;
 
-use super::builder::SceneBuilder;
-use super::error::{SceneError, Source};
-use super::options::{Doc, Format, LoadOptions, Loaded};
-use super::report::{LoadReport, LoadTimes};
-use std::time::{Duration, Instant};
-
-/// A reader: a document of its format, with the load's options, to the render model.
-pub type Reader = fn(&Doc, &LoadOptions) -> Result<Loaded, SceneError>;
-
-/// The reader of `format`, and whether it reads the document's text (TOML, NFF) or its file
-/// (meshes and glTF read their bytes through the gate themselves).
-pub fn reader(format: Format) -> (Reader, bool) {
-    match format {
-        Format::Toml => (toml::load::read, true),
-        Format::Nff => (read_nff, true),
-        Format::Obj | Format::Ply => (read_bare, false),
-        Format::Gltf | Format::Glb => (read_gltf, false),
-    }
-}
-
-fn read_nff(doc: &Doc, _: &LoadOptions) -> Result<Loaded, SceneError> {
-    finished(Instant::now(), || nff::parse(&Source { file: doc.label, text: doc.text }))
-}
-
-fn read_bare(doc: &Doc, opts: &LoadOptions) -> Result<Loaded, SceneError> {
-    let path = file_of(doc)?;
-    if let Some(mtl) = &opts.mtl {
-        doc.files.given(mtl).map_err(|e| SceneError::whole("--mtl", e))?;
-    }
-    finished(Instant::now(), || bare::read(path, opts.mtl.as_deref(), doc.files))
-}
-
-fn read_gltf(doc: &Doc, opts: &LoadOptions) -> Result<Loaded, SceneError> {
-    let path = file_of(doc)?;
-    finished(Instant::now(), || gltf::bare(path, doc.files, &opts.gltf))
-}
-
-/// The file a format read from its file is in.
-fn file_of<'a>(doc: &Doc<'a>) -> Result<&'a std::path::Path, SceneError> {
-    doc.path.ok_or_else(|| SceneError::whole(doc.label, "a bare mesh or a glTF scene is read from its file"))
-}
-
-/// A reader's builder finished (the BVH built), timing the two phases from `t0`.
-fn finished(
-    t0: Instant,
-    read: impl FnOnce() -> Result<SceneBuilder, SceneError>,
-) -> Result<Loaded, SceneError> {
-    let builder = read()?;
-    // Its mesh files were read inside `read`, which is all reading here.
-    let parse = t0.elapsed();
-    let t1 = Instant::now();
-    let (scene, settings, mut report) = builder.finish();
-    report.read_time = Duration::ZERO;
-    Ok((scene, settings, timed(report, parse, t1.elapsed())))
-}
-
-/// `report` with the times of the two phases: reading (the mesh files a scene file names, read
-/// while it is built, are reading too) and building.
-pub(crate) fn timed(mut report: LoadReport, parse: Duration, build: Duration) -> LoadReport {
-    report.times =
-        LoadTimes { parse: parse + report.read_time, build: build.saturating_sub(report.read_time) };
-    report
-}
+pub use readers::{reader, Reader};

@@ -110,7 +110,7 @@ fn build_toml(
     let parse = t0.elapsed();
     let t1 = Instant::now();
     let (scene, settings, report) = build::build(def, src, lines, at.base, at.files, at.reuse)?;
-    Ok((scene, settings, crate::scene::formats::timed(report, parse, t1.elapsed())))
+    Ok((scene, settings, report.timed(parse, t1.elapsed())))
 }
 
 /// Applies overrides to a TOML scene text that already loads, checking after each one; the
