@@ -9,9 +9,11 @@
 //! [`camera`], [`shade`] (the model, pure), [`texture`], [`aov`]; [`light`], [`material`],
 //! [`film`]; [`accel`] (the one BVH: obvhs builds it, an 8-wide tree of its own traverses it with
 //! AVX, a 4-wide one where the CPU has no AVX); [`output`] (EXR and PNG); [`scene`] (the render
-//! model and its readers, behind [`scene::load`]); [`trace`] (the recursion); [`render`] (the
-//! parallel loop); [`explain`] (one pixel's ray tree, every term recorded); [`serve`] (the live
-//! page of `glint serve`).
+//! model and its readers, behind [`scene::load`]); [`trace`] (the recursion, watched by
+//! recorders); [`render`] (the parallel loop, given a [`scene::RenderSettings`] beside the scene);
+//! [`explain`] (one pixel's ray tree, every term the tracer's own). The library is the renderer:
+//! the command line and its tools (`glint serve`, the progress bar, the bench's chart) are the
+//! binary's, behind the default `cli` feature.
 //!
 //! ```no_run
 //! use glint::{output, render, scene};
